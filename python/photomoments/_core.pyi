@@ -1,0 +1,46 @@
+"""Type stub of the native module photomoments._core (Rust, pyo3). Use the Python API
+(photomoments.MomentEngine, photomoments.interaction_matrix): it validates arguments first."""
+
+import numpy as np
+import numpy.typing as npt
+
+MAX_ORDER: int
+
+class MomentKernel:
+    """Moments m[p, q] = Σ x^p y^q w I dA, p + q <= order, for one camera and weight map."""
+
+    def __init__(
+        self,
+        width: int,
+        height: int,
+        px: float,
+        py: float,
+        u0: float,
+        v0: float,
+        order: int,
+        weight: npt.NDArray[np.float64] | None = None,
+    ) -> None: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def order(self) -> int: ...
+    def moments(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+        """(order+1, order+1) float64; releases the GIL."""
+    def moments_batch(
+        self, stack: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]
+    ) -> npt.NDArray[np.float64]:
+        """(N, order+1, order+1) float64 for an (N, H, W) stack, on all cores."""
+
+def interaction_matrix(
+    m: npt.NDArray[np.float64],
+    order: int,
+    plane: tuple[float, float, float],
+    terms: list[tuple[int, int, float]],
+) -> npt.NDArray[np.float64]:
+    """(n, 6) rows of eq. (15) with closed-form gradient moments for w = K exp(-Σ c x^i y^j)."""
+
+def moment_indices(order: int) -> list[tuple[int, int]]: ...
+def required_order(order: int, terms: list[tuple[int, int, float]]) -> int: ...
+def simd_level() -> str: ...

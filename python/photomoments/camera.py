@@ -1,0 +1,109 @@
+"""The pinhole camera: image size and intrinsics (px, py, u0, v0), ViSP's conventions.
+
+Normalized coordinates of the pixel centre at column u, row v are x = (u - u0) / px and
+y = (v - v0) / py (x right, y down). Moments integrate over normalized coordinates, so one
+pixel covers dA = 1 / (px * py).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _positive_int(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer, got {value!r}")
+    if value <= 0:
+        raise ValueError(f"{name} must be positive, got {value}")
+    return int(value)
+
+
+def _finite_float(name: str, value, *, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a real number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value}")
+    if positive and value <= 0:
+        raise ValueError(f"{name} must be > 0, got {value}")
+    return value
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera of `width` x `height` pixels with intrinsics (px, py, u0, v0).
+
+    >>> cam = Camera.default()          # 640x480, px = py = 800, (u0, v0) = (320, 240)
+    >>> cam.pixel_to_normalized(320, 0)
+    (0.0, -0.3)
+    """
+
+    width: int
+    height: int
+    px: float
+    py: float
+    u0: float
+    v0: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "width", _positive_int("width", self.width))
+        object.__setattr__(self, "height", _positive_int("height", self.height))
+        object.__setattr__(self, "px", _finite_float("px", self.px, positive=True))
+        object.__setattr__(self, "py", _finite_float("py", self.py, positive=True))
+        object.__setattr__(self, "u0", _finite_float("u0", self.u0))
+        object.__setattr__(self, "v0", _finite_float("v0", self.v0))
+
+    @classmethod
+    def default(cls) -> "Camera":
+        """640x480, px = py = 800, principal point (320, 240): the paper's normalized extent
+        of about ±0.4 x ±0.3 (Fig. 1b)."""
+        return cls(640, 480, 800.0, 800.0, 320.0, 240.0)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(height, width): the shape of the images this camera takes."""
+        return (self.height, self.width)
+
+    @property
+    def pixel_area(self) -> float:
+        """Area of one pixel in normalized coordinates, 1 / (px * py)."""
+        return 1.0 / (self.px * self.py)
+
+    def pixel_to_normalized(self, u, v):
+        """Pixel coordinates (column u, row v) to normalized (x, y); scalars or arrays."""
+        x = (np.asarray(u, dtype=np.float64) - self.u0) / self.px
+        y = (np.asarray(v, dtype=np.float64) - self.v0) / self.py
+        if x.ndim == 0 and y.ndim == 0:
+            return float(x), float(y)
+        return x, y
+
+    def normalized_to_pixel(self, x, y):
+        """Normalized (x, y) to pixel coordinates (column u, row v); scalars or arrays."""
+        u = np.asarray(x, dtype=np.float64) * self.px + self.u0
+        v = np.asarray(y, dtype=np.float64) * self.py + self.v0
+        if u.ndim == 0 and v.ndim == 0:
+            return float(u), float(v)
+        return u, v
+
+    def grid(self) -> tuple[np.ndarray, np.ndarray]:
+        """Normalized coordinates (x, y) of every pixel centre, two (height, width) arrays."""
+        x = (np.arange(self.width, dtype=np.float64) - self.u0) / self.px
+        y = (np.arange(self.height, dtype=np.float64) - self.v0) / self.py
+        return np.meshgrid(x, y)
+
+    def border(self) -> tuple[np.ndarray, np.ndarray]:
+        """Normalized coordinates (x, y) of the pixel centres on the image border."""
+        w, h = self.width, self.height
+        u = np.concatenate([np.arange(w), np.arange(w), np.zeros(h), np.full(h, w - 1)])
+        v = np.concatenate([np.zeros(w), np.full(w, h - 1), np.arange(h), np.arange(h)])
+        return self.pixel_to_normalized(u, v)
+
+    def extent(self) -> tuple[float, float, float, float]:
+        """(x_min, x_max, y_min, y_max) of the pixel centres, normalized."""
+        x0, y0 = self.pixel_to_normalized(0, 0)
+        x1, y1 = self.pixel_to_normalized(self.width - 1, self.height - 1)
+        return (x0, x1, y0, y1)

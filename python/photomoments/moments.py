@@ -1,0 +1,97 @@
+"""The moment engine: weighted photometric moments m_pq = Σ x^p y^q w(x, y) I(x, y) dA (eq. 1).
+
+`MomentEngine(camera, order, weight)` precomputes what depends only on the camera, the order
+and the weight (power tables, the weight map) in the Rust core; `engine.moments(image)` then
+makes one SIMD pass over the pixels, with the GIL released.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from . import _core
+from .camera import Camera
+from .image import as_image, as_stack, describe_non_finite
+from .weights import UniformWeight, Weight
+
+
+def moment_indices(order: int) -> list[tuple[int, int]]:
+    """(p, q) with p + q <= order, by total order then p descending:
+    [(0,0), (1,0), (0,1), (2,0), (1,1), (0,2), ...]: the rows of `interaction_matrix`."""
+    return [tuple(t) for t in _core.moment_indices(_order("order", order))]
+
+
+def _order(name: str, order) -> int:
+    if isinstance(order, bool) or not isinstance(order, numbers.Integral):
+        raise TypeError(f"{name} must be an integer, got {order!r}")
+    if not 0 <= order <= _core.MAX_ORDER:
+        raise ValueError(f"{name} must be between 0 and {_core.MAX_ORDER}, got {order}")
+    return int(order)
+
+
+class MomentEngine:
+    """Computes all moments m[p, q], p + q <= order, of images taken by `camera`.
+
+    >>> import numpy as np, photomoments as pm
+    >>> cam = pm.Camera.default()
+    >>> engine = pm.MomentEngine(cam, order=8, weight=pm.RadialWeight(a=2500))
+    >>> m = engine.moments(np.full(cam.shape, 128, np.uint8))
+    >>> m.shape
+    (9, 9)
+
+    `warn_border=False` silences the BorderLeakWarning that a weight not vanishing on the
+    image border raises here.
+    """
+
+    def __init__(self, camera: Camera, order: int, weight: Weight | None = None, *, warn_border: bool = True):
+        if not isinstance(camera, Camera):
+            raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
+        if weight is None:
+            weight = UniformWeight()
+        if not isinstance(weight, Weight):
+            raise TypeError(f"weight must be a photomoments weight (UniformWeight, RadialWeight, ...), got {weight!r}")
+        self.camera = camera
+        self.order = _order("order", order)
+        self.weight = weight
+        wmap = weight.weight_map(camera)
+        self.border_max = weight.border_max(camera, warn=warn_border)
+        self._kernel = _core.MomentKernel(
+            camera.width, camera.height, camera.px, camera.py, camera.u0, camera.v0, self.order, wmap
+        )
+
+    def __repr__(self) -> str:
+        return f"MomentEngine({self.camera!r}, order={self.order}, weight={self.weight!r})"
+
+    @property
+    def interaction_order(self) -> int:
+        """Highest order whose interaction matrix these moments allow (order - 1 for the
+        uniform weight, order - 5 for the radial one); -1 if none."""
+        if not self.weight.closed_form:
+            return -1
+        return self.order - (_core.required_order(0, self.weight.polynomial_terms()))
+
+    def moments(self, image) -> np.ndarray:
+        """Moments of one image: a float64 array m of shape (order+1, order+1),
+        m[p, q] = Σ x^p y^q w I dA, zero where p + q > order."""
+        img = as_image(image, self.camera)
+        try:
+            return self._kernel.moments(img)
+        except ValueError:
+            msg = describe_non_finite(img)
+            if msg:
+                raise ValueError(msg) from None
+            raise
+
+    def moments_batch(self, stack) -> np.ndarray:
+        """Moments of an (N, height, width) stack, computed on all cores:
+        float64 array (N, order+1, order+1)."""
+        arr = as_stack(stack, self.camera)
+        try:
+            return self._kernel.moments_batch(arr)
+        except ValueError:
+            msg = describe_non_finite(arr)
+            if msg:
+                raise ValueError(msg) from None
+            raise

@@ -1,0 +1,298 @@
+"""Spatial weights w(x, y) of the photometric moments (paper, Section II).
+
+* `UniformWeight`: w = 1, the uniformly weighted moments (UWPM), interaction matrix eq. (23).
+* `RadialWeight(a, k)`: w = k exp(-a (x² + y²)²), eq. (25), the weighted moments (WPM),
+  interaction matrix eq. (28).
+* `PolynomialWeight(terms, k)`: w = k exp(-P(x, y)) for any polynomial P = Σ c_ij x^i y^j,
+  the family of eq. (24). Its derivatives are -P_x w and -P_y w, so its interaction matrix is
+  again a closed form in the moments (see `interaction.py`).
+* `WeightMap(array)`: any per-pixel weight. Moments work; a closed-form interaction matrix
+  does not exist for it and asking for one raises `ClosedFormError`.
+
+The closed forms drop the contour integral of Green's theorem (eqs. 19-20): they hold only
+where w·I vanishes on the image border. `border_max(camera)` reports the largest weight on
+the border and warns (`BorderLeakWarning`) when it is a sizeable fraction of the peak weight.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import warnings
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from math import comb
+
+import numpy as np
+
+from .camera import Camera
+
+#: Largest border weight, as a fraction of the peak weight, that does not warn. With the
+#: default camera, a = 650 leaks 5e-3 (enough to put some entries of eq. 28 off by ~50 %
+#: on a dense texture, NOTES.md) and warns; a = 2500 leaks 2e-9 and is exact to ~0.1 %.
+BORDER_LEAK_TOLERANCE = 1e-3
+
+
+class BorderLeakWarning(UserWarning):
+    """The weight does not vanish on the image border: the closed-form interaction matrix
+    drops a contour integral that is then not negligible."""
+
+
+class ClosedFormError(ValueError):
+    """No closed-form interaction matrix exists for this weight."""
+
+
+def _real(name: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a real number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value}")
+    return value
+
+
+class Weight(ABC):
+    """A spatial weight w(x, y) over normalized image coordinates."""
+
+    #: True when the interaction matrix has a closed form in the moments.
+    closed_form: bool = True
+
+    @abstractmethod
+    def evaluate(self, x, y) -> np.ndarray:
+        """w at normalized coordinates (arrays of the same shape)."""
+
+    def weight_map(self, camera: Camera) -> np.ndarray | None:
+        """w at every pixel centre, (height, width) float64; None for the uniform weight,
+        which the kernel handles without a map."""
+        x, y = camera.grid()
+        with np.errstate(over="ignore", under="ignore"):
+            w = np.asarray(self.evaluate(x, y), dtype=np.float64)
+        if not np.all(np.isfinite(w)):
+            raise ValueError(f"{self!r} is not finite everywhere on this camera")
+        return w
+
+    @abstractmethod
+    def polynomial_terms(self) -> list[tuple[int, int, float]]:
+        """Terms (i, j, c) of P in w = K exp(-P), P = Σ c x^i y^j: what the closed-form
+        interaction matrix needs. Raises ClosedFormError when there is no closed form."""
+
+    def peak(self, camera: Camera) -> float:
+        """Largest weight over the pixels of `camera`."""
+        w = self.weight_map(camera)
+        return 1.0 if w is None else float(np.max(np.abs(w)))
+
+    def border_max(self, camera: Camera, *, warn: bool = True) -> float:
+        """Largest weight on the pixels of the image border of `camera`.
+
+        Warns with BorderLeakWarning when it exceeds BORDER_LEAK_TOLERANCE times the peak
+        weight and the weight has a closed-form interaction matrix that this breaks.
+        """
+        bx, by = camera.border()
+        with np.errstate(over="ignore", under="ignore"):
+            border = float(np.max(np.abs(self.evaluate(bx, by))))
+        peak = self.peak(camera)
+        leak = border / peak if peak > 0 else 0.0
+        if warn and self.closed_form and leak > BORDER_LEAK_TOLERANCE:
+            warnings.warn(self._leak_message(camera, leak), BorderLeakWarning, stacklevel=2)
+        return border
+
+    def border_leak(self, camera: Camera) -> float:
+        """border_max / peak: the fraction of the peak weight left on the image border."""
+        peak = self.peak(camera)
+        return self.border_max(camera, warn=False) / peak if peak > 0 else 0.0
+
+    def coverage(self, camera: Camera, level: float) -> float:
+        """Fraction of the pixels whose weight exceeds `level` times the peak (Section V's
+        heuristic asks for 40 % above 0.5 and 90 % above 0.01)."""
+        w = self.weight_map(camera)
+        if w is None:
+            return 1.0 if level < 1.0 else 0.0
+        return float(np.mean(np.abs(w) > level * np.max(np.abs(w))))
+
+    def _leak_message(self, camera: Camera, leak: float) -> str:
+        return (
+            f"{self!r} keeps {leak:.2g} of its peak on the border of the "
+            f"{camera.width}x{camera.height} image: the closed-form interaction matrix "
+            f"assumes w·I = 0 there, so expect it to be off where bright content meets "
+            f"the border (BORDER_LEAK_TOLERANCE = {BORDER_LEAK_TOLERANCE:g})"
+        )
+
+
+class UniformWeight(Weight):
+    """w = 1: uniformly weighted photometric moments (UWPM), eq. (23).
+
+    The weight never vanishes, so the closed form holds only for a scene on a black surround
+    (the paper's information-persistence assumption); `border_max` warns about it.
+    """
+
+    def evaluate(self, x, y) -> np.ndarray:
+        return np.ones(np.broadcast(np.asarray(x), np.asarray(y)).shape)
+
+    def weight_map(self, camera: Camera) -> None:
+        return None
+
+    def polynomial_terms(self) -> list[tuple[int, int, float]]:
+        return []
+
+    def _leak_message(self, camera: Camera, leak: float) -> str:
+        return (
+            "UniformWeight does not vanish on the image border: eq. (23) holds only when the "
+            "scene lies on a black surround inside the view (information persistence); use "
+            "RadialWeight for content that enters or leaves the view"
+        )
+
+    def __repr__(self) -> str:
+        return "UniformWeight()"
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, UniformWeight)
+
+    def __hash__(self) -> int:
+        return hash(UniformWeight)
+
+
+class PolynomialWeight(Weight):
+    """w = k exp(-P(x, y)), P = Σ c_ij x^i y^j: the weight family of eq. (24).
+
+    `terms` maps exponent pairs (i, j) to coefficients c_ij, e.g. `{(4, 0): 900.0, (0, 4):
+    2800.0}` for an elliptical weight matched to a 4:3 image. The constant term only rescales
+    w. `PolynomialWeight.radial([c1, c2, ...])` builds P = c1 r² + c2 r⁴ + ... .
+    """
+
+    def __init__(self, terms: Mapping[tuple[int, int], float], k: float = 1.0):
+        if not isinstance(terms, Mapping):
+            raise TypeError("terms must map (i, j) exponent pairs to coefficients")
+        clean: dict[tuple[int, int], float] = {}
+        for key, c in terms.items():
+            if (
+                not isinstance(key, tuple)
+                or len(key) != 2
+                or not all(isinstance(e, numbers.Integral) and not isinstance(e, bool) for e in key)
+                or min(key) < 0
+            ):
+                raise ValueError(f"exponents must be pairs of non-negative integers, got {key!r}")
+            c = _real(f"coefficient of x^{key[0]} y^{key[1]}", c)
+            if c != 0.0:
+                ij = (int(key[0]), int(key[1]))
+                clean[ij] = clean.get(ij, 0.0) + c
+        self.terms = clean
+        self.k = _real("k", k)
+        if self.k <= 0:
+            raise ValueError(f"k (the peak weight factor) must be > 0, got {self.k}")
+
+    @classmethod
+    def radial(cls, coefficients, k: float = 1.0) -> "PolynomialWeight":
+        """P = Σ_n coefficients[n-1] (x² + y²)^n, n = 1, 2, ...: a rotation-symmetric weight,
+        which leaves the ωz column of the interaction matrix unchanged."""
+        terms: dict[tuple[int, int], float] = {}
+        for n, c in enumerate(coefficients, start=1):
+            c = _real(f"coefficient of r^{2 * n}", c)
+            for j in range(n + 1):
+                key = (2 * (n - j), 2 * j)
+                terms[key] = terms.get(key, 0.0) + c * comb(n, j)
+        return cls(terms, k)
+
+    def evaluate(self, x, y) -> np.ndarray:
+        x = np.asarray(x, dtype=np.float64)
+        y = np.asarray(y, dtype=np.float64)
+        p = np.zeros(np.broadcast(x, y).shape)
+        for (i, j), c in self.terms.items():
+            p = p + c * x**i * y**j
+        with np.errstate(over="ignore", under="ignore"):
+            return self.k * np.exp(-p)
+
+    def polynomial_terms(self) -> list[tuple[int, int, float]]:
+        return [(i, j, c) for (i, j), c in sorted(self.terms.items(), key=lambda t: (-t[0][0], t[0][1]))]
+
+    def __repr__(self) -> str:
+        return f"PolynomialWeight({self.terms!r}, k={self.k!r})"
+
+
+class RadialWeight(PolynomialWeight):
+    """w = k exp(-a (x² + y²)²), eq. (25): the paper's weighted moments (WPM), eq. (28).
+
+    The paper uses a = 650 at 640x480, px = 800; that leaves w = 0.005 on the middle of the
+    top and bottom edges (NOTES.md), enough to bias the interaction matrix where bright
+    content meets the border. `RadialWeight.vanishing_on(camera)` picks a from a target leak.
+    """
+
+    def __init__(self, a: float = 650.0, k: float = 1.0):
+        a = _real("a", a)
+        if a < 0:
+            raise ValueError(f"a must be >= 0 (a = 0 is the uniform weight), got {a}")
+        super().__init__({(4, 0): a, (2, 2): 2.0 * a, (0, 4): a}, k)
+        self.a = a
+
+    @classmethod
+    def vanishing_on(cls, camera: Camera, leak: float = 1e-6, k: float = 1.0) -> "RadialWeight":
+        """The RadialWeight whose largest value on the border of `camera` is `leak` times k."""
+        leak = _real("leak", leak)
+        if not 0.0 < leak < 1.0:
+            raise ValueError(f"leak must be in (0, 1), got {leak}")
+        bx, by = camera.border()
+        r2 = float(np.min(bx * bx + by * by))
+        if r2 <= 0.0:
+            raise ValueError("the principal point lies on the image border: no radial weight vanishes there")
+        return cls(a=-math.log(leak) / (r2 * r2), k=k)
+
+    def evaluate(self, x, y) -> np.ndarray:
+        x = np.asarray(x, dtype=np.float64)
+        y = np.asarray(y, dtype=np.float64)
+        r2 = x * x + y * y
+        with np.errstate(under="ignore"):
+            return self.k * np.exp(-self.a * r2 * r2)
+
+    def __repr__(self) -> str:
+        return f"RadialWeight(a={self.a:g}, k={self.k:g})"
+
+
+class WeightMap(Weight):
+    """A user-supplied weight per pixel, a (height, width) array of finite values.
+
+    Moments work as with any weight; the interaction matrix has no closed form (eqs. 19-20
+    need ∂w/∂x and ∂w/∂y as functions of w), so asking for one raises ClosedFormError.
+    """
+
+    closed_form = False
+
+    def __init__(self, weights):
+        w = np.asarray(weights)
+        if w.dtype.kind not in "uif" or w.dtype == np.bool_:
+            raise TypeError(f"weight map must hold real numbers, got dtype {w.dtype}")
+        w = np.ascontiguousarray(w, dtype=np.float64)
+        if w.ndim != 2:
+            raise ValueError(f"weight map must be 2-D (height, width), got shape {w.shape}")
+        if w.size == 0:
+            raise ValueError("weight map is empty")
+        if not np.all(np.isfinite(w)):
+            raise ValueError("weight map must be finite everywhere (it holds NaN or inf)")
+        w.setflags(write=False)
+        self.weights = w
+
+    def _check(self, camera: Camera) -> None:
+        if self.weights.shape != camera.shape:
+            raise ValueError(
+                f"weight map has shape {self.weights.shape}, the camera takes "
+                f"{camera.shape} (height, width) images"
+            )
+
+    def evaluate(self, x, y) -> np.ndarray:
+        raise ClosedFormError("a WeightMap is defined on pixels only: use weight_map(camera)")
+
+    def weight_map(self, camera: Camera) -> np.ndarray:
+        self._check(camera)
+        return self.weights
+
+    def border_max(self, camera: Camera, *, warn: bool = True) -> float:
+        self._check(camera)
+        w = np.abs(self.weights)
+        return float(max(w[0].max(), w[-1].max(), w[:, 0].max(), w[:, -1].max()))
+
+    def polynomial_terms(self) -> list[tuple[int, int, float]]:
+        raise ClosedFormError(
+            "a WeightMap has no closed-form interaction matrix: eqs. (19)-(20) need dw/dx and "
+            "dw/dy as functions of w; use UniformWeight, RadialWeight or PolynomialWeight"
+        )
+
+    def __repr__(self) -> str:
+        return f"WeightMap(shape={self.weights.shape})"

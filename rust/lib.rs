@@ -1,0 +1,26 @@
+//! photomoments core: the hot loops of direct dense visual servoing with photometric moments.
+//!
+//! * [`moments`] turns an image into all weighted photometric moments
+//!   `m[p][q] = Σ x^p y^q w(x, y) I(x, y) dA` up to an order, in one pass over the pixels
+//!   (eq. 1 of Bakthavatchalam, Tahri & Chaumette, T-RO 2018).
+//! * [`kernel`] holds the SIMD inner loop (run-time dispatch with `pulp`).
+//! * [`interaction`] assembles the interaction matrices of the moments, eq. (15) with the
+//!   closed-form image-gradient moments of eqs. (22) and (27), for any weight
+//!   `w = K exp(-P(x, y))` with a polynomial `P` (uniform: `P = 0`; radial: `P = a (x²+y²)²`).
+//! * `python` (feature `python`) is the pyo3 binding, built by maturin into `photomoments._core`.
+//!
+//! Nothing here panics on user input: every entry point validates and returns [`Error`].
+
+pub mod error;
+pub mod image;
+pub mod interaction;
+pub mod kernel;
+pub mod moments;
+
+#[cfg(feature = "python")]
+mod python;
+
+pub use error::Error;
+pub use image::{ImageView, Pixel};
+pub use interaction::{interaction_matrix, moment_indices, required_order, GradientTerm};
+pub use moments::{Geometry, MomentEngine, MAX_ORDER};

@@ -1,0 +1,334 @@
+//! The moment engine: precomputes what depends only on camera, order and weight, then turns
+//! images into moments `m[p][q] = Σ x^p y^q w(x, y) I(x, y) dA`, zero where p + q > order.
+
+use crate::error::Error;
+use crate::image::{ImageView, Pixel};
+use crate::kernel::{self, Tables, PAD};
+use rayon::prelude::*;
+
+/// Highest moment order the engine computes (x^p stays far from overflow for any sane camera).
+pub const MAX_ORDER: usize = 40;
+
+/// Image size and pinhole intrinsics: `x = (u - u0) / px`, `y = (v - v0) / py` at pixel
+/// centres `u = column`, `v = row`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Geometry {
+    pub width: usize,
+    pub height: usize,
+    pub px: f64,
+    pub py: f64,
+    pub u0: f64,
+    pub v0: f64,
+}
+
+impl Geometry {
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.width == 0 || self.height == 0 {
+            return Err(Error::BadParameter(format!(
+                "camera size must be positive, got {}x{}",
+                self.width, self.height
+            )));
+        }
+        for (name, v) in [("px", self.px), ("py", self.py)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::BadParameter(format!("{name} must be finite and > 0, got {v}")));
+            }
+        }
+        for (name, v) in [("u0", self.u0), ("v0", self.v0)] {
+            if !v.is_finite() {
+                return Err(Error::BadParameter(format!("{name} must be finite, got {v}")));
+            }
+        }
+        Ok(())
+    }
+
+    /// Area of one pixel in normalized coordinates.
+    pub fn pixel_area(&self) -> f64 {
+        1.0 / (self.px * self.py)
+    }
+}
+
+pub struct MomentEngine {
+    geom: Geometry,
+    order: usize,
+    wp: usize,
+    xpow: Vec<f64>,
+    ypow: Vec<f64>,
+    weight: Option<Vec<f64>>,
+}
+
+impl MomentEngine {
+    /// `weight`: row-major `height * width` map of w(x, y), or None for w = 1.
+    pub fn new(geom: Geometry, order: usize, weight: Option<Vec<f64>>) -> Result<Self, Error> {
+        geom.validate()?;
+        if order > MAX_ORDER {
+            return Err(Error::BadParameter(format!(
+                "order must be at most {MAX_ORDER}, got {order}"
+            )));
+        }
+        if let Some(w) = &weight {
+            if w.len() != geom.width * geom.height {
+                return Err(Error::BadParameter(format!(
+                    "weight map has {} values, the camera has {}x{} = {} pixels",
+                    w.len(),
+                    geom.height,
+                    geom.width,
+                    geom.width * geom.height
+                )));
+            }
+            if let Some(bad) = w.iter().find(|v| !v.is_finite()) {
+                return Err(Error::BadParameter(format!(
+                    "weight map must be finite everywhere, found {bad}"
+                )));
+            }
+        }
+        let n = order + 1;
+        let wp = geom.width.div_ceil(PAD) * PAD;
+        let mut xpow = vec![0.0; n * wp];
+        for c in 0..geom.width {
+            let x = (c as f64 - geom.u0) / geom.px;
+            let mut xp = 1.0;
+            for p in 0..n {
+                xpow[p * wp + c] = xp;
+                xp *= x;
+            }
+        }
+        let mut ypow = vec![0.0; geom.height * n];
+        for r in 0..geom.height {
+            let y = (r as f64 - geom.v0) / geom.py;
+            let mut yq = 1.0;
+            for q in 0..n {
+                ypow[r * n + q] = yq;
+                yq *= y;
+            }
+        }
+        Ok(MomentEngine {
+            geom,
+            order,
+            wp,
+            xpow,
+            ypow,
+            weight,
+        })
+    }
+
+    pub fn geometry(&self) -> &Geometry {
+        &self.geom
+    }
+
+    pub fn order(&self) -> usize {
+        self.order
+    }
+
+    pub fn weight(&self) -> Option<&[f64]> {
+        self.weight.as_deref()
+    }
+
+    fn tables(&self) -> Tables<'_> {
+        Tables {
+            n: self.order + 1,
+            width: self.geom.width,
+            wp: self.wp,
+            xpow: &self.xpow,
+            ypow: &self.ypow,
+            weight: self.weight.as_deref(),
+        }
+    }
+
+    fn check_shape<T: Pixel>(&self, img: &ImageView<'_, T>) -> Result<(), Error> {
+        if img.rows() == 0 || img.cols() == 0 {
+            return Err(Error::Empty);
+        }
+        if img.rows() != self.geom.height || img.cols() != self.geom.width {
+            return Err(Error::ShapeMismatch {
+                expected: (self.geom.height, self.geom.width),
+                got: (img.rows(), img.cols()),
+            });
+        }
+        Ok(())
+    }
+
+    /// Moments of one image: a row-major (order+1) x (order+1) array, `m[p * (order+1) + q]`.
+    pub fn moments<T: Pixel>(&self, img: ImageView<'_, T>) -> Result<Vec<f64>, Error> {
+        self.check_shape(&img)?;
+        let n = self.order + 1;
+        let mut m = vec![0.0; n * n];
+        kernel::raw_moments(&self.tables(), img, &mut m);
+        let da = self.geom.pixel_area();
+        for v in m.iter_mut() {
+            *v *= da;
+        }
+        // Every pixel enters m00 with the factor w·1, so a NaN or infinite pixel (or an
+        // overflow) always shows up here: a free and complete check.
+        if m.iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite);
+        }
+        Ok(m)
+    }
+
+    /// Moments of many images on all cores (rayon); the first error wins.
+    pub fn moments_batch<T: Pixel>(&self, imgs: &[ImageView<'_, T>]) -> Result<Vec<Vec<f64>>, Error> {
+        for img in imgs {
+            self.check_shape(img)?;
+        }
+        imgs.par_iter().map(|img| self.moments(*img)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn geom(width: usize, height: usize) -> Geometry {
+        Geometry {
+            width,
+            height,
+            px: 800.0,
+            py: 790.0,
+            u0: width as f64 / 2.0 - 0.3,
+            v0: height as f64 / 2.0 + 0.7,
+        }
+    }
+
+    /// Plain double loop, one moment at a time: the definition of eq. (1).
+    fn naive(g: &Geometry, order: usize, img: &[f64], w: Option<&[f64]>) -> Vec<f64> {
+        let n = order + 1;
+        let mut m = vec![0.0; n * n];
+        for p in 0..n {
+            for q in 0..n - p {
+                let mut s = 0.0;
+                for r in 0..g.height {
+                    for c in 0..g.width {
+                        let x = (c as f64 - g.u0) / g.px;
+                        let y = (r as f64 - g.v0) / g.py;
+                        let k = r * g.width + c;
+                        s += x.powi(p as i32) * y.powi(q as i32) * w.map_or(1.0, |w| w[k]) * img[k];
+                    }
+                }
+                m[p * n + q] = s * g.pixel_area();
+            }
+        }
+        m
+    }
+
+    fn pseudo_random(len: usize, seed: u64) -> Vec<f64> {
+        let mut s = seed;
+        (0..len)
+            .map(|_| {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (s >> 11) as f64 / (1u64 << 53) as f64
+            })
+            .collect()
+    }
+
+    fn assert_close(a: &[f64], b: &[f64], tol: f64) {
+        let scale = b.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        for (k, (x, y)) in a.iter().zip(b).enumerate() {
+            assert!((x - y).abs() <= tol * scale.max(f64::MIN_POSITIVE), "entry {k}: {x} vs {y}");
+        }
+    }
+
+    #[test]
+    fn matches_naive_sum_for_many_sizes_orders_and_weights() {
+        for &(w, h) in &[(1, 1), (7, 3), (8, 8), (17, 9), (33, 21), (64, 5)] {
+            let g = geom(w, h);
+            let img = pseudo_random(w * h, (w * 31 + h) as u64);
+            let wmap = pseudo_random(w * h, 99);
+            for order in [0usize, 1, 3, 8, 15, 16, 17, 23] {
+                for weight in [None, Some(wmap.clone())] {
+                    let e = MomentEngine::new(g, order, weight.clone()).unwrap();
+                    let m = e.moments(ImageView::from_slice(&img, h, w).unwrap()).unwrap();
+                    let want = naive(&g, order, &img, weight.as_deref());
+                    // Compare moment by moment relative to its own sum of magnitudes.
+                    let n = order + 1;
+                    for p in 0..n {
+                        for q in 0..n {
+                            let (got, exp) = (m[p * n + q], want[p * n + q]);
+                            if p + q > order {
+                                assert_eq!(got, 0.0);
+                                continue;
+                            }
+                            let absum = naive_abs(&g, p, q, &img, weight.as_deref());
+                            assert!((got - exp).abs() <= 1e-13 * absum, "{w}x{h} order {order} m{p}{q}: {got} vs {exp}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn naive_abs(g: &Geometry, p: usize, q: usize, img: &[f64], w: Option<&[f64]>) -> f64 {
+        let mut s = 0.0;
+        for r in 0..g.height {
+            for c in 0..g.width {
+                let x = (c as f64 - g.u0) / g.px;
+                let y = (r as f64 - g.v0) / g.py;
+                let k = r * g.width + c;
+                s += (x.powi(p as i32) * y.powi(q as i32) * w.map_or(1.0, |w| w[k]) * img[k]).abs();
+            }
+        }
+        s * g.pixel_area() + f64::MIN_POSITIVE
+    }
+
+    #[test]
+    fn strided_views_and_dtypes_agree() {
+        let (w, h) = (19, 11);
+        let g = geom(w, h);
+        let e = MomentEngine::new(g, 5, None).unwrap();
+        let bytes: Vec<u8> = (0..w * h).map(|k| (k * 37 % 251) as u8).collect();
+        let floats: Vec<f64> = bytes.iter().map(|&b| b as f64).collect();
+        let m8 = e.moments(ImageView::from_slice(&bytes, h, w).unwrap()).unwrap();
+        let mf = e.moments(ImageView::from_slice(&floats, h, w).unwrap()).unwrap();
+        assert_eq!(m8, mf);
+        // The transpose of a (w, h) buffer, read with strides, is the same image.
+        let mut t = vec![0.0; w * h];
+        for r in 0..h {
+            for c in 0..w {
+                t[c * h + r] = floats[r * w + c];
+            }
+        }
+        let view = unsafe { ImageView::from_raw(t.as_ptr(), h, w, 1, h as isize) };
+        assert_close(&e.moments(view).unwrap(), &mf, 1e-15);
+        // Rows read bottom-up through a negative stride.
+        let last = unsafe { floats.as_ptr().add((h - 1) * w) };
+        let flipped_img: Vec<f64> = (0..h).rev().flat_map(|r| floats[r * w..(r + 1) * w].to_vec()).collect();
+        let view = unsafe { ImageView::from_raw(last, h, w, -(w as isize), 1) };
+        let want = e.moments(ImageView::from_slice(&flipped_img, h, w).unwrap()).unwrap();
+        assert_eq!(e.moments(view).unwrap(), want);
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let g = geom(4, 3);
+        let e = MomentEngine::new(g, 2, None).unwrap();
+        let mut img = vec![1.0; 12];
+        img[5] = f64::NAN;
+        assert_eq!(e.moments(ImageView::from_slice(&img, 3, 4).unwrap()), Err(Error::NonFinite));
+        img[5] = f64::INFINITY;
+        assert_eq!(e.moments(ImageView::from_slice(&img, 3, 4).unwrap()), Err(Error::NonFinite));
+        let img = vec![1.0; 12];
+        assert!(matches!(
+            e.moments(ImageView::from_slice(&img, 4, 3).unwrap()),
+            Err(Error::ShapeMismatch { .. })
+        ));
+        assert_eq!(e.moments(ImageView::from_slice(&img[..0], 0, 4).unwrap()), Err(Error::Empty));
+        assert!(MomentEngine::new(Geometry { px: 0.0, ..g }, 2, None).is_err());
+        assert!(MomentEngine::new(Geometry { u0: f64::NAN, ..g }, 2, None).is_err());
+        assert!(MomentEngine::new(g, MAX_ORDER + 1, None).is_err());
+        assert!(MomentEngine::new(g, 2, Some(vec![1.0; 11])).is_err());
+        assert!(MomentEngine::new(g, 2, Some(vec![f64::NAN; 12])).is_err());
+    }
+
+    #[test]
+    fn batch_equals_one_by_one() {
+        let (w, h) = (23, 13);
+        let g = geom(w, h);
+        let e = MomentEngine::new(g, 4, Some(pseudo_random(w * h, 5))).unwrap();
+        let imgs: Vec<Vec<f32>> = (0..5).map(|s| pseudo_random(w * h, s).iter().map(|&v| v as f32).collect()).collect();
+        let views: Vec<_> = imgs.iter().map(|i| ImageView::from_slice(i, h, w).unwrap()).collect();
+        let batch = e.moments_batch(&views).unwrap();
+        for (v, b) in views.iter().zip(&batch) {
+            assert_eq!(&e.moments(*v).unwrap(), b);
+        }
+    }
+}

@@ -1,0 +1,254 @@
+//! pyo3 binding: the native module `photomoments._core`.
+//!
+//! Kept thin on purpose: the Python package validates arguments and builds weight maps; this
+//! layer converts NumPy arrays to views, releases the GIL around the kernel and turns every
+//! core error into a Python exception. The signatures are mirrored in `_core.pyi`.
+
+use crate::error::Error;
+use crate::image::{ImageView, Pixel};
+use crate::interaction::{self, GradientTerm};
+use crate::moments::{Geometry, MomentEngine};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{
+    Element, IntoPyArray, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3,
+};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use std::sync::Arc;
+
+fn value_error(e: Error) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+fn dtype_error(obj: &Bound<'_, PyAny>, what: &str) -> PyErr {
+    let desc = match (obj.getattr("dtype"), obj.getattr("ndim")) {
+        (Ok(d), Ok(n)) => format!("a {}-D array of dtype {}", n, d),
+        _ => format!("an object of type {}", obj.get_type()),
+    };
+    PyTypeError::new_err(format!(
+        "{what} must be a {} NumPy array of dtype uint8, uint16, float32 or float64, got {desc}",
+        if what == "stack" { "3-D" } else { "2-D" }
+    ))
+}
+
+/// View of a 2-D NumPy array (any strides, negative included).
+fn view2<'a, T: Pixel + Element>(a: &'a PyReadonlyArray2<'_, T>) -> ImageView<'a, T> {
+    let v = a.as_array();
+    let s = v.strides();
+    // SAFETY: the readonly borrow keeps the array alive and unmodified for 'a, and NumPy's
+    // shape and strides describe valid elements.
+    unsafe { ImageView::from_raw(v.as_ptr(), v.nrows(), v.ncols(), s[0], s[1]) }
+}
+
+#[pyclass(name = "MomentKernel", module = "photomoments._core", frozen)]
+struct PyMomentKernel {
+    engine: Arc<MomentEngine>,
+}
+
+impl PyMomentKernel {
+    fn one<'py, T: Pixel + Element>(
+        &self,
+        py: Python<'py>,
+        a: &Bound<'py, PyArray2<T>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let ro = a.try_readonly()?;
+        let view = view2(&ro);
+        let engine = &*self.engine;
+        let m = py.detach(|| engine.moments(view)).map_err(value_error)?;
+        let n = engine.order() + 1;
+        Ok(Array2::from_shape_vec((n, n), m)
+            .expect("n*n moments")
+            .into_pyarray(py))
+    }
+
+    fn batch<'py, T: Pixel + Element>(
+        &self,
+        py: Python<'py>,
+        a: &Bound<'py, PyArray3<T>>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let ro: PyReadonlyArray3<'_, T> = a.try_readonly()?;
+        let v = ro.as_array();
+        let (count, h, w) = v.dim();
+        let s = v.strides().to_vec();
+        let base = v.as_ptr();
+        let views: Vec<ImageView<'_, T>> = (0..count)
+            .map(|i| {
+                // SAFETY: image i of a valid 3-D array, kept alive by `ro`.
+                unsafe { ImageView::from_raw(base.offset(i as isize * s[0]), h, w, s[1], s[2]) }
+            })
+            .collect();
+        let engine = &*self.engine;
+        let ms = py.detach(|| engine.moments_batch(&views)).map_err(value_error)?;
+        let n = engine.order() + 1;
+        let flat: Vec<f64> = ms.into_iter().flatten().collect();
+        Ok(Array3::from_shape_vec((count, n, n), flat)
+            .expect("count*n*n moments")
+            .into_pyarray(py))
+    }
+}
+
+#[pymethods]
+impl PyMomentKernel {
+    #[new]
+    #[pyo3(signature = (width, height, px, py, u0, v0, order, weight=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        width: usize,
+        height: usize,
+        px: f64,
+        py: f64,
+        u0: f64,
+        v0: f64,
+        order: usize,
+        weight: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> PyResult<Self> {
+        let geom = Geometry {
+            width,
+            height,
+            px,
+            py,
+            u0,
+            v0,
+        };
+        let weight = match weight {
+            None => None,
+            Some(w) => {
+                let v = w.as_array();
+                if v.dim() != (height, width) {
+                    return Err(PyValueError::new_err(format!(
+                        "weight map has shape {:?}, the camera is {}x{} (height x width)",
+                        v.dim(),
+                        height,
+                        width
+                    )));
+                }
+                Some(v.iter().copied().collect())
+            }
+        };
+        let engine = MomentEngine::new(geom, order, weight).map_err(value_error)?;
+        Ok(PyMomentKernel {
+            engine: Arc::new(engine),
+        })
+    }
+
+    /// Moments of one 2-D image: float64 array (order+1, order+1).
+    fn moments<'py>(
+        &self,
+        py: Python<'py>,
+        image: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        if let Ok(a) = image.cast::<PyArray2<u8>>() {
+            return self.one(py, a);
+        }
+        if let Ok(a) = image.cast::<PyArray2<u16>>() {
+            return self.one(py, a);
+        }
+        if let Ok(a) = image.cast::<PyArray2<f32>>() {
+            return self.one(py, a);
+        }
+        if let Ok(a) = image.cast::<PyArray2<f64>>() {
+            return self.one(py, a);
+        }
+        Err(dtype_error(image, "image"))
+    }
+
+    /// Moments of an (N, H, W) stack on all cores: float64 array (N, order+1, order+1).
+    fn moments_batch<'py>(
+        &self,
+        py: Python<'py>,
+        stack: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        if let Ok(a) = stack.cast::<PyArray3<u8>>() {
+            return self.batch(py, a);
+        }
+        if let Ok(a) = stack.cast::<PyArray3<u16>>() {
+            return self.batch(py, a);
+        }
+        if let Ok(a) = stack.cast::<PyArray3<f32>>() {
+            return self.batch(py, a);
+        }
+        if let Ok(a) = stack.cast::<PyArray3<f64>>() {
+            return self.batch(py, a);
+        }
+        Err(dtype_error(stack, "stack"))
+    }
+
+    #[getter]
+    fn width(&self) -> usize {
+        self.engine.geometry().width
+    }
+
+    #[getter]
+    fn height(&self) -> usize {
+        self.engine.geometry().height
+    }
+
+    #[getter]
+    fn order(&self) -> usize {
+        self.engine.order()
+    }
+}
+
+/// Interaction matrix (n, 6) of every moment with p + q <= order.
+#[pyfunction]
+#[pyo3(name = "interaction_matrix")]
+fn py_interaction_matrix<'py>(
+    py: Python<'py>,
+    m: PyReadonlyArray2<'py, f64>,
+    order: usize,
+    plane: (f64, f64, f64),
+    terms: Vec<(usize, usize, f64)>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let v = m.as_array();
+    let (r, c) = v.dim();
+    if r != c {
+        return Err(PyValueError::new_err(format!(
+            "moments must be a square (k+1, k+1) array, got shape ({r}, {c})"
+        )));
+    }
+    let flat: Vec<f64> = v.iter().copied().collect();
+    let terms: Vec<GradientTerm> = terms
+        .into_iter()
+        .map(|(i, j, c)| GradientTerm { i, j, c })
+        .collect();
+    let rows = interaction::interaction_matrix(&flat, r, order, [plane.0, plane.1, plane.2], &terms)
+        .map_err(value_error)?;
+    let n = rows.len();
+    Ok(Array2::from_shape_vec((n, 6), rows.into_iter().flatten().collect())
+        .expect("n*6 entries")
+        .into_pyarray(py))
+}
+
+/// (p, q) of the rows of interaction_matrix(order): by total order, then p descending.
+#[pyfunction]
+fn moment_indices(order: usize) -> Vec<(usize, usize)> {
+    interaction::moment_indices(order)
+}
+
+/// Highest moment order the interaction matrices up to `order` read for these weight terms.
+#[pyfunction]
+fn required_order(order: usize, terms: Vec<(usize, usize, f64)>) -> usize {
+    let terms: Vec<GradientTerm> = terms
+        .into_iter()
+        .map(|(i, j, c)| GradientTerm { i, j, c })
+        .collect();
+    interaction::required_order(order, &terms)
+}
+
+/// SIMD instruction set the moment kernel runs on this CPU.
+#[pyfunction]
+fn simd_level() -> &'static str {
+    crate::kernel::simd_level()
+}
+
+#[pymodule]
+#[pyo3(name = "_core")]
+fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyMomentKernel>()?;
+    m.add_function(wrap_pyfunction!(py_interaction_matrix, m)?)?;
+    m.add_function(wrap_pyfunction!(moment_indices, m)?)?;
+    m.add_function(wrap_pyfunction!(required_order, m)?)?;
+    m.add_function(wrap_pyfunction!(simd_level, m)?)?;
+    m.add("MAX_ORDER", crate::moments::MAX_ORDER)?;
+    Ok(())
+}
