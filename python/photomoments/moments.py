@@ -56,7 +56,10 @@ class MomentEngine:
         self.order = _order("order", order)
         self.weight = weight
         wmap = weight.weight_map(camera)
-        self.border_max = weight.border_max(camera, warn=warn_border)
+        #: Largest weight on the image border (see Weight.border_max).
+        self.border_max = weight.border_max(camera, warn=False)
+        if warn_border:
+            weight.warn_if_leaking(camera, stacklevel=3)
         self._kernel = _core.MomentKernel(
             camera.width, camera.height, camera.px, camera.py, camera.u0, camera.v0, self.order, wmap
         )

@@ -87,19 +87,28 @@ class Weight(ABC):
         Warns with BorderLeakWarning when it exceeds BORDER_LEAK_TOLERANCE times the peak
         weight and the weight has a closed-form interaction matrix that this breaks.
         """
+        border = self._border_max(camera)
+        if warn:
+            self.warn_if_leaking(camera, stacklevel=3)
+        return border
+
+    def _border_max(self, camera: Camera) -> float:
         bx, by = camera.border()
         with np.errstate(over="ignore", under="ignore"):
-            border = float(np.max(np.abs(self.evaluate(bx, by))))
-        peak = self.peak(camera)
-        leak = border / peak if peak > 0 else 0.0
-        if warn and self.closed_form and leak > BORDER_LEAK_TOLERANCE:
-            warnings.warn(self._leak_message(camera, leak), BorderLeakWarning, stacklevel=2)
-        return border
+            return float(np.max(np.abs(self.evaluate(bx, by))))
+
+    def warn_if_leaking(self, camera: Camera, stacklevel: int = 2) -> None:
+        """Warn (BorderLeakWarning) if the weight leaves more than BORDER_LEAK_TOLERANCE of
+        its peak on the border of `camera` and has a closed form that this breaks."""
+        if self.closed_form:
+            leak = self.border_leak(camera)
+            if leak > BORDER_LEAK_TOLERANCE:
+                warnings.warn(self._leak_message(camera, leak), BorderLeakWarning, stacklevel=stacklevel)
 
     def border_leak(self, camera: Camera) -> float:
         """border_max / peak: the fraction of the peak weight left on the image border."""
         peak = self.peak(camera)
-        return self.border_max(camera, warn=False) / peak if peak > 0 else 0.0
+        return self._border_max(camera) / peak if peak > 0 else 0.0
 
     def coverage(self, camera: Camera, level: float) -> float:
         """Fraction of the pixels whose weight exceeds `level` times the peak (Section V's
@@ -283,7 +292,7 @@ class WeightMap(Weight):
         self._check(camera)
         return self.weights
 
-    def border_max(self, camera: Camera, *, warn: bool = True) -> float:
+    def _border_max(self, camera: Camera) -> float:
         self._check(camera)
         w = np.abs(self.weights)
         return float(max(w[0].max(), w[-1].max(), w[:, 0].max(), w[:, -1].max()))

@@ -1,0 +1,394 @@
+"""Physics check of the closed-form interaction matrices against the camera motion itself.
+
+For every moment m_pq with p + q <= 3, the analytic row L_pq returned by
+`pm.interaction_matrix` (eqs. 23 / 28 / the general polynomial weight) must equal the central
+finite difference of the moments of images rendered after small camera motions:
+
+    L_fd[:, j] = (m(c'Mo(+h e_j)) - m(c'Mo(-h e_j))) / (2 h),   c'Mo = inv(expSE3(xi h)) @ cMo
+
+within 2 % of the row's largest entry. Images are rendered by point sampling an analytic,
+smooth texture f(X_o, Y_o) defined on the object plane z_o = 0 (no image interpolation), so the
+only differences between the two sides are (i) the Riemann sum over pixels, (ii) the
+finite-difference truncation error and (iii) whatever the closed form neglects (the contour
+integral of Green's theorem when w I does not vanish on the image border).
+
+Conventions are ViSP's: x right, y down, z forward; v = (vx, vy, vz, wx, wy, wz) in the camera
+frame; cMo is the object frame expressed in the camera frame; 1/Z = A x + B y + C.
+
+Nothing here uses the library's formulas: the renderer, the SE(3) exponential and the plane
+parameters are written from scratch and are themselves checked (first tests) against the
+classic point interaction matrix, a power-series matrix exponential and back-projected depths.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import photomoments as pm
+
+CAM = pm.Camera.default()
+ORDER = 3  # rows checked: every moment with p + q <= 3
+TOL = 0.02  # max_j |L_analytic - L_fd| <= TOL * max_j |L_fd|, row by row
+
+# Finite-difference step (metres for vx, vy, vz; radians for wx, wy, wz). At Z ~ 1 m and
+# px = 800, h = 1e-3 moves the image by ~0.8 px. Truncation error of the central difference is
+# ~ (h / l)^2 / 6 relative, l >= 3 cm being the smallest texture scale (also the scale of the
+# weight's fall-off, ~0.1 in normalized units): ~2e-4, 100x below the 2 % tolerance. Rounding:
+# the moments are float64 sums of 3e5 terms, relative error ~1e-13, divided by 2h gives ~1e-10.
+# A smaller h (1e-4) buys nothing against 2 % and a larger one (1e-2, 8 px) starts to
+# show truncation on the 3 cm blobs; 1e-3 sits comfortably between the two.
+H = 1e-3
+
+COLUMNS = ("vx", "vy", "vz", "wx", "wy", "wz")
+ROWS = pm.moment_indices(ORDER)
+
+
+# --------------------------------------------------------------------------- geometry
+
+
+def hat(w):
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
+def exp_se3(xi):
+    """SE(3) exponential of the twist xi = (v, w): Rodrigues for R, V for the translation."""
+    xi = np.asarray(xi, dtype=np.float64)
+    v, w = xi[:3], xi[3:]
+    th = float(np.linalg.norm(w))
+    W = hat(w)
+    if th < 1e-8:  # series to second order: exact to ~th^3 ~ 1e-24
+        a, b, c = 1.0 - th**2 / 6, 0.5 - th**2 / 24, 1.0 / 6 - th**2 / 120
+    else:
+        a, b, c = math.sin(th) / th, (1 - math.cos(th)) / th**2, (th - math.sin(th)) / th**3
+    R = np.eye(3) + a * W + b * W @ W
+    V = np.eye(3) + b * W + c * W @ W
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = V @ v
+    return T
+
+
+def rot(rx_deg, ry_deg, rz_deg):
+    """R = Rx @ Ry @ Rz, angles in degrees."""
+    rx, ry, rz = np.radians([rx_deg, ry_deg, rz_deg])
+    Rx = np.array([[1, 0, 0], [0, math.cos(rx), -math.sin(rx)], [0, math.sin(rx), math.cos(rx)]])
+    Ry = np.array([[math.cos(ry), 0, math.sin(ry)], [0, 1, 0], [-math.sin(ry), 0, math.cos(ry)]])
+    Rz = np.array([[math.cos(rz), -math.sin(rz), 0], [math.sin(rz), math.cos(rz), 0], [0, 0, 1]])
+    return Rx @ Ry @ Rz
+
+
+def pose(rx_deg, ry_deg, rz_deg, t):
+    M = np.eye(4)
+    M[:3, :3] = rot(rx_deg, ry_deg, rz_deg)
+    M[:3, 3] = t
+    return M
+
+
+def moved(cMo, xi, h):
+    """Pose of the object in the camera frame after the camera moved with twist xi (camera
+    frame) during h: c'Mo = c'Mc cMo = inv(expSE3(xi h)) cMo."""
+    return np.linalg.inv(exp_se3(np.asarray(xi, dtype=np.float64) * h)) @ cMo
+
+
+def plane_params(cMo):
+    """(A, B, C) with 1/Z = A x + B y + C for the plane z_o = 0 of the object frame."""
+    R, t = cMo[:3, :3], cMo[:3, 3]
+    n = R[:, 2]
+    d = float(n @ t)
+    return n[0] / d, n[1] / d, n[2] / d
+
+
+def back_project(cMo, x, y):
+    """Depth Z and object-plane coordinates (X_o, Y_o) of the rays through (x, y)."""
+    R, t = cMo[:3, :3], cMo[:3, 3]
+    n = R[:, 2]
+    # z_o = n . (s (x, y, 1) - t) = 0
+    s = (n @ t) / (n[0] * x + n[1] * y + n[2])
+    P = (s * x - t[0], s * y - t[1], s - t[2])
+    Xo = R[0, 0] * P[0] + R[1, 0] * P[1] + R[2, 0] * P[2]
+    Yo = R[0, 1] * P[0] + R[1, 1] * P[1] + R[2, 1] * P[2]
+    return s, Xo, Yo
+
+
+# --------------------------------------------------------------------------- scene
+
+
+class Texture:
+    """f(X, Y) = window(X, Y) * (c0 + Σ a_i exp(-|X - X_i|² / (2 s_i²))) on the object plane.
+
+    window = exp(-((X² + Y²) / r²)²) when `window_radius` is given (a patch that fades to 0
+    smoothly: a black surround), 1 otherwise (a texture covering the whole view).
+    """
+
+    def __init__(self, seed, n, half_x, half_y, sigma=(0.03, 0.10), c0=0.3, window_radius=None):
+        rng = np.random.default_rng(seed)
+        self.cx = rng.uniform(-half_x, half_x, n)
+        self.cy = rng.uniform(-half_y, half_y, n)
+        self.k = 1.0 / (2.0 * rng.uniform(*sigma, n) ** 2)
+        self.amp = rng.uniform(0.2, 1.0, n)
+        self.c0 = c0
+        self.window_radius = window_radius
+
+    def __call__(self, X, Y):
+        f = np.full(X.shape, self.c0)
+        for cx, cy, k, a in zip(self.cx, self.cy, self.k, self.amp):
+            f += a * np.exp(-k * ((X - cx) ** 2 + (Y - cy) ** 2))
+        if self.window_radius is not None:
+            f *= np.exp(-(((X * X + Y * Y) / self.window_radius**2) ** 2))
+        return f
+
+
+_GRID = CAM.grid()
+
+
+def render(cMo, texture):
+    Z, Xo, Yo = back_project(cMo, *_GRID)
+    assert np.all(Z > 0), "the plane must be in front of the camera"
+    return texture(Xo, Yo)
+
+
+def render_stack(cMo, texture, h=H):
+    """Image at cMo, then at +h e_j and -h e_j for j = 0..5: a (13, H, W) float64 stack."""
+    imgs = [render(cMo, texture)]
+    for j in range(6):
+        e = np.zeros(6)
+        e[j] = 1.0
+        imgs.append(render(moved(cMo, e, +h), texture))
+        imgs.append(render(moved(cMo, e, -h), texture))
+    return np.stack(imgs)
+
+
+def fd_interaction(engine, stack, h=H):
+    """(m at the pose, L_fd of shape (len(ROWS), 6)) from a stack made by render_stack."""
+    ms = engine.moments_batch(stack)
+    L = np.empty((len(ROWS), 6))
+    for j in range(6):
+        d = (ms[1 + 2 * j] - ms[2 + 2 * j]) / (2 * h)
+        L[:, j] = [d[p, q] for p, q in ROWS]
+    return ms[0], L
+
+
+def row_errors(La, Lfd):
+    """Per row: max_j |La - Lfd| / max_j |Lfd|."""
+    return np.max(np.abs(La - Lfd), axis=1) / np.max(np.abs(Lfd), axis=1)
+
+
+def report(La, Lfd, title):
+    rel = row_errors(La, Lfd)
+    lines = [f"{title}: worst row m{ROWS[int(np.argmax(rel))]} at {100 * rel.max():.3g} % (tol {100 * TOL:g} %)"]
+    for k in np.argsort(rel)[::-1][:3]:
+        j = int(np.argmax(np.abs(La[k] - Lfd[k])))
+        lines.append(
+            f"  m{ROWS[k]}: rel {100 * rel[k]:.3g} %, worst column {COLUMNS[j]}: "
+            f"analytic {La[k, j]:.6g} vs finite difference {Lfd[k, j]:.6g}\n"
+            f"    analytic  {np.array2string(La[k], precision=5)}\n"
+            f"    fin.diff. {np.array2string(Lfd[k], precision=5)}"
+        )
+    return "\n".join(lines)
+
+
+# Poses: tilted planes at ~1 m (A and B clearly non-zero).
+POSE_PATCH = pose(15.0, -18.0, 10.0, [0.02, -0.015, 1.0])
+POSE_FULL = pose(-12.0, 16.0, 25.0, [-0.03, 0.02, 1.05])
+
+# A textured patch fading to black inside the view (UWPM, information persistence).
+PATCH = Texture(seed=1, n=30, half_x=0.14, half_y=0.14, sigma=(0.03, 0.08), c0=0.5, window_radius=0.12)
+# A texture covering the whole view and beyond (content crosses the border).
+FULL = Texture(seed=2, n=60, half_x=0.6, half_y=0.5, sigma=(0.03, 0.10), c0=0.3)
+
+
+@pytest.fixture(scope="module")
+def patch_stack():
+    return render_stack(POSE_PATCH, PATCH)
+
+
+@pytest.fixture(scope="module")
+def full_stack():
+    return render_stack(POSE_FULL, FULL)
+
+
+def engine_for(weight, order):
+    """A MomentEngine that must not warn: the weights used with it vanish on the border
+    (the uniform one is used on a black surround, which the warning cannot know about)."""
+    if isinstance(weight, pm.UniformWeight):
+        return pm.MomentEngine(CAM, order, weight, warn_border=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pm.BorderLeakWarning)
+        return pm.MomentEngine(CAM, order, weight)
+
+
+def analytic_and_fd(weight, stack, cMo, engine_order):
+    engine = engine_for(weight, engine_order)
+    m, Lfd = fd_interaction(engine, stack)
+    La = pm.interaction_matrix(m, ORDER, plane_params(cMo), weight)
+    assert La.shape == Lfd.shape == (len(ROWS), 6)
+    return La, Lfd
+
+
+# --------------------------------------------------------------------------- self-checks
+
+
+def test_exp_se3_matches_power_series():
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        xi = rng.normal(size=6) * 0.7
+        X = np.zeros((4, 4))
+        X[:3, :3] = hat(xi[3:])
+        X[:3, 3] = xi[:3]
+        # scaling and squaring of the Taylor series: independent of Rodrigues
+        Y = X / 2**8
+        E, term = np.eye(4), np.eye(4)
+        for k in range(1, 20):
+            term = term @ Y / k
+            E = E + term
+        for _ in range(8):
+            E = E @ E
+        np.testing.assert_allclose(exp_se3(xi), E, atol=1e-12)
+    np.testing.assert_allclose(exp_se3(np.zeros(6)), np.eye(4))
+
+
+def test_motion_convention_is_visps_point_interaction_matrix():
+    """Moving the camera with `moved` makes a point's normalized coordinates move as the
+    classic L_x = [[-1/Z, 0, x/Z, xy, -(1+x²), y], [0, -1/Z, y/Z, 1+y², -xy, -x]]."""
+    oP = np.array([0.07, -0.05, 0.0, 1.0])
+    for cMo in (POSE_PATCH, POSE_FULL):
+        def proj(M):
+            c = M @ oP
+            return np.array([c[0] / c[2], c[1] / c[2]]), c[2]
+
+        (x, y), Z = proj(cMo)
+        Lx = np.array([
+            [-1 / Z, 0, x / Z, x * y, -(1 + x * x), y],
+            [0, -1 / Z, y / Z, 1 + y * y, -x * y, -x],
+        ])
+        Lfd = np.empty((2, 6))
+        for j in range(6):
+            e = np.zeros(6)
+            e[j] = 1.0
+            Lfd[:, j] = (proj(moved(cMo, e, H))[0] - proj(moved(cMo, e, -H))[0]) / (2 * H)
+        np.testing.assert_allclose(Lfd, Lx, atol=1e-6)
+
+
+def test_plane_parameters_match_back_projected_depth():
+    x, y = _GRID
+    for cMo in (POSE_PATCH, POSE_FULL):
+        A, B, C = plane_params(cMo)
+        Z, Xo, Yo = back_project(cMo, x, y)
+        np.testing.assert_allclose(1.0 / Z, A * x + B * y + C, rtol=1e-12)
+        # the back-projected points lie on the plane and re-project onto their pixels
+        P = cMo @ np.stack([Xo, Yo, np.zeros_like(Xo), np.ones_like(Xo)]).reshape(4, -1)
+        np.testing.assert_allclose(P[0] / P[2], x.ravel(), atol=1e-12)
+        np.testing.assert_allclose(P[1] / P[2], y.ravel(), atol=1e-12)
+        np.testing.assert_allclose(P[2], Z.ravel(), rtol=1e-12)
+        assert abs(A) > 0.1 and abs(B) > 0.1, f"the pose must be tilted, got A={A:.3g} B={B:.3g}"
+
+
+def test_rendered_constant_patch_has_the_exact_area():
+    """m00 and the centroid of a smooth constant patch on a fronto-parallel plane at depth Z:
+    ∬ exp(-(r/σ)^4) dA = π σ² √π / 2 on the plane, divided by Z² in the image."""
+    sigma, Z, tx, ty = 0.1, 1.2, 0.05, -0.03
+    tex = Texture(seed=0, n=0, half_x=1, half_y=1, c0=1.0, window_radius=sigma)
+    img = render(pose(0, 0, 0, [tx, ty, Z]), tex)
+    m = engine_for(pm.UniformWeight(), 1).moments(img)
+    area = math.pi * sigma**2 * math.sqrt(math.pi) / 2 / Z**2
+    assert m[0, 0] == pytest.approx(area, rel=1e-9)
+    assert m[1, 0] / m[0, 0] == pytest.approx(tx / Z, rel=1e-9)
+    assert m[0, 1] / m[0, 0] == pytest.approx(ty / Z, rel=1e-9)
+
+
+def test_scenes_are_as_intended(patch_stack, full_stack):
+    # the patch fades to black well inside the view in every perturbed image
+    ring = np.concatenate([patch_stack[:, 0], patch_stack[:, -1], patch_stack[:, :, 0], patch_stack[:, :, -1]], axis=1)
+    assert ring.max() < 1e-9 * patch_stack.max(), f"patch reaches the border: {ring.max():.3g}"
+    # the full texture is bright on the border, where it enters and leaves the view
+    assert full_stack[0, 0].min() > 0.25 and full_stack[0, -1].min() > 0.25
+    assert full_stack[0, :, 0].min() > 0.25 and full_stack[0, :, -1].min() > 0.25
+    # and it moves: the perturbed images differ from the central one
+    assert np.all(np.abs(full_stack[1:] - full_stack[0]).max(axis=(1, 2)) > 1e-4)
+
+
+# --------------------------------------------------------------------------- the physics
+
+
+def test_uwpm_matches_finite_differences(patch_stack):
+    """Eq. (23), uniform weight, textured patch on a black surround, tilted plane."""
+    La, Lfd = analytic_and_fd(pm.UniformWeight(), patch_stack, POSE_PATCH, ORDER + 1)
+    rel = row_errors(La, Lfd)
+    assert rel.max() <= TOL, report(La, Lfd, "UWPM, eq. (23)")
+
+
+WEIGHTED = {
+    "radial a=2500 (eq. 28)": pm.RadialWeight(a=2500.0),
+    "polynomial x^4, y^4": pm.PolynomialWeight({(4, 0): 1500.0, (0, 4): 4500.0}),
+    "polynomial radial r^2, r^4": pm.PolynomialWeight.radial([20.0, 2000.0]),
+    # not symmetric: odd and mixed terms exercise every i, j of the general closed form
+    "polynomial general": pm.PolynomialWeight(
+        {(4, 0): 1500.0, (0, 4): 4500.0, (2, 2): 800.0, (3, 0): 60.0, (1, 1): 15.0, (0, 1): -3.0, (1, 0): 4.0}
+    ),
+}
+
+
+@pytest.mark.parametrize("name", list(WEIGHTED))
+def test_weighted_moments_match_finite_differences(name, full_stack):
+    """Weights vanishing on the border, dense texture crossing the border, tilted plane."""
+    weight = WEIGHTED[name]
+    leak = weight.border_leak(CAM)
+    assert leak < 1e-6, f"{weight!r} leaks {leak:.2g} of its peak on the border"
+    La, Lfd = analytic_and_fd(weight, full_stack, POSE_FULL, ORDER + 5)
+    rel = row_errors(La, Lfd)
+    assert rel.max() <= TOL, report(La, Lfd, name)
+
+
+# --------------------------------------------------------------------------- sensitivity
+
+
+def test_check_fails_with_the_wrong_weight_formula(full_stack):
+    """The check can fail: eq. (23) (uniform) applied to radially weighted moments is far off."""
+    weight = pm.RadialWeight(a=2500.0)
+    engine = engine_for(weight, ORDER + 5)
+    m, Lfd = fd_interaction(engine, full_stack)
+    La_wrong = pm.interaction_matrix(m, ORDER, plane_params(POSE_FULL), pm.UniformWeight())
+    rel = row_errors(La_wrong, Lfd)
+    assert rel.max() > 10 * TOL, report(La_wrong, Lfd, "uniform formula on radial moments")
+    # and the ωz column, which the radial weight leaves unchanged, still agrees
+    assert np.max(np.abs(La_wrong[:, 5] - Lfd[:, 5])) <= TOL * np.max(np.abs(Lfd), axis=1).max()
+
+
+def test_check_fails_with_a_fronto_parallel_plane(patch_stack):
+    """The check sees the tilt: dropping A and B (a fronto-parallel plane at the same depth
+    of the principal ray) breaks some translational entries."""
+    A, B, C = plane_params(POSE_PATCH)
+    engine = engine_for(pm.UniformWeight(), ORDER + 1)
+    m, Lfd = fd_interaction(engine, patch_stack)
+    La_flat = pm.interaction_matrix(m, ORDER, (0.0, 0.0, C), pm.UniformWeight())
+    rel = row_errors(La_flat, Lfd)
+    assert rel.max() > 2 * TOL, report(La_flat, Lfd, "plane (0, 0, C) for a tilted plane")
+
+
+# --------------------------------------------------------------------------- known limitation
+
+
+def test_known_limitation_border_leak_of_a650(full_stack):
+    """KNOWN LIMITATION (NOTES.md, "The border assumption and the choice of a"): the paper's
+    a = 650 leaves w = 0.005 on the middle of the top and bottom edges of the default camera.
+    Eq. (28) drops the contour integral, so on a dense texture the vy and ωx entries of L[m01]
+    are off by tens of percent. This test documents it; it is not a goal to make it pass
+    within 2 %."""
+    weight = pm.RadialWeight(a=650.0)
+    # the bottom row of pixel centres is at y = 239/800 = 0.29875: w = exp(-650 y^4) = 0.0056
+    assert weight.border_leak(CAM) == pytest.approx(math.exp(-650 * (239 / 800) ** 4), rel=1e-9)
+    with pytest.warns(pm.BorderLeakWarning):
+        engine = pm.MomentEngine(CAM, ORDER + 5, weight)
+    m, Lfd = fd_interaction(engine, full_stack)
+    La = pm.interaction_matrix(m, ORDER, plane_params(POSE_FULL), weight)
+    k = ROWS.index((0, 1))
+    for j in (COLUMNS.index("vy"), COLUMNS.index("wx")):
+        rel = abs(La[k, j] - Lfd[k, j]) / abs(Lfd[k, j])
+        assert rel > 0.05, (
+            f"L[m01] {COLUMNS[j]}: analytic {La[k, j]:.6g} vs finite difference {Lfd[k, j]:.6g} "
+            f"({100 * rel:.3g} %): the border leak of a = 650 was expected to matter"
+        )

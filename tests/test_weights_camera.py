@@ -1,0 +1,129 @@
+"""Camera and weights: construction-time validation, border leak, warnings."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import photomoments as pm
+
+
+def test_default_camera_is_the_papers():
+    cam = pm.Camera.default()
+    assert (cam.width, cam.height, cam.px, cam.py, cam.u0, cam.v0) == (640, 480, 800, 800, 320, 240)
+    x0, x1, y0, y1 = cam.extent()
+    assert (x0, y0) == (-0.4, -0.3) and x1 == pytest.approx(0.4, abs=2e-3) and y1 == pytest.approx(0.3, abs=2e-3)
+    assert cam.shape == (480, 640) and cam.pixel_area == 1 / 640000
+
+
+def test_pixel_normalized_round_trip():
+    cam = pm.Camera(100, 80, 120.0, 110.0, 49.5, 40.25)
+    u = np.array([0.0, 10.5, 99.0])
+    v = np.array([0.0, 70.0, 79.0])
+    x, y = cam.pixel_to_normalized(u, v)
+    np.testing.assert_allclose(cam.normalized_to_pixel(x, y), (u, v), rtol=0, atol=1e-12)
+    assert cam.pixel_to_normalized(49.5, 40.25) == (0.0, 0.0)
+    gx, gy = cam.grid()
+    assert gx.shape == cam.shape and gx[0, 0] == x[0] and gy[-1, 0] == y[-1]
+    bx, by = cam.border()
+    assert len(bx) == 2 * (100 + 80)
+
+
+@pytest.mark.parametrize(
+    "args,exc",
+    [
+        ((0, 480, 800, 800, 320, 240), ValueError),
+        ((640.0, 480, 800, 800, 320, 240), TypeError),
+        ((640, 480, -1, 800, 320, 240), ValueError),
+        ((640, 480, 800, float("nan"), 320, 240), ValueError),
+        ((640, 480, 800, 800, float("inf"), 240), ValueError),
+        ((640, 480, 800, 800, 320, "a"), TypeError),
+        ((True, 480, 800, 800, 320, 240), TypeError),
+    ],
+)
+def test_camera_validation(args, exc):
+    with pytest.raises(exc):
+        pm.Camera(*args)
+
+
+@pytest.mark.parametrize(
+    "make,exc",
+    [
+        (lambda: pm.RadialWeight(a=-1.0), ValueError),
+        (lambda: pm.RadialWeight(a=float("nan")), ValueError),
+        (lambda: pm.RadialWeight(a=float("inf")), ValueError),
+        (lambda: pm.RadialWeight(k=0.0), ValueError),
+        (lambda: pm.RadialWeight(k=float("nan")), ValueError),
+        (lambda: pm.RadialWeight(a="650"), TypeError),
+        (lambda: pm.PolynomialWeight({(2, 0): float("nan")}), ValueError),
+        (lambda: pm.PolynomialWeight({(-1, 0): 1.0}), ValueError),
+        (lambda: pm.PolynomialWeight({(1,): 1.0}), ValueError),
+        (lambda: pm.PolynomialWeight([1.0]), TypeError),
+        (lambda: pm.WeightMap(np.full((3, 3), np.inf)), ValueError),
+        (lambda: pm.WeightMap(np.ones(3)), ValueError),
+        (lambda: pm.WeightMap(np.ones((0, 3))), ValueError),
+        (lambda: pm.WeightMap(np.array([["a"]])), TypeError),
+    ],
+)
+def test_weight_validation(make, exc):
+    with pytest.raises(exc):
+        make()
+
+
+def test_radial_border_leak_matches_notes():
+    """NOTES.md: a = 650 leaves w = 0.005 at the middle of the top/bottom edges and 6e-8 at
+    the middle of the left/right edges; 21 % of the pixels above 0.5, 55 % above 0.01."""
+    cam = pm.Camera.default()
+    w = pm.RadialWeight(a=650)
+    assert w.evaluate(0.0, -0.3) == pytest.approx(0.0052, abs=1e-4)
+    assert w.evaluate(-0.4, 0.0) == pytest.approx(6e-8, rel=0.1)
+    with pytest.warns(pm.BorderLeakWarning, match="border"):
+        border = w.border_max(cam)
+    assert border == pytest.approx(math.exp(-650 * (239 / 800) ** 4), rel=1e-12)  # bottom row, x = 0
+    assert w.coverage(cam, 0.5) == pytest.approx(0.21, abs=0.01)
+    assert w.coverage(cam, 0.01) == pytest.approx(0.55, abs=0.01)
+    assert pm.RadialWeight(a=2500).border_leak(cam) < 1e-8
+
+
+def test_engine_warns_for_leaky_weights_only():
+    cam = pm.Camera.default()
+    with pytest.warns(pm.BorderLeakWarning):
+        pm.MomentEngine(cam, 8, pm.RadialWeight(a=650))
+    with pytest.warns(pm.BorderLeakWarning, match="black surround"):
+        pm.MomentEngine(cam, 4, pm.UniformWeight())
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        pm.MomentEngine(cam, 8, pm.RadialWeight(a=2500))
+        pm.MomentEngine(cam, 8, pm.RadialWeight(a=650), warn_border=False)
+        pm.MomentEngine(cam, 4, pm.WeightMap(np.ones(cam.shape)))  # no closed form to break
+
+
+def test_vanishing_on_gives_the_requested_leak():
+    cam = pm.Camera.default()
+    for leak in (1e-3, 1e-6, 1e-12):
+        w = pm.RadialWeight.vanishing_on(cam, leak)
+        assert w.border_leak(cam) == pytest.approx(leak, rel=1e-9)
+    with pytest.raises(ValueError):
+        pm.RadialWeight.vanishing_on(cam, 2.0)
+
+
+def test_polynomial_radial_expansion():
+    w = pm.PolynomialWeight.radial([2.0, 3.0], k=1.5)
+    assert w.terms == {(2, 0): 2.0, (0, 2): 2.0, (4, 0): 3.0, (2, 2): 6.0, (0, 4): 3.0}
+    x, y = 0.3, -0.2
+    r2 = x * x + y * y
+    assert w.evaluate(x, y) == pytest.approx(1.5 * math.exp(-(2 * r2 + 3 * r2 * r2)), rel=1e-14)
+
+
+def test_weight_that_overflows_on_camera_is_an_error():
+    cam = pm.Camera.default()
+    with pytest.raises(ValueError, match="not finite"):
+        pm.MomentEngine(cam, 2, pm.PolynomialWeight({(2, 0): -1e5}))
+
+
+def test_weight_map_of_wrong_shape():
+    with pytest.raises(ValueError, match="shape"):
+        pm.MomentEngine(pm.Camera.default(), 2, pm.WeightMap(np.ones((10, 10))))
