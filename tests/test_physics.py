@@ -36,11 +36,12 @@ TOL = 0.02  # max_j |L_analytic - L_fd| <= TOL * max_j |L_fd|, row by row
 
 # Finite-difference step (metres for vx, vy, vz; radians for wx, wy, wz). At Z ~ 1 m and
 # px = 800, h = 1e-3 moves the image by ~0.8 px. Truncation error of the central difference is
-# ~ (h / l)^2 / 6 relative, l >= 3 cm being the smallest texture scale (also the scale of the
-# weight's fall-off, ~0.1 in normalized units): ~2e-4, 100x below the 2 % tolerance. Rounding:
-# the moments are float64 sums of 3e5 terms, relative error ~1e-13, divided by 2h gives ~1e-10.
-# A smaller h (1e-4) buys nothing against 2 % and a larger one (1e-2, 8 px) starts to
-# show truncation on the 3 cm blobs; 1e-3 sits comfortably between the two.
+# ~ (h / l)^2 / 6 relative, l >= 3 cm being the smallest texture scale (and the weight's
+# fall-off is no steeper): ~1e-4, 200x below the 2 % tolerance. Rounding: the moments are
+# float64 sums of 3e5 terms, relative error ~1e-13, divided by 2h: ~1e-10. Measured: the worst
+# row error falls exactly as h^2 (1.1 % at h = 1e-2, 0.011 % at 1e-3, 1e-4 % at 1e-4) down to
+# h ~ 1e-6, where rounding and the Riemann sum take over; 1e-2 (8 px) would come close to the
+# tolerance, 1e-3 leaves a wide margin on both sides.
 H = 1e-3
 
 COLUMNS = ("vx", "vy", "vz", "wx", "wy", "wz")
@@ -369,15 +370,61 @@ def test_check_fails_with_a_fronto_parallel_plane(patch_stack):
     assert rel.max() > 2 * TOL, report(La_flat, Lfd, "plane (0, 0, C) for a tilted plane")
 
 
+def test_check_fails_for_uwpm_when_content_crosses_the_border(full_stack):
+    """The check sees the information-persistence assumption: eq. (23) on the full texture
+    (bright content on the border, uniform weight) is far off."""
+    engine = engine_for(pm.UniformWeight(), ORDER + 1)
+    m, Lfd = fd_interaction(engine, full_stack)
+    La = pm.interaction_matrix(m, ORDER, plane_params(POSE_FULL), pm.UniformWeight())
+    rel = row_errors(La, Lfd)
+    assert rel.min() > 10 * TOL, report(La, Lfd, "UWPM on a texture crossing the border")
+
+
 # --------------------------------------------------------------------------- known limitation
+
+
+def gradient_moment_row_matrix(cMo, texture, weight, delta=1e-5):
+    """Eq. (15) before Green's theorem, straight from brightness constancy: at a fixed pixel
+    dI/dt = -(I_x xdot + I_y ydot), xdot = L_x v, so
+    L_pq = -Σ x^p y^q w (I_x L_x + I_y L_y) dA, with the image gradient of the analytic
+    texture (central differences of the renderer over delta in normalized coordinates) and
+    1/Z = A x + B y + C. No contour integral is dropped: it holds whatever w is on the border."""
+    x, y = _GRID
+    _, Xo, Yo = back_project(cMo, x, y)
+    I = texture(Xo, Yo)
+    Ix = (texture(*back_project(cMo, x + delta, y)[1:]) - texture(*back_project(cMo, x - delta, y)[1:])) / (2 * delta)
+    Iy = (texture(*back_project(cMo, x, y + delta)[1:]) - texture(*back_project(cMo, x, y - delta)[1:])) / (2 * delta)
+    A, B, C = plane_params(cMo)
+    iz = A * x + B * y + C
+    Lx = (-iz, 0.0, x * iz, x * y, -(1 + x * x), y)
+    Ly = (0.0, -iz, y * iz, 1 + y * y, -x * y, -x)
+    w = weight.weight_map(CAM)
+    w = np.ones_like(x) if w is None else w
+    L = np.empty((len(ROWS), 6))
+    for k, (p, q) in enumerate(ROWS):
+        xw = x**p * y**q * w * CAM.pixel_area
+        for j in range(6):
+            L[k, j] = -np.sum(xw * (Ix * Lx[j] + Iy * Ly[j]))
+    return I, L
 
 
 def test_known_limitation_border_leak_of_a650(full_stack):
     """KNOWN LIMITATION (NOTES.md, "The border assumption and the choice of a"): the paper's
-    a = 650 leaves w = 0.005 on the middle of the top and bottom edges of the default camera.
-    Eq. (28) drops the contour integral, so on a dense texture the vy and ωx entries of L[m01]
-    are off by tens of percent. This test documents it; it is not a goal to make it pass
-    within 2 %."""
+    a = 650 leaves w = 0.0056 on the middle of the bottom edge (0.0052 on the top one) of the
+    default camera. Eq. (28) drops the contour integral of Green's theorem, so on a texture
+    that crosses the border some entries are off, the vy and ωx entries of L[m01] among them.
+    This test documents it; making it pass within 2 % is not a goal (use a = 2500).
+
+    Measured here (texture FULL, POSE_FULL): L[m01] vy off by 3.1 %, ωx by 3.3 % (every other
+    entry of that row < 0.02 %), worst row m03 at 14 %. NOTES.md says "about 50 %" for vy and
+    ωx of L[m01]: that is not reproduced. The size depends on the brightness along the top and
+    bottom edges relative to the texture's gradients: the bundled texture (scenes.dense_texture,
+    rendered analytically) gives 2.7 % / 3.0 % fronto-parallel at Z = 1 m and 14 % / 13 %
+    at POSE_FULL. So the test asserts what holds robustly: those two entries exceed the 2 %
+    tolerance and are > 100x worse than with a = 2500; the a = 650 matrix fails the row check;
+    and eq. (15) with true gradient moments (no contour integral dropped) agrees with the finite
+    differences, so the error is the closed form's, not the finite differences'.
+    """
     weight = pm.RadialWeight(a=650.0)
     # the bottom row of pixel centres is at y = 239/800 = 0.29875: w = exp(-650 y^4) = 0.0056
     assert weight.border_leak(CAM) == pytest.approx(math.exp(-650 * (239 / 800) ** 4), rel=1e-9)
@@ -385,10 +432,22 @@ def test_known_limitation_border_leak_of_a650(full_stack):
         engine = pm.MomentEngine(CAM, ORDER + 5, weight)
     m, Lfd = fd_interaction(engine, full_stack)
     La = pm.interaction_matrix(m, ORDER, plane_params(POSE_FULL), weight)
+    rel = row_errors(La, Lfd)
+    assert rel.max() > 5 * TOL, report(La, Lfd, "a = 650 was expected to fail the row check")
+
+    La2500, Lfd2500 = analytic_and_fd(pm.RadialWeight(a=2500.0), full_stack, POSE_FULL, ORDER + 5)
     k = ROWS.index((0, 1))
-    for j in (COLUMNS.index("vy"), COLUMNS.index("wx")):
-        rel = abs(La[k, j] - Lfd[k, j]) / abs(Lfd[k, j])
-        assert rel > 0.05, (
-            f"L[m01] {COLUMNS[j]}: analytic {La[k, j]:.6g} vs finite difference {Lfd[k, j]:.6g} "
-            f"({100 * rel:.3g} %): the border leak of a = 650 was expected to matter"
+    for name in ("vy", "wx"):
+        j = COLUMNS.index(name)
+        err = abs(La[k, j] - Lfd[k, j]) / abs(Lfd[k, j])
+        err2500 = abs(La2500[k, j] - Lfd2500[k, j]) / abs(Lfd2500[k, j])
+        assert err > TOL and err > 100 * err2500, (
+            f"L[m01] {name}: analytic {La[k, j]:.6g} vs finite difference {Lfd[k, j]:.6g} "
+            f"({100 * err:.3g} %, {100 * err2500:.2g} % with a = 2500): the border leak of "
+            f"a = 650 was expected to matter"
         )
+
+    I, Lgrad = gradient_moment_row_matrix(POSE_FULL, FULL, weight)
+    np.testing.assert_array_equal(I, full_stack[0])
+    rel_grad = row_errors(Lgrad, Lfd)
+    assert rel_grad.max() <= TOL, report(Lgrad, Lfd, "eq. (15) with gradient moments, a = 650")
