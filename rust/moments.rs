@@ -54,7 +54,35 @@ pub struct MomentEngine {
     wp: usize,
     xpow: Vec<f64>,
     ypow: Vec<f64>,
-    weight: Option<Vec<f64>>,
+    weight: Option<WeightRows>,
+}
+
+/// The weight map with identical rows stored once: a weight even in y about a principal
+/// point on the pixel grid (radial, or any polynomial with even powers of y) needs only half
+/// the rows, so the map read in every pass stays in L2.
+struct WeightRows {
+    /// Distinct rows, `unique.len() / width` of them.
+    unique: Vec<f64>,
+    /// Image row -> distinct row.
+    index: Vec<usize>,
+}
+
+impl WeightRows {
+    fn new(map: Vec<f64>, width: usize) -> Self {
+        let mut seen: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
+        let mut unique = Vec::new();
+        let index = map
+            .chunks_exact(width)
+            .map(|row| {
+                let key: Vec<u64> = row.iter().map(|v| v.to_bits()).collect();
+                *seen.entry(key).or_insert_with(|| {
+                    unique.extend_from_slice(row);
+                    unique.len() / width - 1
+                })
+            })
+            .collect();
+        WeightRows { unique, index }
+    }
 }
 
 impl MomentEngine {
@@ -87,9 +115,10 @@ impl MomentEngine {
         let mut xpow = vec![0.0; n * wp];
         for c in 0..geom.width {
             let x = (c as f64 - geom.u0) / geom.px;
+            let (chunk, lane) = (c / PAD, c % PAD);
             let mut xp = 1.0;
             for p in 0..n {
-                xpow[p * wp + c] = xp;
+                xpow[(chunk * n + p) * PAD + lane] = xp;
                 xp *= x;
             }
         }
@@ -108,7 +137,7 @@ impl MomentEngine {
             wp,
             xpow,
             ypow,
-            weight,
+            weight: weight.map(|w| WeightRows::new(w, geom.width)),
         })
     }
 
@@ -120,8 +149,9 @@ impl MomentEngine {
         self.order
     }
 
-    pub fn weight(&self) -> Option<&[f64]> {
-        self.weight.as_deref()
+    /// Number of distinct weight-map rows stored (None for the uniform weight).
+    pub fn distinct_weight_rows(&self) -> Option<usize> {
+        self.weight.as_ref().map(|w| w.unique.len() / self.geom.width)
     }
 
     fn tables(&self) -> Tables<'_> {
@@ -131,7 +161,7 @@ impl MomentEngine {
             wp: self.wp,
             xpow: &self.xpow,
             ypow: &self.ypow,
-            weight: self.weight.as_deref(),
+            weight: self.weight.as_ref().map(|w| (w.unique.as_slice(), w.index.as_slice())),
         }
     }
 
@@ -317,6 +347,19 @@ mod tests {
         assert!(MomentEngine::new(g, MAX_ORDER + 1, None).is_err());
         assert!(MomentEngine::new(g, 2, Some(vec![1.0; 11])).is_err());
         assert!(MomentEngine::new(g, 2, Some(vec![f64::NAN; 12])).is_err());
+    }
+
+    #[test]
+    fn symmetric_weight_rows_are_stored_once() {
+        let g = Geometry { width: 16, height: 9, px: 10.0, py: 10.0, u0: 7.5, v0: 4.0 };
+        let map: Vec<f64> = (0..9)
+            .flat_map(|r| (0..16).map(move |c| 1.0 / (1.0 + ((r as f64 - 4.0).powi(2) + c as f64))))
+            .collect();
+        let e = MomentEngine::new(g, 3, Some(map.clone())).unwrap();
+        assert_eq!(e.distinct_weight_rows(), Some(5));
+        let img = pseudo_random(16 * 9, 8);
+        let m = e.moments(ImageView::from_slice(&img, 9, 16).unwrap()).unwrap();
+        assert_close(&m, &naive(&g, 3, &img, Some(&map)), 1e-14);
     }
 
     #[test]
