@@ -51,8 +51,12 @@ impl Geometry {
 pub struct MomentEngine {
     geom: Geometry,
     order: usize,
-    wp: usize,
-    xpow: Vec<f64>,
+    half: usize,
+    half_padded: usize,
+    /// Powers of the folded, centred abscissae ξ (see kernel::Tables).
+    xipow: Vec<f64>,
+    /// x* = (c* - u0) / px: x = ξ + x*.
+    x_shift: f64,
     ypow: Vec<f64>,
     weight: Option<WeightRows>,
 }
@@ -111,17 +115,21 @@ impl MomentEngine {
             }
         }
         let n = order + 1;
-        let wp = geom.width.div_ceil(PAD) * PAD;
-        let mut xpow = vec![0.0; n * wp];
-        for c in 0..geom.width {
-            let x = (c as f64 - geom.u0) / geom.px;
-            let (chunk, lane) = (c / PAD, c % PAD);
+        // Fold the columns about the image centre c* = (width - 1) / 2 (see kernel::Tables).
+        let half = geom.width.div_ceil(2);
+        let half_padded = half.div_ceil(PAD) * PAD;
+        let centre = (geom.width - 1) as f64 / 2.0;
+        let mut xipow = vec![0.0; n * half_padded];
+        for k in 0..half {
+            let xi = ((geom.width - half + k) as f64 - centre) / geom.px;
+            let (chunk, lane) = (k / PAD, k % PAD);
             let mut xp = 1.0;
             for p in 0..n {
-                xpow[(chunk * n + p) * PAD + lane] = xp;
-                xp *= x;
+                xipow[(chunk * n + p) * PAD + lane] = xp;
+                xp *= xi;
             }
         }
+        let x_shift = (centre - geom.u0) / geom.px;
         let mut ypow = vec![0.0; geom.height * n];
         for r in 0..geom.height {
             let y = (r as f64 - geom.v0) / geom.py;
@@ -134,8 +142,10 @@ impl MomentEngine {
         Ok(MomentEngine {
             geom,
             order,
-            wp,
-            xpow,
+            half,
+            half_padded,
+            xipow,
+            x_shift,
             ypow,
             weight: weight.map(|w| WeightRows::new(w, geom.width)),
         })
@@ -158,8 +168,9 @@ impl MomentEngine {
         Tables {
             n: self.order + 1,
             width: self.geom.width,
-            wp: self.wp,
-            xpow: &self.xpow,
+            half: self.half,
+            half_padded: self.half_padded,
+            xipow: &self.xipow,
             ypow: &self.ypow,
             weight: self.weight.as_ref().map(|w| (w.unique.as_slice(), w.index.as_slice())),
         }
@@ -184,6 +195,7 @@ impl MomentEngine {
         let n = self.order + 1;
         let mut m = vec![0.0; n * n];
         kernel::raw_moments(&self.tables(), img, &mut m);
+        shift_abscissa(&mut m, n, self.x_shift);
         let da = self.geom.pixel_area();
         for v in m.iter_mut() {
             *v *= da;
@@ -202,6 +214,30 @@ impl MomentEngine {
             self.check_shape(img)?;
         }
         imgs.par_iter().map(|img| self.moments(*img)).collect()
+    }
+}
+
+/// Moments in ξ to moments in x = ξ + x*: `m[p][q] = Σ_j C(p, j) x*^(p-j) m_ξ[j][q]`
+/// (binomial theorem), in place. Exact no-op when x* = 0 (u0 at the image centre).
+fn shift_abscissa(m: &mut [f64], n: usize, x_shift: f64) {
+    if x_shift == 0.0 {
+        return;
+    }
+    let mxi = m.to_vec();
+    let mut binom = vec![0.0f64; n]; // row p of Pascal's triangle
+    for p in 0..n {
+        for j in (1..=p).rev() {
+            binom[j] += binom[j - 1];
+        }
+        binom[0] = 1.0;
+        for q in 0..n - p {
+            // Horner in x*: Σ_j C(p, j) x*^(p-j) m_ξ[j][q], from j = 0 up.
+            let mut v = 0.0;
+            for j in 0..=p {
+                v = v * x_shift + binom[j] * mxi[j * n + q];
+            }
+            m[p * n + q] = v;
+        }
     }
 }
 
