@@ -31,18 +31,75 @@ const ROW_BLOCK: usize = 32;
 /// Largest power group (accumulator columns) of the micro-kernel.
 const MAX_G: usize = 9;
 
-/// What the kernel needs from the engine: tables that depend only on camera, order and weight.
+/// How columns pair up about the fold centre c*, the multiple of 1/2 nearest to u0.
 ///
-/// Columns are folded about the centre of the image, c* = (width - 1) / 2: folded column k
-/// pairs the columns `right(k) = width - half + k` and `left(k) = half - 1 - k` (the same
-/// column for k = 0 when the width is odd), whose centred abscissae are ±ξ_k exactly. The
-/// kernel returns moments in ξ = x - x*, x* = (c* - u0) / px; the engine shifts them back.
+/// Folded column k pairs `right(k) = right0 + k` and `left(k) = left0 - k`, whose abscissae
+/// are ±ξ_k exactly (ξ_k = (right(k) - c*) / px); either side may fall outside the image
+/// (then it counts as zero). When c* is a pixel column, k = 0 pairs it with itself.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Fold {
+    pub width: usize,
+    pub right0: usize,
+    pub left0: isize,
+    /// Number of folded columns.
+    pub half: usize,
+    /// Folded columns 0..both have both sides inside the image.
+    pub both: usize,
+    /// Twice the fold centre, 2 c* (an integer).
+    pub c2: i64,
+}
+
+impl Fold {
+    pub fn new(width: usize, u0: f64) -> Fold {
+        let c2 = ((2.0 * u0).round().clamp(-1.0, 2.0 * width as f64 - 1.0)) as i64;
+        let (right0, left0) = if c2 % 2 == 0 { (c2 / 2, c2 / 2) } else { ((c2 + 1) / 2, (c2 - 1) / 2) };
+        let (right0, left0) = (right0 as usize, left0 as isize);
+        let right_len = width - right0;
+        let left_len = (left0 + 1) as usize;
+        Fold {
+            width,
+            right0,
+            left0,
+            half: right_len.max(left_len),
+            both: right_len.min(left_len),
+            c2,
+        }
+    }
+
+    /// The pixel column at the fold centre, if c* is one.
+    pub fn centre_col(&self) -> Option<usize> {
+        (self.c2 % 2 == 0).then_some((self.c2 / 2) as usize)
+    }
+
+    #[inline(always)]
+    pub fn right(&self, k: usize) -> Option<usize> {
+        let c = self.right0 + k;
+        (c < self.width).then_some(c)
+    }
+
+    #[inline(always)]
+    pub fn left(&self, k: usize) -> Option<usize> {
+        let c = self.left0 - k as isize;
+        (c >= 0).then_some(c as usize)
+    }
+}
+
+/// One image row's weights in folded order (k = 0..half), or none (uniform weight).
+#[derive(Clone, Copy)]
+pub(crate) enum FoldedRow<'a> {
+    Uniform,
+    /// w(right(k)) = w(left(k)): one weight per folded column.
+    Symmetric(&'a [f64]),
+    /// w(right(k)) and w(left(k)), zero where the side is outside the image.
+    Asymmetric(&'a [f64], &'a [f64]),
+}
+
+/// What the kernel needs from the engine: tables that depend only on camera, order and weight.
 pub(crate) struct Tables<'a> {
     /// Number of powers, order + 1.
     pub n: usize,
-    /// Image width and folded width `half` = ceil(width / 2), and half padded to PAD.
-    pub width: usize,
-    pub half: usize,
+    pub fold: Fold,
+    /// `fold.half` padded to PAD.
     pub half_padded: usize,
     /// Powers of ξ_k interleaved by chunks of PAD folded columns, so that the n powers of one
     /// chunk are contiguous: `xipow[(chunk * n + p) * PAD + lane] = ξ_k^p`,
@@ -50,9 +107,8 @@ pub(crate) struct Tables<'a> {
     pub xipow: &'a [f64],
     /// `ypow[r * n + q] = y_r^q`.
     pub ypow: &'a [f64],
-    /// Distinct weight rows (row-major, `width` each) and, per image row, which of them it
-    /// uses; None for the uniform weight.
-    pub weight: Option<(&'a [f64], &'a [usize])>,
+    /// The weights of image row r in folded order.
+    pub weight_row: &'a (dyn Fn(usize) -> FoldedRow<'a> + Sync),
 }
 
 struct MomentsOp<'a, 'b, T> {
@@ -143,7 +199,7 @@ impl<T: Pixel> WithSimd for MomentsOp<'_, '_, T> {
 
         for t0 in (0..chunks).step_by(tile) {
             let t1 = (t0 + tile).min(chunks);
-            let (k0, k1) = (t0 * PAD, (t1 * PAD).min(t.half));
+            let (k0, k1) = (t0 * PAD, (t1 * PAD).min(t.fold.half));
             let len = (t1 - t0) * PAD;
             let xt = &t.xipow[t0 * n * PAD..t1 * n * PAD];
             for r0 in (0..rows).step_by(r_block) {
@@ -152,8 +208,7 @@ impl<T: Pixel> WithSimd for MomentsOp<'_, '_, T> {
                     let (sb, db) = bufs[j * 2 * tile_len..(j + 1) * 2 * tile_len].split_at_mut(tile_len);
                     if j < rb {
                         let r = r0 + j;
-                        let w = t.weight.map(|(w, idx)| &w[idx[r] * t.width..(idx[r] + 1) * t.width]);
-                        load_folded(&self.img, r, w, t.half, k0, &mut sb[..k1 - k0], &mut db[..k1 - k0]);
+                        load_folded(&self.img, r, (t.weight_row)(r), &t.fold, k0, &mut sb[..k1 - k0], &mut db[..k1 - k0]);
                         sb[k1 - k0..len].iter_mut().for_each(|v| *v = 0.0);
                         db[k1 - k0..len].iter_mut().for_each(|v| *v = 0.0);
                     } else {
@@ -209,79 +264,91 @@ impl<T: Pixel> WithSimd for MomentsOp<'_, '_, T> {
 }
 
 /// Folded columns k0..k0 + s.len() of row r: `s = b_right + b_left`, `d = b_right - b_left`
-/// with `b = w I` as f64 (`w` the full weight row, None for the uniform weight).
+/// with `b = w I` as f64 (a side outside the image counts as 0).
 #[inline(always)]
 fn load_folded<T: Pixel>(
     img: &ImageView<'_, T>,
     r: usize,
-    w: Option<&[f64]>,
-    half: usize,
+    w: FoldedRow<'_>,
+    fold: &Fold,
     k0: usize,
     s: &mut [f64],
     d: &mut [f64],
 ) {
-    let width = img.cols();
     let len = s.len();
-    let right0 = width - half + k0; // column right(k0); right(k0 + i) = right0 + i
-    let left0 = half - 1 - k0; // column left(k0); left(k0 + i) = left0 - i
-    match img.row_slice(r) {
-        Some(row) => {
-            // Blocks of 8 as fixed-size arrays, so that the conversion, the weighting and the
-            // reversal of the left block all vectorize; rchunks_exact walks the left side
-            // from the centre outwards.
-            let blocks = len / PAD;
-            let right = row[right0..right0 + blocks * PAD].chunks_exact(PAD);
-            let left = row[left0 + 1 - blocks * PAD..left0 + 1].rchunks_exact(PAD);
-            let outs = s[..blocks * PAD].chunks_exact_mut(PAD).zip(d[..blocks * PAD].chunks_exact_mut(PAD));
-            match w {
-                Some(w) => {
-                    let wr = w[right0..right0 + blocks * PAD].chunks_exact(PAD);
-                    let wl = w[left0 + 1 - blocks * PAD..left0 + 1].rchunks_exact(PAD);
-                    for ((((so, dout), ri), li), (rw, lw)) in outs.zip(right).zip(left).zip(wr.zip(wl)) {
-                        let br: [f64; PAD] = core::array::from_fn(|l| ri[l].to_f64() * rw[l]);
-                        let bl: [f64; PAD] = core::array::from_fn(|l| li[PAD - 1 - l].to_f64() * lw[PAD - 1 - l]);
-                        fold8(&br, &bl, so, dout);
-                    }
-                }
-                None => {
-                    for (((so, dout), ri), li) in outs.zip(right).zip(left) {
-                        let br: [f64; PAD] = core::array::from_fn(|l| ri[l].to_f64());
-                        let bl: [f64; PAD] = core::array::from_fn(|l| li[PAD - 1 - l].to_f64());
-                        fold8(&br, &bl, so, dout);
-                    }
+    // Folded columns k0..k0 + blocks * PAD have both sides inside the image: vectorized.
+    let blocks = match img.row_slice(r) {
+        Some(_) => fold.both.saturating_sub(k0).min(len) / PAD,
+        None => 0,
+    };
+    if let Some(row) = img.row_slice(r).filter(|_| blocks > 0) {
+        let n8 = blocks * PAD;
+        let r0 = fold.right0 + k0;
+        let l_hi = (fold.left0 - k0 as isize) as usize + 1; // one past left(k0)
+        // Fixed-size blocks of 8 so that the conversion, the weighting and the reversal of
+        // the left block vectorize; rchunks_exact walks the left side outwards.
+        let right = row[r0..r0 + n8].chunks_exact(PAD);
+        let left = row[l_hi - n8..l_hi].rchunks_exact(PAD);
+        let outs = s[..n8].chunks_exact_mut(PAD).zip(d[..n8].chunks_exact_mut(PAD));
+        match w {
+            FoldedRow::Uniform => {
+                for (((so, dout), ri), li) in outs.zip(right).zip(left) {
+                    let br: [f64; PAD] = core::array::from_fn(|l| ri[l].to_f64());
+                    let bl: [f64; PAD] = core::array::from_fn(|l| li[PAD - 1 - l].to_f64());
+                    fold8(&br, &bl, so, dout);
                 }
             }
-            for i in blocks * PAD..len {
-                let (cr, cl) = (right0 + i, left0 - i);
-                let br = row[cr].to_f64() * w.map_or(1.0, |w| w[cr]);
-                let bl = row[cl].to_f64() * w.map_or(1.0, |w| w[cl]);
-                s[i] = br + bl;
-                d[i] = br - bl;
+            FoldedRow::Symmetric(wf) => {
+                for ((((so, dout), ri), li), wk) in outs.zip(right).zip(left).zip(wf[k0..k0 + n8].chunks_exact(PAD)) {
+                    let wk: &[f64; PAD] = wk.try_into().unwrap();
+                    let br: [f64; PAD] = core::array::from_fn(|l| ri[l].to_f64() * wk[l]);
+                    let bl: [f64; PAD] = core::array::from_fn(|l| li[PAD - 1 - l].to_f64() * wk[l]);
+                    fold8(&br, &bl, so, dout);
+                }
             }
-        }
-        None => {
-            for i in 0..len {
-                let (cr, cl) = (right0 + i, left0 - i);
-                let br = img.get(r, cr).to_f64() * w.map_or(1.0, |w| w[cr]);
-                let bl = img.get(r, cl).to_f64() * w.map_or(1.0, |w| w[cl]);
-                s[i] = br + bl;
-                d[i] = br - bl;
+            FoldedRow::Asymmetric(wr, wl) => {
+                let ws = wr[k0..k0 + n8].chunks_exact(PAD).zip(wl[k0..k0 + n8].chunks_exact(PAD));
+                for ((((so, dout), ri), li), (wrk, wlk)) in outs.zip(right).zip(left).zip(ws) {
+                    let br: [f64; PAD] = core::array::from_fn(|l| ri[l].to_f64() * wrk[l]);
+                    let bl: [f64; PAD] = core::array::from_fn(|l| li[PAD - 1 - l].to_f64() * wlk[l]);
+                    fold8(&br, &bl, so, dout);
+                }
             }
         }
     }
-    // Odd width: folded column 0 is the centre column alone (ξ = 0), counted once.
-    if width % 2 == 1 && k0 == 0 && len > 0 {
-        let c = half - 1;
-        s[0] = img.get(r, c).to_f64() * w.map_or(1.0, |w| w[c]);
+    // The rest (one side missing, a partial block, or a strided row), one at a time.
+    for i in blocks * PAD..len {
+        let k = k0 + i;
+        let ir = fold.right(k).map_or(0.0, |c| img.get(r, c).to_f64());
+        let il = fold.left(k).map_or(0.0, |c| img.get(r, c).to_f64());
+        let (br, bl) = match w {
+            FoldedRow::Uniform => (ir, il),
+            FoldedRow::Symmetric(wf) => (ir * wf[k], il * wf[k]),
+            FoldedRow::Asymmetric(wr, wl) => (ir * wr[k], il * wl[k]),
+        };
+        s[i] = br + bl;
+        d[i] = br - bl;
+    }
+    // A fold centre on a pixel column: folded column 0 is that column alone (ξ = 0).
+    if let (Some(c), 0, true) = (fold.centre_col(), k0, len > 0) {
+        let wc = match w {
+            FoldedRow::Uniform => 1.0,
+            FoldedRow::Symmetric(wf) => wf[0],
+            FoldedRow::Asymmetric(wr, _) => wr[0],
+        };
+        s[0] = img.get(r, c).to_f64() * wc;
         d[0] = 0.0;
     }
 }
 
+/// `s = br + bl`, `d = br - bl`.
 #[inline(always)]
 fn fold8(br: &[f64; PAD], bl: &[f64; PAD], s: &mut [f64], d: &mut [f64]) {
-    for ((s, d), (r, l)) in s.iter_mut().zip(d.iter_mut()).zip(br.iter().zip(bl)) {
-        *s = r + l;
-        *d = r - l;
+    let s: &mut [f64; PAD] = s.try_into().unwrap();
+    let d: &mut [f64; PAD] = d.try_into().unwrap();
+    for l in 0..PAD {
+        s[l] = br[l] + bl[l];
+        d[l] = br[l] - bl[l];
     }
 }
 

@@ -3,7 +3,7 @@
 
 use crate::error::Error;
 use crate::image::{ImageView, Pixel};
-use crate::kernel::{self, Tables, PAD};
+use crate::kernel::{self, Fold, FoldedRow, Tables, PAD};
 use rayon::prelude::*;
 
 /// Highest moment order the engine computes (x^p stays far from overflow for any sane camera).
@@ -51,41 +51,64 @@ impl Geometry {
 pub struct MomentEngine {
     geom: Geometry,
     order: usize,
-    half: usize,
+    fold: Fold,
     half_padded: usize,
     /// Powers of the folded, centred abscissae ξ (see kernel::Tables).
     xipow: Vec<f64>,
     /// x* = (c* - u0) / px: x = ξ + x*.
     x_shift: f64,
     ypow: Vec<f64>,
-    weight: Option<WeightRows>,
+    weight: Option<FoldedWeight>,
 }
 
-/// The weight map with identical rows stored once: a weight even in y about a principal
-/// point on the pixel grid (radial, or any polynomial with even powers of y) needs only half
-/// the rows, so the map read in every pass stays in L2.
-struct WeightRows {
-    /// Distinct rows, `unique.len() / width` of them.
-    unique: Vec<f64>,
+/// The weight map in folded column order (see kernel::Fold), with identical rows stored once:
+/// a weight even in y about a principal point on the pixel grid (radial, or any polynomial
+/// with even powers of y) needs half the rows, and one even in x about the fold centre one
+/// value per folded column, so the map read in every pass stays in L2.
+struct FoldedWeight {
+    /// Distinct rows, `half` values each (twice that, right then left, if asymmetric).
+    rows: Vec<f64>,
+    symmetric: bool,
     /// Image row -> distinct row.
     index: Vec<usize>,
 }
 
-impl WeightRows {
-    fn new(map: Vec<f64>, width: usize) -> Self {
+impl FoldedWeight {
+    fn new(map: &[f64], fold: &Fold) -> Self {
+        let width = fold.width;
+        let symmetric = map.chunks_exact(width).all(|row| {
+            (0..fold.both).all(|k| row[fold.right(k).unwrap()] == row[fold.left(k).unwrap()])
+        });
         let mut seen: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
-        let mut unique = Vec::new();
+        let mut rows = Vec::new();
         let index = map
             .chunks_exact(width)
             .map(|row| {
                 let key: Vec<u64> = row.iter().map(|v| v.to_bits()).collect();
+                let next = seen.len();
                 *seen.entry(key).or_insert_with(|| {
-                    unique.extend_from_slice(row);
-                    unique.len() / width - 1
+                    let side = |c: Option<usize>| c.map_or(0.0, |c| row[c]);
+                    if symmetric {
+                        rows.extend((0..fold.half).map(|k| side(fold.right(k).or(fold.left(k)))));
+                    } else {
+                        rows.extend((0..fold.half).map(|k| side(fold.right(k))));
+                        rows.extend((0..fold.half).map(|k| side(fold.left(k))));
+                    }
+                    next
                 })
             })
             .collect();
-        WeightRows { unique, index }
+        FoldedWeight { rows, symmetric, index }
+    }
+
+    fn row(&self, r: usize, half: usize) -> FoldedRow<'_> {
+        let u = self.index[r];
+        if self.symmetric {
+            FoldedRow::Symmetric(&self.rows[u * half..(u + 1) * half])
+        } else {
+            let base = u * 2 * half;
+            FoldedRow::Asymmetric(&self.rows[base..base + half], &self.rows[base + half..base + 2 * half])
+        }
     }
 }
 
@@ -115,13 +138,12 @@ impl MomentEngine {
             }
         }
         let n = order + 1;
-        // Fold the columns about the image centre c* = (width - 1) / 2 (see kernel::Tables).
-        let half = geom.width.div_ceil(2);
-        let half_padded = half.div_ceil(PAD) * PAD;
-        let centre = (geom.width - 1) as f64 / 2.0;
+        // Fold the columns about c*, the multiple of 1/2 nearest to u0 (see kernel::Fold).
+        let fold = Fold::new(geom.width, geom.u0);
+        let half_padded = fold.half.div_ceil(PAD) * PAD;
         let mut xipow = vec![0.0; n * half_padded];
-        for k in 0..half {
-            let xi = ((geom.width - half + k) as f64 - centre) / geom.px;
+        for k in 0..fold.half {
+            let xi = ((2 * (fold.right0 + k) as i64 - fold.c2) as f64 / 2.0) / geom.px;
             let (chunk, lane) = (k / PAD, k % PAD);
             let mut xp = 1.0;
             for p in 0..n {
@@ -129,7 +151,7 @@ impl MomentEngine {
                 xp *= xi;
             }
         }
-        let x_shift = (centre - geom.u0) / geom.px;
+        let x_shift = (fold.c2 as f64 / 2.0 - geom.u0) / geom.px;
         let mut ypow = vec![0.0; geom.height * n];
         for r in 0..geom.height {
             let y = (r as f64 - geom.v0) / geom.py;
@@ -142,12 +164,12 @@ impl MomentEngine {
         Ok(MomentEngine {
             geom,
             order,
-            half,
+            fold,
             half_padded,
             xipow,
             x_shift,
             ypow,
-            weight: weight.map(|w| WeightRows::new(w, geom.width)),
+            weight: weight.map(|w| FoldedWeight::new(&w, &fold)),
         })
     }
 
@@ -161,19 +183,33 @@ impl MomentEngine {
 
     /// Number of distinct weight-map rows stored (None for the uniform weight).
     pub fn distinct_weight_rows(&self) -> Option<usize> {
-        self.weight.as_ref().map(|w| w.unique.len() / self.geom.width)
+        self.weight.as_ref().map(|w| {
+            let per_row = if w.symmetric { self.fold.half } else { 2 * self.fold.half };
+            w.rows.len() / per_row
+        })
     }
 
-    fn tables(&self) -> Tables<'_> {
-        Tables {
+    /// Whether the weight is stored once per folded column (even in x about the fold centre).
+    pub fn weight_is_folded_symmetric(&self) -> Option<bool> {
+        self.weight.as_ref().map(|w| w.symmetric)
+    }
+
+    /// Moments of `img` in ξ (see kernel::Fold), un-scaled: the kernel's part.
+    fn raw<T: Pixel>(&self, img: ImageView<'_, T>, m: &mut [f64]) {
+        let half = self.fold.half;
+        let weight_row = |r: usize| match &self.weight {
+            None => FoldedRow::Uniform,
+            Some(w) => w.row(r, half),
+        };
+        let tables = Tables {
             n: self.order + 1,
-            width: self.geom.width,
-            half: self.half,
+            fold: self.fold,
             half_padded: self.half_padded,
             xipow: &self.xipow,
             ypow: &self.ypow,
-            weight: self.weight.as_ref().map(|w| (w.unique.as_slice(), w.index.as_slice())),
-        }
+            weight_row: &weight_row,
+        };
+        kernel::raw_moments(&tables, img, m);
     }
 
     fn check_shape<T: Pixel>(&self, img: &ImageView<'_, T>) -> Result<(), Error> {
@@ -194,7 +230,7 @@ impl MomentEngine {
         self.check_shape(&img)?;
         let n = self.order + 1;
         let mut m = vec![0.0; n * n];
-        kernel::raw_moments(&self.tables(), img, &mut m);
+        self.raw(img, &mut m);
         shift_abscissa(&mut m, n, self.x_shift);
         let da = self.geom.pixel_area();
         for v in m.iter_mut() {
