@@ -1,1 +1,66 @@
-fn main(){}
+//! Criterion benchmarks of the Rust kernel alone (no Python): `cargo bench`.
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use photomoments::{interaction_matrix, GradientTerm, Geometry, ImageView, MomentEngine};
+use std::hint::black_box;
+
+fn geometry(width: usize, height: usize) -> Geometry {
+    let f = 800.0 * width as f64 / 640.0;
+    Geometry { width, height, px: f, py: f, u0: width as f64 / 2.0, v0: height as f64 / 2.0 }
+}
+
+fn radial_map(g: &Geometry, a: f64) -> Vec<f64> {
+    (0..g.height)
+        .flat_map(|r| {
+            (0..g.width).map(move |c| {
+                let x = (c as f64 - g.u0) / g.px;
+                let y = (r as f64 - g.v0) / g.py;
+                (-a * (x * x + y * y).powi(2)).exp()
+            })
+        })
+        .collect()
+}
+
+fn image_u8(g: &Geometry) -> Vec<u8> {
+    (0..g.width * g.height).map(|k| ((k * 7919) % 251) as u8).collect()
+}
+
+fn moments(c: &mut Criterion) {
+    let mut group = c.benchmark_group("moments");
+    for &(w, h) in &[(640usize, 480usize), (1920, 1080)] {
+        let g = geometry(w, h);
+        let img = image_u8(&g);
+        let imgf: Vec<f32> = img.iter().map(|&v| v as f32).collect();
+        group.throughput(Throughput::Elements((w * h) as u64));
+        for order in [3usize, 8] {
+            for (wname, weight) in [("uniform", None), ("radial", Some(radial_map(&g, 650.0)))] {
+                let e = MomentEngine::new(g, order, weight).unwrap();
+                let id = format!("{w}x{h}/order{order}/{wname}");
+                group.bench_function(BenchmarkId::new("u8", &id), |b| {
+                    b.iter(|| e.moments(ImageView::from_slice(black_box(&img), h, w).unwrap()).unwrap())
+                });
+                group.bench_function(BenchmarkId::new("f32", &id), |b| {
+                    b.iter(|| e.moments(ImageView::from_slice(black_box(&imgf), h, w).unwrap()).unwrap())
+                });
+            }
+        }
+    }
+    group.finish();
+}
+
+fn interaction(c: &mut Criterion) {
+    let g = geometry(640, 480);
+    let e = MomentEngine::new(g, 8, Some(radial_map(&g, 650.0))).unwrap();
+    let m = e.moments(ImageView::from_slice(&image_u8(&g), 480, 640).unwrap()).unwrap();
+    let a = 650.0;
+    let radial = [
+        GradientTerm { i: 4, j: 0, c: a },
+        GradientTerm { i: 2, j: 2, c: 2.0 * a },
+        GradientTerm { i: 0, j: 4, c: a },
+    ];
+    c.bench_function("interaction_matrix/order3/radial", |b| {
+        b.iter(|| interaction_matrix(black_box(&m), 9, 3, [0.0, 0.0, 1.0], &radial).unwrap())
+    });
+}
+
+criterion_group!(benches, moments, interaction);
+criterion_main!(benches);

@@ -27,13 +27,13 @@ def _moments_command(args: argparse.Namespace) -> int:
           f"normalized extent x [{cam.extent()[0]:.3f}, {cam.extent()[1]:.3f}] "
           f"y [{cam.extent()[2]:.3f}, {cam.extent()[3]:.3f}]  kernel: {simd_level()}")
     print()
-    print(f"{'weight':<28} {'border max':>11} {'w>0.5':>7} {'w>0.01':>7}")
+    print(f"{'weight':<30} {'border max':>11} {'w>0.5':>7} {'w>0.01':>7}")
     for wt in weights:
-        print(f"{wt!r:<28} {wt.border_max(cam, warn=False):>11.3g} "
+        print(f"{wt!r:<30} {wt.border_max(cam, warn=False):>11.3g} "
               f"{100 * wt.coverage(cam, 0.5):>6.1f}% {100 * wt.coverage(cam, 0.01):>6.1f}%")
     print()
     idx = moment_indices(args.order)
-    header = f"{'m_pq':<6}" + "".join(f"{repr(wt):>28}" for wt in weights)
+    header = f"{'m_pq':<6}" + "".join(f"{repr(wt):>30}" for wt in weights)
     print(header)
     cols = []
     with warnings.catch_warnings():
@@ -41,7 +41,7 @@ def _moments_command(args: argparse.Namespace) -> int:
         for wt in weights:
             cols.append(MomentEngine(cam, args.order, wt).moments(img))
     for p, q in idx:
-        print(f"m{p}{q:<4}" + "".join(f"{m[p, q]:>28.10g}" for m in cols))
+        print(f"m{p}{q:<4}" + "".join(f"{m[p, q]:>30.10g}" for m in cols))
     leak = weights[1].border_leak(cam)
     print()
     print(f"{weights[1]!r} leaves {leak:.2g} of its peak on the border: its closed-form "
