@@ -10,10 +10,14 @@ Pipeline, one module per step:
     weights      UniformWeight (UWPM), RadialWeight (WPM), PolynomialWeight, WeightMap
     moments      MomentEngine: all moments up to an order in one pass (Rust, SIMD)
     interaction  interaction_matrix: eqs. (23) and (28), assembled in Rust
+    features     SCARA (eq. 33) and 6-dof (eq. 44) features with exact Jacobians
+    control      Servo: the control law of eq. (31)
+    sim          the planar homography simulator of the robot camera
 """
 
-from . import _core
+from . import _core, sim
 from .camera import Camera
+from .control import Servo, Step
 from .image import bundled_image, load_image
 from .interaction import interaction_matrix
 from .moments import MomentEngine, moment_indices
@@ -42,6 +46,8 @@ __all__ = [
     "Camera",
     "ClosedFormError",
     "MomentEngine",
+    "Servo",
+    "Step",
     "PolynomialWeight",
     "RadialWeight",
     "UniformWeight",
@@ -51,5 +57,6 @@ __all__ = [
     "interaction_matrix",
     "load_image",
     "moment_indices",
+    "sim",
     "simd_level",
 ]

@@ -1,0 +1,124 @@
+"""The control law of eq. (31), v = -λ L̂⁻¹ (s - s*), kept apart from the features (ViSP's
+vpServo): a `Servo` object a robot loop calls once per image.
+
+    servo = pm.Servo(camera, desired_image, features="wpm6", depth=Z_star,
+                     interaction="desired", gain=1.0)
+    step = servo.step(image)             # step.velocity (6,), step.error, step.status
+
+Features: "wpm6", "wpm4" (radial weight, default a = 650), "uwpm6", "uwpm4" (uniform weight);
+6 dof (eq. 44) or SCARA (vx, vy, vz, ωz) (eq. 33). L̂ is L_s(s(t), Ẑ) ("current"),
+L_s(s*, Ẑ*) ("desired") or their mean ("mean"), with Ẑ the plane passed to `step` or the
+constant (0, 0, 1/Z*). No NaN or infinite velocity ever leaves `step`: a lost target, a
+singular L̂ or a non-finite value gives an explicit status and a zero velocity.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .camera import Camera
+from .features import scara_features, six_dof_features, wrap_alpha
+from .interaction import _plane, interaction_matrix
+from .moments import MomentEngine
+from .weights import RadialWeight, UniformWeight, Weight
+
+FEATURE_SETS = ("wpm6", "wpm4", "uwpm6", "uwpm4")
+INTERACTIONS = ("current", "desired", "mean")
+SCARA_DOF = [0, 1, 2, 5]  # vx, vy, vz, ωz
+
+#: Largest condition number of L̂ accepted before the status "singular".
+MAX_CONDITION = 1e12
+
+
+@dataclass(frozen=True)
+class Step:
+    """One control step: the camera velocity (6,), the feature error s - s* (α wrapped), its
+    norm, and a status: "ok", "lost" (nothing in view), "singular" (L̂ not invertible) or
+    "non-finite"."""
+
+    velocity: np.ndarray
+    error: np.ndarray
+    error_norm: float
+    status: str
+    features: np.ndarray
+
+
+class Servo:
+    """Visual servoing on photometric moments (eq. 31)."""
+
+    def __init__(self, camera: Camera, desired_image, features: str = "wpm6", weight: Weight | None = None,
+                 depth: float = 1.0, interaction: str = "desired", gain: float = 1.0,
+                 desired_plane=None, adaptive_gain: tuple[float, float, float] | None = None):
+        if features not in FEATURE_SETS:
+            raise ValueError(f"unknown features {features!r}: choose one of {', '.join(FEATURE_SETS)}")
+        if interaction not in INTERACTIONS:
+            raise ValueError(f"unknown interaction {interaction!r}: choose one of {', '.join(INTERACTIONS)}")
+        if not (isinstance(depth, (int, float)) and math.isfinite(depth) and depth > 0):
+            raise ValueError(f"depth (Z*) must be finite and > 0, got {depth!r}")
+        if not (isinstance(gain, (int, float)) and math.isfinite(gain) and gain > 0):
+            raise ValueError(f"gain must be finite and > 0, got {gain!r}")
+        if weight is None:
+            weight = RadialWeight(a=650.0) if features.startswith("wpm") else UniformWeight()
+        self.camera = camera
+        self.kind = features
+        self.six_dof = features.endswith("6")
+        self.weight = weight
+        self.depth = float(depth)
+        self.interaction = interaction
+        self.gain = float(gain)
+        self.adaptive_gain = adaptive_gain
+        self.engine = MomentEngine(camera, 3 + (1 if not weight.polynomial_terms() else 1 + _degree(weight)), weight)
+        self.default_plane = (0.0, 0.0, 1.0 / self.depth)
+        m_star = self.engine.moments(desired_image)
+        if not (m_star[0, 0] > 0):
+            raise ValueError("the desired image has nothing in view (m00 <= 0)")
+        self.m00_star = float(m_star[0, 0])
+        self._features = six_dof_features if self.six_dof else scara_features
+        f_star = self._features(m_star, self.m00_star, self.depth)
+        self.s_star = f_star.s
+        plane_star = self.default_plane if desired_plane is None else _plane(desired_plane)
+        self.L_star = f_star.ds_dm @ interaction_matrix(m_star, 3, plane_star, weight)
+
+    def _gain(self, norm: float) -> float:
+        if self.adaptive_gain is None:
+            return self.gain
+        lam0, lam_inf, slope = self.adaptive_gain  # ViSP's vpAdaptiveGain
+        return (lam0 - lam_inf) * math.exp(-slope * norm / (lam0 - lam_inf)) + lam_inf
+
+    def step(self, image, plane=None) -> Step:
+        """The velocity for the current image; `plane` = (A, B, C) of the scene now (for
+        interaction="current" or "mean"; default the constant (0, 0, 1/Z*))."""
+        k = len(self.s_star)
+        zero = np.zeros(6)
+        m = self.engine.moments(image)  # raises ValueError on bad input (shape, dtype, NaN)
+        if not (m[0, 0] > 1e-12 * self.m00_star):
+            return Step(zero, np.full(k, np.nan), math.inf, "lost", np.full(k, np.nan))
+        f = self._features(m, self.m00_star, self.depth)
+        e = f.s - self.s_star
+        e[-1] = wrap_alpha(e[-1])
+        if self.interaction == "desired":
+            L = self.L_star
+        else:
+            pl = self.default_plane if plane is None else _plane(plane)
+            Lc = f.ds_dm @ interaction_matrix(m, 3, pl, self.weight)
+            L = Lc if self.interaction == "current" else 0.5 * (Lc + self.L_star)
+        cols = slice(None) if self.six_dof else SCARA_DOF
+        Lr = L[:, cols]
+        norm = float(np.linalg.norm(e))
+        if not (np.all(np.isfinite(Lr)) and np.all(np.isfinite(e))):
+            return Step(zero, e, norm, "non-finite", f.s)
+        if np.linalg.cond(Lr) > MAX_CONDITION:
+            return Step(zero, e, norm, "singular", f.s)
+        vr = -self._gain(norm) * np.linalg.solve(Lr, e)
+        if not np.all(np.isfinite(vr)):
+            return Step(zero, e, norm, "non-finite", f.s)
+        v = np.zeros(6)
+        v[cols] = vr
+        return Step(v, e, norm, "ok", f.s)
+
+
+def _degree(weight: Weight) -> int:
+    return max((i + j for i, j, _ in weight.polynomial_terms()), default=0)
