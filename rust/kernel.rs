@@ -47,10 +47,20 @@ pub(crate) struct Fold {
     pub both: usize,
     /// Twice the fold centre, 2 c* (an integer).
     pub c2: i64,
+    /// False for images narrower than MIN_FOLD_WIDTH: every column then stands alone on the
+    /// right side at its own abscissa, and no shift back is needed. (Folding a 1- or 2-column
+    /// image about a half-pixel next to u0 would make the shift lose digits at high orders.)
+    pub folded: bool,
 }
+
+/// Narrower images are not folded.
+pub(crate) const MIN_FOLD_WIDTH: usize = 8;
 
 impl Fold {
     pub fn new(width: usize, u0: f64) -> Fold {
+        if width < MIN_FOLD_WIDTH {
+            return Fold { width, right0: 0, left0: -1, half: width, both: 0, c2: 0, folded: false };
+        }
         let c2 = ((2.0 * u0).round().clamp(-1.0, 2.0 * width as f64 - 1.0)) as i64;
         let (right0, left0) = if c2 % 2 == 0 { (c2 / 2, c2 / 2) } else { ((c2 + 1) / 2, (c2 - 1) / 2) };
         let (right0, left0) = (right0 as usize, left0 as isize);
@@ -63,12 +73,13 @@ impl Fold {
             half: right_len.max(left_len),
             both: right_len.min(left_len),
             c2,
+            folded: true,
         }
     }
 
     /// The pixel column at the fold centre, if c* is one.
     pub fn centre_col(&self) -> Option<usize> {
-        (self.c2 % 2 == 0).then_some((self.c2 / 2) as usize)
+        (self.folded && self.c2 % 2 == 0).then_some((self.c2 / 2) as usize)
     }
 
     #[inline(always)]

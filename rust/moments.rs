@@ -143,7 +143,11 @@ impl MomentEngine {
         let half_padded = fold.half.div_ceil(PAD) * PAD;
         let mut xipow = vec![0.0; n * half_padded];
         for k in 0..fold.half {
-            let xi = ((2 * (fold.right0 + k) as i64 - fold.c2) as f64 / 2.0) / geom.px;
+            let xi = if fold.folded {
+                ((2 * (fold.right0 + k) as i64 - fold.c2) as f64 / 2.0) / geom.px
+            } else {
+                ((fold.right0 + k) as f64 - geom.u0) / geom.px
+            };
             let (chunk, lane) = (k / PAD, k % PAD);
             let mut xp = 1.0;
             for p in 0..n {
@@ -151,7 +155,7 @@ impl MomentEngine {
                 xp *= xi;
             }
         }
-        let x_shift = (fold.c2 as f64 / 2.0 - geom.u0) / geom.px;
+        let x_shift = if fold.folded { (fold.c2 as f64 / 2.0 - geom.u0) / geom.px } else { 0.0 };
         let mut ypow = vec![0.0; geom.height * n];
         for r in 0..geom.height {
             let y = (r as f64 - geom.v0) / geom.py;
@@ -419,6 +423,23 @@ mod tests {
         assert!(MomentEngine::new(g, MAX_ORDER + 1, None).is_err());
         assert!(MomentEngine::new(g, 2, Some(vec![1.0; 11])).is_err());
         assert!(MomentEngine::new(g, 2, Some(vec![f64::NAN; 12])).is_err());
+    }
+
+    #[test]
+    fn narrow_images_keep_full_precision_at_high_order() {
+        // Width 1 and 2 with u0 a quarter pixel off the half-pixel grid: folding and shifting
+        // back would lose digits (3^p); narrow images are not folded.
+        for (w, u0) in [(1usize, 0.25), (1, -0.25), (2, 0.75), (3, 1.25), (7, 2.75)] {
+            let g = Geometry { width: w, height: 3, px: 2.0, py: 3.0, u0, v0: 1.0 };
+            let img = pseudo_random(w * 3, 4);
+            let e = MomentEngine::new(g, 20, None).unwrap();
+            let m = e.moments(ImageView::from_slice(&img, 3, w).unwrap()).unwrap();
+            let want = naive(&g, 20, &img, None);
+            for p in 0..=20 {
+                let (a, b) = (m[p * 21], want[p * 21]);
+                assert!((a - b).abs() <= 1e-13 * b.abs().max(1e-300), "w={w} u0={u0} m{p}0: {a} vs {b}");
+            }
+        }
     }
 
     #[test]

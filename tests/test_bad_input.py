@@ -58,6 +58,11 @@ def test_bad_images(engine, image, exc, match):
         engine.moments(image)
 
 
+def test_masked_arrays_are_refused(engine):
+    with pytest.raises(TypeError, match="masked"):
+        engine.moments(np.ma.masked_array(np.ones((24, 32)), mask=np.zeros((24, 32), bool)))
+
+
 def test_big_endian_is_converted(engine):
     img = np.random.default_rng(0).random((24, 32))
     np.testing.assert_array_equal(engine.moments(img.astype(">f8")), engine.moments(img))

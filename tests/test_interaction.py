@@ -132,6 +132,7 @@ def test_interaction_order_of_engine():
     assert pm.MomentEngine(cam, 8, pm.RadialWeight(a=2500)).interaction_order == 3
     assert pm.MomentEngine(cam, 4, pm.UniformWeight(), warn_border=False).interaction_order == 3
     assert pm.MomentEngine(cam, 4, pm.WeightMap(np.ones(cam.shape))).interaction_order == -1
+    assert pm.MomentEngine(cam, 2, pm.RadialWeight(a=2500)).interaction_order == -1
 
 
 def test_weight_map_has_no_closed_form():

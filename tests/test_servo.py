@@ -99,5 +99,9 @@ def test_bad_images_give_status_or_value_error():
         Servo(cam, desired, features="sift")
     with pytest.raises(ValueError, match="unknown interaction"):
         Servo(cam, desired, interaction="best")
+    for bad in [(1.0, 1.0, 5.0), (1.0, 2.0, 5.0), (1.0, 0.5), (1.0, 0.5, float("nan")), "fast"]:
+        with pytest.raises(ValueError, match="adaptive_gain"):
+            Servo(cam, desired, adaptive_gain=bad)
+    assert Servo(cam, desired, adaptive_gain=(4.0, 0.4, 30.0)).step(desired).status == "ok"
     with pytest.raises(ValueError, match="nothing in view"):
         Servo(cam, np.zeros(cam.shape), features="uwpm4")

@@ -60,6 +60,16 @@ class Servo:
             raise ValueError(f"depth (Z*) must be finite and > 0, got {depth!r}")
         if not (isinstance(gain, (int, float)) and math.isfinite(gain) and gain > 0):
             raise ValueError(f"gain must be finite and > 0, got {gain!r}")
+        if adaptive_gain is not None:
+            try:
+                lam0, lam_inf, slope = (float(g) for g in adaptive_gain)
+            except (TypeError, ValueError):
+                raise ValueError(f"adaptive_gain must be (λ(0), λ(∞), slope at 0), got {adaptive_gain!r}") from None
+            if not (all(math.isfinite(g) for g in (lam0, lam_inf, slope)) and lam0 > lam_inf > 0 and slope > 0):
+                raise ValueError(
+                    f"adaptive_gain needs finite λ(0) > λ(∞) > 0 and a slope > 0, got {adaptive_gain!r}"
+                )
+            adaptive_gain = (lam0, lam_inf, slope)
         if weight is None:
             weight = RadialWeight(a=650.0) if features.startswith("wpm") else UniformWeight()
         self.camera = camera

@@ -29,6 +29,11 @@ def _dtype_ok(a: np.ndarray) -> np.ndarray:
 
 def as_image(image, camera: Camera, name: str = "image") -> np.ndarray:
     """`image` as a 2-D array of a supported dtype and of the camera's shape, or an error."""
+    if isinstance(image, np.ma.MaskedArray):
+        raise TypeError(
+            f"{name} is a masked array: its mask would be ignored; pass image.filled(0), or "
+            f"express the mask as a WeightMap"
+        )
     if not isinstance(image, np.ndarray):
         image = np.asarray(image)
     if image.ndim == 3 and image.shape[-1] in (3, 4):

@@ -73,7 +73,7 @@ class MomentEngine:
         uniform weight, order - 5 for the radial one); -1 if none."""
         if not self.weight.closed_form:
             return -1
-        return self.order - (_core.required_order(0, self.weight.polynomial_terms()))
+        return max(-1, self.order - _core.required_order(0, self.weight.polynomial_terms()))
 
     def moments(self, image) -> np.ndarray:
         """Moments of one image: a float64 array m of shape (order+1, order+1),
