@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _core
 from .camera import Camera
 from .features import scara_features, six_dof_features, wrap_alpha
 from .interaction import _plane, interaction_matrix
@@ -80,7 +81,8 @@ class Servo:
         self.interaction = interaction
         self.gain = float(gain)
         self.adaptive_gain = adaptive_gain
-        self.engine = MomentEngine(camera, 3 + (1 if not weight.polynomial_terms() else 1 + _degree(weight)), weight)
+        # Moments up to the order that L_m of the order-3 moments reads (4 for UWPM, 8 for WPM).
+        self.engine = MomentEngine(camera, _core.required_order(3, weight.polynomial_terms()), weight)
         self.default_plane = (0.0, 0.0, 1.0 / self.depth)
         m_star = self.engine.moments(desired_image)
         if not (m_star[0, 0] > 0):
@@ -128,7 +130,3 @@ class Servo:
         v = np.zeros(6)
         v[cols] = vr
         return Step(v, e, norm, "ok", f.s)
-
-
-def _degree(weight: Weight) -> int:
-    return max((i + j for i, j, _ in weight.polynomial_terms()), default=0)
