@@ -7,11 +7,14 @@
 //! * [`interaction`] assembles the interaction matrices of the moments, eq. (15) with the
 //!   closed-form image-gradient moments of eqs. (22) and (27), for any weight
 //!   `w = K exp(-P(x, y))` with a polynomial `P` (uniform: `P = 0`; radial: `P = a (x²+y²)²`).
+//! * [`features`] builds the visual features of eqs. (33) and (44) with exact Jacobians
+//!   (forward-mode dual numbers).
 //! * `python` (feature `python`) is the pyo3 binding, built by maturin into `photomoments._core`.
 //!
 //! Nothing here panics on user input: every entry point validates and returns [`Error`].
 
 pub mod error;
+pub mod features;
 pub mod image;
 pub mod interaction;
 pub mod kernel;
@@ -21,6 +24,7 @@ pub mod moments;
 mod python;
 
 pub use error::Error;
+pub use features::{features, FeatureSet, Features};
 pub use image::{ImageView, Pixel};
 pub use interaction::{interaction_matrix, moment_indices, required_order, GradientTerm};
 pub use moments::{Geometry, MomentEngine, MAX_ORDER};

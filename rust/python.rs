@@ -5,12 +5,13 @@
 //! core error into a Python exception. The signatures are mirrored in `_core.pyi`.
 
 use crate::error::Error;
+use crate::features::{FeatureSet, NM};
 use crate::image::{ImageView, Pixel};
 use crate::interaction::{self, GradientTerm};
 use crate::moments::{Geometry, MomentEngine};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{
-    Element, IntoPyArray, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3,
+    Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -219,6 +220,32 @@ fn py_interaction_matrix<'py>(
         .into_pyarray(py))
 }
 
+/// Features of eq. (44) (six_dof) or eq. (33) and their Jacobian with respect to the moments
+/// m_pq, p + q <= 3: (s (k,), ds_dm (k, 10)).
+#[pyfunction]
+#[pyo3(name = "features")]
+fn py_features<'py>(
+    py: Python<'py>,
+    m: PyReadonlyArray2<'py, f64>,
+    six_dof: bool,
+    m00_star: f64,
+    z_star: f64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    let v = m.as_array();
+    let (r, c) = v.dim();
+    if r != c {
+        return Err(PyValueError::new_err(format!(
+            "moments must be a square (k+1, k+1) array, got shape ({r}, {c})"
+        )));
+    }
+    let flat: Vec<f64> = v.iter().copied().collect();
+    let set = if six_dof { FeatureSet::SixDof } else { FeatureSet::Scara };
+    let f = crate::features::features(&flat, r, set, m00_star, z_star).map_err(value_error)?;
+    let k = f.s.len();
+    let jac = Array2::from_shape_vec((k, NM), f.ds_dm.into_iter().flatten().collect()).expect("k*10 entries");
+    Ok((f.s.into_pyarray(py), jac.into_pyarray(py)))
+}
+
 /// (p, q) of the rows of interaction_matrix(order): by total order, then p descending.
 #[pyfunction]
 fn moment_indices(order: usize) -> Vec<(usize, usize)> {
@@ -247,6 +274,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyMomentKernel>()?;
     m.add_function(wrap_pyfunction!(py_interaction_matrix, m)?)?;
     m.add_function(wrap_pyfunction!(moment_indices, m)?)?;
+    m.add_function(wrap_pyfunction!(py_features, m)?)?;
     m.add_function(wrap_pyfunction!(required_order, m)?)?;
     m.add_function(wrap_pyfunction!(simd_level, m)?)?;
     m.add("MAX_ORDER", crate::moments::MAX_ORDER)?;

@@ -39,6 +39,19 @@ def test_jacobian_matches_finite_differences(fn):
         )
 
 
+@pytest.mark.parametrize("six_dof", [False, True])
+def test_rust_features_equal_the_python_reference(six_dof):
+    from reference import features_reference
+
+    for seed in range(3):
+        m = blob_moments(seed)
+        fn = six_dof_features if six_dof else scara_features
+        f = fn(m, 0.8 * m[0, 0], 1.7)
+        s, jac = features_reference(m, six_dof, 0.8 * m[0, 0], 1.7)
+        np.testing.assert_allclose(f.s, s, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(f.ds_dm, jac, rtol=1e-10, atol=1e-12 * np.abs(jac).max())
+
+
 def test_values_follow_definitions():
     m = blob_moments()
     f = scara_features(m, m00_star=m[0, 0], z_star=2.0)
@@ -107,3 +120,5 @@ def test_nothing_in_view():
         scara_features(m, 1.0, 1.0)
     with pytest.raises(ValueError, match="order 3"):
         scara_features(np.ones((3, 3)), 1.0, 1.0)
+    with pytest.raises(ValueError, match="Z"):
+        scara_features(blob_moments(), 1.0, -1.0)

@@ -41,6 +41,11 @@ def interaction_matrix(
 ) -> npt.NDArray[np.float64]:
     """(n, 6) rows of eq. (15) with closed-form gradient moments for w = K exp(-Σ c x^i y^j)."""
 
+def features(
+    m: npt.NDArray[np.float64], six_dof: bool, m00_star: float, z_star: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """(s, ds/dm): eq. (44) if six_dof else eq. (33); ds/dm is (k, 10), moments of moment_indices(3)."""
+
 def moment_indices(order: int) -> list[tuple[int, int]]: ...
 def required_order(order: int, terms: list[tuple[int, int, float]]) -> int: ...
 def simd_level() -> str: ...

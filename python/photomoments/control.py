@@ -21,8 +21,8 @@ import numpy as np
 
 from . import _core
 from .camera import Camera
-from .features import scara_features, six_dof_features, wrap_alpha
-from .interaction import _plane, interaction_matrix
+from .features import feature_interaction, scara_features, six_dof_features, wrap_alpha
+from .interaction import _plane
 from .moments import MomentEngine
 from .weights import RadialWeight, UniformWeight, Weight
 
@@ -92,7 +92,7 @@ class Servo:
         f_star = self._features(m_star, self.m00_star, self.depth)
         self.s_star = f_star.s
         plane_star = self.default_plane if desired_plane is None else _plane(desired_plane)
-        self.L_star = f_star.ds_dm @ interaction_matrix(m_star, 3, plane_star, weight)
+        self.L_star = feature_interaction(f_star, m_star, plane_star, weight)
 
     def _gain(self, norm: float) -> float:
         if self.adaptive_gain is None:
@@ -115,7 +115,7 @@ class Servo:
             L = self.L_star
         else:
             pl = self.default_plane if plane is None else _plane(plane)
-            Lc = f.ds_dm @ interaction_matrix(m, 3, pl, self.weight)
+            Lc = feature_interaction(f, m, pl, self.weight)
             L = Lc if self.interaction == "current" else 0.5 * (Lc + self.L_star)
         cols = slice(None) if self.six_dof else SCARA_DOF
         Lr = L[:, cols]

@@ -1,0 +1,293 @@
+//! Visual features from the moments up to order 3, with their exact Jacobians ∂s/∂m.
+//!
+//! * SCARA (4 dof): s_r = (x_n, y_n, a_n, α), eq. (33), with the centred moments of eq. (34).
+//! * 6 dof: s = (x_n, y_n, a_n, r_P1, r_P2, α), eq. (44): r = Φ1/Φ2 (eqs. 40-41) of the
+//!   moments shifted (eq. 42) to P1 and P2 (eq. 43).
+//!
+//! Everything is computed on dual numbers carrying the gradient with respect to the ten
+//! moments m_pq, p + q <= 3 (in `moment_indices(3)` order), so ∂s/∂m is exact to rounding
+//! (forward-mode automatic differentiation; Appendix A of the paper, which has typos, is not
+//! needed). The feature interaction matrix is then L_s = (∂s/∂m) L_m (eq. 30).
+
+use crate::error::Error;
+use crate::interaction::moment_indices;
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// Number of moments the features read: m_pq with p + q <= 3.
+pub const NM: usize = 10;
+
+/// A value and its gradient with respect to the ten moments.
+#[derive(Debug, Clone, Copy)]
+pub struct Dual {
+    pub v: f64,
+    pub g: [f64; NM],
+}
+
+impl Dual {
+    pub fn constant(v: f64) -> Dual {
+        Dual { v, g: [0.0; NM] }
+    }
+
+    fn map(self, v: f64, dv: f64) -> Dual {
+        Dual { v, g: self.g.map(|g| g * dv) }
+    }
+
+    pub fn sqrt(self) -> Dual {
+        let r = self.v.sqrt();
+        self.map(r, 0.5 / r)
+    }
+
+    pub fn cos(self) -> Dual {
+        self.map(self.v.cos(), -self.v.sin())
+    }
+
+    pub fn sin(self) -> Dual {
+        self.map(self.v.sin(), self.v.cos())
+    }
+
+    /// atan2(y, x) with d = (x dy - y dx) / (x² + y²).
+    pub fn atan2(y: Dual, x: Dual) -> Dual {
+        let d = x.v * x.v + y.v * y.v;
+        let mut g = [0.0; NM];
+        for k in 0..NM {
+            g[k] = (x.v * y.g[k] - y.v * x.g[k]) / d;
+        }
+        Dual { v: y.v.atan2(x.v), g }
+    }
+
+    fn scale(self, c: f64) -> Dual {
+        self.map(self.v * c, c)
+    }
+}
+
+impl Add for Dual {
+    type Output = Dual;
+    fn add(self, o: Dual) -> Dual {
+        let mut g = self.g;
+        for (a, b) in g.iter_mut().zip(o.g) {
+            *a += b;
+        }
+        Dual { v: self.v + o.v, g }
+    }
+}
+
+impl Sub for Dual {
+    type Output = Dual;
+    fn sub(self, o: Dual) -> Dual {
+        self + (-o)
+    }
+}
+
+impl Neg for Dual {
+    type Output = Dual;
+    fn neg(self) -> Dual {
+        self.scale(-1.0)
+    }
+}
+
+impl Mul for Dual {
+    type Output = Dual;
+    fn mul(self, o: Dual) -> Dual {
+        let mut g = [0.0; NM];
+        for k in 0..NM {
+            g[k] = self.g[k] * o.v + o.g[k] * self.v;
+        }
+        Dual { v: self.v * o.v, g }
+    }
+}
+
+impl Mul<f64> for Dual {
+    type Output = Dual;
+    fn mul(self, c: f64) -> Dual {
+        self.scale(c)
+    }
+}
+
+impl Div for Dual {
+    type Output = Dual;
+    fn div(self, o: Dual) -> Dual {
+        let mut g = [0.0; NM];
+        let d = o.v * o.v;
+        for k in 0..NM {
+            g[k] = (self.g[k] * o.v - o.g[k] * self.v) / d;
+        }
+        Dual { v: self.v / o.v, g }
+    }
+}
+
+/// Which feature set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FeatureSet {
+    /// (x_n, y_n, a_n, α), eq. (33).
+    Scara,
+    /// (x_n, y_n, a_n, r_P1, r_P2, α), eq. (44).
+    SixDof,
+}
+
+/// Feature values and their Jacobian: `ds_dm[i][k] = ∂s_i / ∂m_k`, k in moment_indices(3).
+#[derive(Debug, Clone)]
+pub struct Features {
+    pub s: Vec<f64>,
+    pub ds_dm: Vec<[f64; NM]>,
+}
+
+/// Moment (p, q), p + q <= 3, of a row-major dim x dim array, as a dual number seeded with
+/// its own unit gradient.
+fn seeded(m: &[f64], dim: usize) -> [[Dual; 4]; 4] {
+    let mut d = [[Dual::constant(0.0); 4]; 4];
+    for (k, (p, q)) in moment_indices(3).into_iter().enumerate() {
+        let mut g = [0.0; NM];
+        g[k] = 1.0;
+        d[p][q] = Dual { v: m[p * dim + q], g };
+    }
+    d
+}
+
+fn binom(n: usize, k: usize) -> f64 {
+    (1..=k).fold(1.0, |acc, i| acc * (n + 1 - i) as f64 / i as f64)
+}
+
+fn powi(x: Dual, e: usize) -> Dual {
+    (0..e).fold(Dual::constant(1.0), |acc, _| acc * x)
+}
+
+/// Centred moments μ_pq (eq. 47), p + q <= 3, by the binomial theorem.
+fn centred(d: &[[Dual; 4]; 4]) -> [[Dual; 4]; 4] {
+    let m00 = d[0][0];
+    let (xg, yg) = (d[1][0] / m00, d[0][1] / m00);
+    let (nx, ny) = (-xg, -yg);
+    let mut mu = [[Dual::constant(0.0); 4]; 4];
+    for (p, q) in moment_indices(3) {
+        let mut acc = Dual::constant(0.0);
+        for k in 0..=p {
+            for l in 0..=q {
+                let c = binom(p, k) * binom(q, l);
+                acc = acc + d[k][l] * powi(nx, p - k) * powi(ny, q - l) * c;
+            }
+        }
+        mu[p][q] = acc;
+    }
+    mu
+}
+
+/// r = Φ1 / Φ2 (eqs. 40-41) of the third-order moments shifted to (xsh, ysh) (eq. 46).
+fn ratio_at(mu: &[[Dual; 4]; 4], xsh: Dual, ysh: Dual) -> Dual {
+    let shifted = |p: usize, q: usize| {
+        let mut acc = Dual::constant(0.0);
+        for k in 0..=p {
+            for l in 0..=q {
+                acc = acc + mu[p - k][q - l] * powi(xsh, k) * powi(ysh, l) * (binom(p, k) * binom(q, l));
+            }
+        }
+        acc
+    };
+    let (t30, t21, t12, t03) = (shifted(3, 0), shifted(2, 1), shifted(1, 2), shifted(0, 3));
+    let phi1 = t30 * t12 * 3.0 + t30 * t30 + t03 * t21 * 3.0 + t03 * t03;
+    let phi2 = -(t30 * t12) + t21 * t21 - t03 * t21 + t12 * t12;
+    phi1 / phi2
+}
+
+/// The features of moments `m` (row-major dim x dim, dim >= 4) for the desired area moment
+/// m00* and the desired depth Z*.
+pub fn features(m: &[f64], dim: usize, set: FeatureSet, m00_star: f64, z_star: f64) -> Result<Features, Error> {
+    if dim < 4 || m.len() != dim * dim {
+        return Err(Error::BadParameter(format!(
+            "features need moments up to order 3: a square array of dimension >= 4, got {} values for dimension {dim}",
+            m.len()
+        )));
+    }
+    let m00 = m[0];
+    if !(m00.is_finite() && m00 > 0.0) {
+        return Err(Error::BadParameter(format!("m00 = {m00}: nothing in view (the features need m00 > 0)")));
+    }
+    if !(m00_star.is_finite() && m00_star > 0.0) {
+        return Err(Error::BadParameter(format!("the desired m00* must be finite and > 0, got {m00_star}")));
+    }
+    if !(z_star.is_finite() && z_star > 0.0) {
+        return Err(Error::BadParameter(format!("the desired depth Z* must be finite and > 0, got {z_star}")));
+    }
+    if let Some(v) = moment_indices(3).into_iter().map(|(p, q)| m[p * dim + q]).find(|v| !v.is_finite()) {
+        return Err(Error::BadParameter(format!("moments must be finite, found {v}")));
+    }
+    let d = seeded(m, dim);
+    let an = (Dual::constant(m00_star) / d[0][0]).sqrt() * z_star;
+    let xn = d[1][0] / d[0][0] * an;
+    let yn = d[0][1] / d[0][0] * an;
+    let mu = centred(&d);
+    let alpha = Dual::atan2(mu[1][1] * 2.0, mu[2][0] - mu[0][2]) * 0.5;
+    let fs: Vec<Dual> = match set {
+        FeatureSet::Scara => vec![xn, yn, an, alpha],
+        FeatureSet::SixDof => {
+            let radius = d[0][0].sqrt();
+            let theta2 = alpha + Dual::constant(std::f64::consts::FRAC_PI_2);
+            let r1 = ratio_at(&mu, radius * alpha.cos(), radius * alpha.sin());
+            let r2 = ratio_at(&mu, radius * theta2.cos(), radius * theta2.sin());
+            vec![xn, yn, an, r1, r2, alpha]
+        }
+    };
+    Ok(Features {
+        s: fs.iter().map(|f| f.v).collect(),
+        ds_dm: fs.iter().map(|f| f.g).collect(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn moments() -> Vec<f64> {
+        // An asymmetric blob's moments (dim 5), made up but consistent in sign and scale.
+        let mut m = vec![0.0; 25];
+        let vals = [
+            (0, 0, 2.0),
+            (1, 0, 0.1),
+            (0, 1, -0.05),
+            (2, 0, 0.03),
+            (1, 1, 0.004),
+            (0, 2, 0.012),
+            (3, 0, 0.0021),
+            (2, 1, -0.0003),
+            (1, 2, 0.0004),
+            (0, 3, -0.0002),
+        ];
+        for (p, q, v) in vals {
+            m[p * 5 + q] = v;
+        }
+        m
+    }
+
+    #[test]
+    fn jacobian_matches_central_differences() {
+        let m = moments();
+        for set in [FeatureSet::Scara, FeatureSet::SixDof] {
+            let f = features(&m, 5, set, 1.7, 1.3).unwrap();
+            for (k, (p, q)) in moment_indices(3).into_iter().enumerate() {
+                let h = 1e-7 * m[p * 5 + q].abs().max(1e-4);
+                let (mut mp, mut mm) = (m.clone(), m.clone());
+                mp[p * 5 + q] += h;
+                mm[p * 5 + q] -= h;
+                let (fp, fm) = (features(&mp, 5, set, 1.7, 1.3).unwrap(), features(&mm, 5, set, 1.7, 1.3).unwrap());
+                for i in 0..f.s.len() {
+                    let fd = (fp.s[i] - fm.s[i]) / (2.0 * h);
+                    let scale = f.ds_dm[i].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                    assert!((fd - f.ds_dm[i][k]).abs() <= 1e-5 * scale, "{set:?} s{i} m{p}{q}: {fd} vs {}", f.ds_dm[i][k]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bad_moments_are_errors() {
+        let mut m = moments();
+        assert!(features(&m, 5, FeatureSet::Scara, 1.0, 1.0).is_ok());
+        assert!(features(&m[..16], 4, FeatureSet::Scara, 1.0, 1.0).is_ok());
+        assert!(features(&m, 4, FeatureSet::Scara, 1.0, 1.0).is_err());
+        assert!(features(&m, 5, FeatureSet::Scara, 0.0, 1.0).is_err());
+        assert!(features(&m, 5, FeatureSet::Scara, 1.0, f64::NAN).is_err());
+        m[0] = 0.0;
+        assert!(features(&m, 5, FeatureSet::Scara, 1.0, 1.0).is_err());
+        m[0] = 1.0;
+        m[6] = f64::INFINITY;
+        assert!(features(&m, 5, FeatureSet::SixDof, 1.0, 1.0).is_err());
+    }
+}
