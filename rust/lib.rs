@@ -18,6 +18,7 @@ pub mod features;
 pub mod image;
 pub mod interaction;
 pub mod kernel;
+pub mod luminance;
 pub mod moments;
 
 #[cfg(feature = "python")]
@@ -26,5 +27,6 @@ mod python;
 pub use error::Error;
 pub use features::{features, FeatureSet, Features};
 pub use image::{ImageView, Pixel};
+pub use luminance::Luminance;
 pub use interaction::{interaction_matrix, moment_indices, required_order, GradientTerm};
 pub use moments::{Geometry, MomentEngine, MAX_ORDER};

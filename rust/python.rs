@@ -8,6 +8,7 @@ use crate::error::Error;
 use crate::features::{FeatureSet, NM};
 use crate::image::{ImageView, Pixel};
 use crate::interaction::{self, GradientTerm};
+use crate::luminance::Luminance;
 use crate::moments::{Geometry, MomentEngine};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{
@@ -39,6 +40,24 @@ fn view2<'a, T: Pixel + Element>(a: &'a PyReadonlyArray2<'_, T>) -> ImageView<'a
     // SAFETY: the readonly borrow keeps the array alive and unmodified for 'a, and NumPy's
     // shape and strides describe valid elements.
     unsafe { ImageView::from_raw(v.as_ptr(), v.nrows(), v.ncols(), s[0], s[1]) }
+}
+
+/// Runs `$body` with `$a` bound to the 2-D array `$obj` cast to its pixel type (uint8, uint16,
+/// float32, float64), or returns a TypeError naming the problem.
+macro_rules! with_image {
+    ($obj:expr, $what:expr, |$a:ident| $body:expr) => {{
+        if let Ok($a) = $obj.cast::<PyArray2<u8>>() {
+            $body
+        } else if let Ok($a) = $obj.cast::<PyArray2<u16>>() {
+            $body
+        } else if let Ok($a) = $obj.cast::<PyArray2<f32>>() {
+            $body
+        } else if let Ok($a) = $obj.cast::<PyArray2<f64>>() {
+            $body
+        } else {
+            Err(dtype_error($obj, $what))
+        }
+    }};
 }
 
 #[pyclass(name = "MomentKernel", module = "photomoments._core", frozen)]
@@ -138,19 +157,7 @@ impl PyMomentKernel {
         py: Python<'py>,
         image: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        if let Ok(a) = image.cast::<PyArray2<u8>>() {
-            return self.one(py, a);
-        }
-        if let Ok(a) = image.cast::<PyArray2<u16>>() {
-            return self.one(py, a);
-        }
-        if let Ok(a) = image.cast::<PyArray2<f32>>() {
-            return self.one(py, a);
-        }
-        if let Ok(a) = image.cast::<PyArray2<f64>>() {
-            return self.one(py, a);
-        }
-        Err(dtype_error(image, "image"))
+        with_image!(image, "image", |a| self.one(py, a))
     }
 
     /// Moments of an (N, H, W) stack on all cores: float64 array (N, order+1, order+1).
@@ -187,6 +194,81 @@ impl PyMomentKernel {
     #[getter]
     fn order(&self) -> usize {
         self.engine.order()
+    }
+}
+
+/// The pure-luminance feature of a desired image: L_I and H at the desired image.
+#[pyclass(name = "Luminance", module = "photomoments._core", frozen)]
+struct PyLuminance {
+    inner: Luminance,
+}
+
+fn luminance_new<T: Pixel + Element>(
+    geom: Geometry,
+    a: &Bound<'_, PyArray2<T>>,
+    plane: [f64; 3],
+    border: usize,
+) -> PyResult<Luminance> {
+    let ro = a.try_readonly()?;
+    Luminance::new(geom, view2(&ro), plane, border).map_err(value_error)
+}
+
+fn luminance_project<T: Pixel + Element>(
+    py: Python<'_>,
+    lum: &Luminance,
+    a: &Bound<'_, PyArray2<T>>,
+) -> PyResult<([f64; 6], f64)> {
+    let ro = a.try_readonly()?;
+    let view = view2(&ro);
+    py.detach(|| lum.project(view)).map_err(value_error)
+}
+
+#[pymethods]
+impl PyLuminance {
+    #[new]
+    #[pyo3(signature = (width, height, px, py, u0, v0, desired, plane, border))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        width: usize,
+        height: usize,
+        px: f64,
+        py: f64,
+        u0: f64,
+        v0: f64,
+        desired: &Bound<'_, PyAny>,
+        plane: (f64, f64, f64),
+        border: usize,
+    ) -> PyResult<Self> {
+        let geom = Geometry { width, height, px, py, u0, v0 };
+        let plane = [plane.0, plane.1, plane.2];
+        let inner = with_image!(desired, "desired image", |a| luminance_new(geom, a, plane, border))?;
+        Ok(PyLuminance { inner })
+    }
+
+    /// (L_Iᵀ (I - I*) as (6,), Σ (I - I*)²) for the current image; releases the GIL.
+    fn project<'py>(&self, py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+        let (g, ssd) = with_image!(image, "image", |a| luminance_project(py, &self.inner, a))?;
+        Ok((g.to_vec().into_pyarray(py), ssd))
+    }
+
+    /// H = L_Iᵀ L_I at the desired image, (6, 6).
+    fn hessian<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        Array2::from_shape_vec((6, 6), self.inner.hessian().to_vec())
+            .expect("36 entries")
+            .into_pyarray(py)
+    }
+
+    /// L_I at the desired image, (N, 6).
+    fn interaction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let rows = self.inner.interaction_rows();
+        let n = rows.len();
+        Array2::from_shape_vec((n, 6), rows.into_iter().flatten().collect())
+            .expect("n*6 entries")
+            .into_pyarray(py)
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
     }
 }
 
@@ -272,6 +354,7 @@ fn simd_level() -> &'static str {
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyMomentKernel>()?;
+    m.add_class::<PyLuminance>()?;
     m.add_function(wrap_pyfunction!(py_interaction_matrix, m)?)?;
     m.add_function(wrap_pyfunction!(moment_indices, m)?)?;
     m.add_function(wrap_pyfunction!(py_features, m)?)?;

@@ -105,3 +105,69 @@ def test_bad_images_give_status_or_value_error():
     assert Servo(cam, desired, adaptive_gain=(4.0, 0.4, 30.0)).step(desired).status == "ok"
     with pytest.raises(ValueError, match="nothing in view"):
         Servo(cam, np.zeros(cam.shape), features="uwpm4")
+
+
+def numpy_luminance_rows(img, cam, plane, border):
+    """Eq. (11) transcribed: L_I rows for the interior pixels, 5-point gradients."""
+    I = img.astype(np.float64)
+    du = (I[:, :-4] - 8 * I[:, 1:-3] + 8 * I[:, 3:-1] - I[:, 4:]) / 12  # at columns 2..w-3
+    dv = (I[:-4, :] - 8 * I[1:-3, :] + 8 * I[3:-1, :] - I[4:, :]) / 12
+    b = border
+    ix = cam.px * du[b:-b, b - 2 : cam.width - b - 2]
+    iy = cam.py * dv[b - 2 : cam.height - b - 2, b:-b]
+    x, y = cam.grid()
+    x, y = x[b:-b, b:-b], y[b:-b, b:-b]
+    A, B, C = plane
+    iz = A * x + B * y + C
+    cols = [ix * iz, iy * iz, -(x * ix + y * iy) * iz, -x * y * ix - (1 + y**2) * iy, (1 + x**2) * ix + x * y * iy, -y * ix + x * iy]
+    return np.stack([c.ravel() for c in cols], axis=1)
+
+
+def test_luminance_interaction_and_projection_match_numpy():
+    cam = pm.Camera(96, 72, 120.0, 118.0, 47.3, 36.1)
+    rng = np.random.default_rng(4)
+    d = (rng.random(cam.shape) * 255).astype(np.float32)
+    plane = (0.1, -0.05, 0.8)
+    lum = pm._core.Luminance(cam.width, cam.height, cam.px, cam.py, cam.u0, cam.v0, d, plane, 5)
+    L = numpy_luminance_rows(d, cam, plane, 5)
+    np.testing.assert_allclose(lum.interaction(), L, rtol=1e-12, atol=1e-9 * np.abs(L).max())
+    np.testing.assert_allclose(lum.hessian(), L.T @ L, rtol=1e-10)
+    cur = (rng.random(cam.shape) * 255).astype(np.uint8)
+    e = (cur.astype(np.float64) - d.astype(np.float64))[5:-5, 5:-5].ravel()
+    g, ssd = lum.project(cur)
+    np.testing.assert_allclose(g, L.T @ e, rtol=1e-10, atol=1e-10 * np.abs(L.T @ e).max())
+    assert ssd == pytest.approx(e @ e, rel=1e-12)
+    np.testing.assert_allclose(lum.project(cur[:, ::-1].copy()[:, ::-1])[0], g, rtol=1e-12)  # strided view
+
+
+def test_luminance_converges_from_a_small_displacement():
+    cam = pm.Camera.default()
+    scene = full_texture_scene()
+    cdMo = sim.pose((0, 0, 1.0))
+    start = sim.pose((0.03, -0.02, 0.04), (1.0, -1.5, 3.0)) @ cdMo
+    for mu in (0.0, 0.01):  # Gauss-Newton, Levenberg-Marquardt
+        servo = Servo(cam, scene.render(cam, cdMo), features="luminance", depth=1.0, gain=1.0, mu=mu)
+        tr = sim.simulate(servo, scene, start, cdMo, iterations=300, dt=0.5, threshold=1e-3)
+        assert tr.final_translation_error < 1e-4 and tr.final_rotation_error_deg < 0.01, (mu, tr.final_translation_error)
+        assert tr.error_norms[-1] < 1e-2 * tr.error_norms[0]
+
+
+def test_luminance_bad_input():
+    cam = pm.Camera.default()
+    scene = full_texture_scene()
+    desired = scene.render(cam, sim.pose((0, 0, 1.0)))
+    with pytest.raises(ValueError, match="texture"):
+        Servo(cam, np.full(cam.shape, 100, np.uint8), features="luminance")
+    servo = Servo(cam, desired, features="luminance")
+    bad = desired.copy()
+    bad[100, 200] = np.inf
+    with pytest.raises(ValueError, match="NaN or infinite"):
+        servo.step(bad)
+    with pytest.raises(ValueError, match="shape"):
+        servo.step(desired[:, :10])
+    with pytest.raises(ValueError, match="mu"):
+        Servo(cam, desired, features="luminance", mu=-1.0)
+    with pytest.raises(ValueError, match="border"):
+        Servo(cam, desired, features="luminance", border=300)
+    step = servo.step(np.zeros(cam.shape, np.uint8))
+    assert step.status == "ok" and np.all(np.isfinite(step.velocity))

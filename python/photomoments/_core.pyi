@@ -33,6 +33,27 @@ class MomentKernel:
     ) -> npt.NDArray[np.float64]:
         """(N, order+1, order+1) float64 for an (N, H, W) stack, on all cores."""
 
+class Luminance:
+    """Pure-luminance feature of a desired image: L_I (eq. 11) and H = L_Iᵀ L_I there."""
+
+    def __init__(
+        self,
+        width: int,
+        height: int,
+        px: float,
+        py: float,
+        u0: float,
+        v0: float,
+        desired: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64],
+        plane: tuple[float, float, float],
+        border: int,
+    ) -> None: ...
+    def project(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> tuple[npt.NDArray[np.float64], float]:
+        """(L_Iᵀ (I - I*) (6,), Σ (I - I*)²); releases the GIL."""
+    def hessian(self) -> npt.NDArray[np.float64]: ...
+    def interaction(self) -> npt.NDArray[np.float64]: ...
+    def __len__(self) -> int: ...
+
 def interaction_matrix(
     m: npt.NDArray[np.float64],
     order: int,

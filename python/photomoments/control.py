@@ -10,6 +10,11 @@ Features: "wpm6", "wpm4" (radial weight, default a = 650), "uwpm6", "uwpm4" (uni
 L_s(s*, Ẑ*) ("desired") or their mean ("mean"), with Ẑ the plane passed to `step` or the
 constant (0, 0, 1/Z*). No NaN or infinite velocity ever leaves `step`: a lost target, a
 singular L̂ or a non-finite value gives an explicit status and a zero velocity.
+
+"luminance" is the pure-luminance baseline (Collewet & Marchand, eqs. 10-11): s is the image
+minus a border, and, as in ViSP's photometric servoing example, v = -λ (H + μ diag H)⁻¹ L_Iᵀ
+(I - I*) with L_I and H = L_Iᵀ L_I at the desired image (Gauss-Newton for μ = 0,
+Levenberg-Marquardt otherwise). Its `error` is the one-element ‖I - I*‖.
 """
 
 from __future__ import annotations
@@ -21,12 +26,13 @@ import numpy as np
 
 from . import _core
 from .camera import Camera
+from .image import as_image, describe_non_finite
 from .features import feature_interaction, scara_features, six_dof_features, wrap_alpha
 from .interaction import _plane
 from .moments import MomentEngine
 from .weights import RadialWeight, UniformWeight, Weight
 
-FEATURE_SETS = ("wpm6", "wpm4", "uwpm6", "uwpm4")
+FEATURE_SETS = ("wpm6", "wpm4", "uwpm6", "uwpm4", "luminance")
 INTERACTIONS = ("current", "desired", "mean")
 SCARA_DOF = [0, 1, 2, 5]  # vx, vy, vz, ωz
 
@@ -52,7 +58,8 @@ class Servo:
 
     def __init__(self, camera: Camera, desired_image, features: str = "wpm6", weight: Weight | None = None,
                  depth: float = 1.0, interaction: str = "desired", gain: float = 1.0,
-                 desired_plane=None, adaptive_gain: tuple[float, float, float] | None = None):
+                 desired_plane=None, adaptive_gain: tuple[float, float, float] | None = None,
+                 mu: float = 0.01, border: int = 10):
         if features not in FEATURE_SETS:
             raise ValueError(f"unknown features {features!r}: choose one of {', '.join(FEATURE_SETS)}")
         if interaction not in INTERACTIONS:
@@ -71,19 +78,23 @@ class Servo:
                     f"adaptive_gain needs finite λ(0) > λ(∞) > 0 and a slope > 0, got {adaptive_gain!r}"
                 )
             adaptive_gain = (lam0, lam_inf, slope)
-        if weight is None:
-            weight = RadialWeight(a=650.0) if features.startswith("wpm") else UniformWeight()
         self.camera = camera
         self.kind = features
-        self.six_dof = features.endswith("6")
-        self.weight = weight
         self.depth = float(depth)
         self.interaction = interaction
         self.gain = float(gain)
         self.adaptive_gain = adaptive_gain
+        self.default_plane = (0.0, 0.0, 1.0 / self.depth)
+        plane_star = self.default_plane if desired_plane is None else _plane(desired_plane)
+        if features == "luminance":
+            self._init_luminance(desired_image, plane_star, mu, border)
+            return
+        if weight is None:
+            weight = RadialWeight(a=650.0) if features.startswith("wpm") else UniformWeight()
+        self.six_dof = features.endswith("6")
+        self.weight = weight
         # Moments up to the order that L_m of the order-3 moments reads (4 for UWPM, 8 for WPM).
         self.engine = MomentEngine(camera, _core.required_order(3, weight.polynomial_terms()), weight)
-        self.default_plane = (0.0, 0.0, 1.0 / self.depth)
         m_star = self.engine.moments(desired_image)
         if not (m_star[0, 0] > 0):
             raise ValueError("the desired image has nothing in view (m00 <= 0)")
@@ -91,8 +102,22 @@ class Servo:
         self._features = six_dof_features if self.six_dof else scara_features
         f_star = self._features(m_star, self.m00_star, self.depth)
         self.s_star = f_star.s
-        plane_star = self.default_plane if desired_plane is None else _plane(desired_plane)
         self.L_star = feature_interaction(f_star, m_star, plane_star, weight)
+
+    def _init_luminance(self, desired_image, plane_star, mu, border) -> None:
+        if not (isinstance(mu, (int, float)) and math.isfinite(mu) and mu >= 0):
+            raise ValueError(f"mu must be finite and >= 0 (0 is Gauss-Newton), got {mu!r}")
+        if isinstance(border, bool) or not isinstance(border, int):
+            raise TypeError(f"border must be an integer number of pixels, got {border!r}")
+        img = _checked(desired_image, self.camera)
+        cam = self.camera
+        self.six_dof = True
+        self.mu = float(mu)
+        self.luminance = _core.Luminance(cam.width, cam.height, cam.px, cam.py, cam.u0, cam.v0, img, plane_star, border)
+        H = self.luminance.hessian()
+        self.H_lm = H + self.mu * np.diag(np.diag(H))
+        if not np.all(np.isfinite(self.H_lm)) or np.linalg.cond(self.H_lm) > MAX_CONDITION:
+            raise ValueError("the desired image has too little texture: H = L_Iᵀ L_I is singular")
 
     def _gain(self, norm: float) -> float:
         if self.adaptive_gain is None:
@@ -103,6 +128,8 @@ class Servo:
     def step(self, image, plane=None) -> Step:
         """The velocity for the current image; `plane` = (A, B, C) of the scene now (for
         interaction="current" or "mean"; default the constant (0, 0, 1/Z*))."""
+        if self.kind == "luminance":
+            return self._luminance_step(image)
         k = len(self.s_star)
         zero = np.zeros(6)
         m = self.engine.moments(image)  # raises ValueError on bad input (shape, dtype, NaN)
@@ -130,3 +157,22 @@ class Servo:
         v = np.zeros(6)
         v[cols] = vr
         return Step(v, e, norm, "ok", f.s)
+
+    def _luminance_step(self, image) -> Step:
+        img = _checked(image, self.camera)
+        g, ssd = self.luminance.project(img)
+        norm = math.sqrt(ssd)
+        e = np.array([norm])
+        v = -self._gain(norm) * np.linalg.solve(self.H_lm, g)
+        if not np.all(np.isfinite(v)):
+            return Step(np.zeros(6), e, norm, "non-finite", e)
+        return Step(v, e, norm, "ok", e)
+
+
+def _checked(image, camera: Camera):
+    """The image validated for the camera; NaN or infinite pixels raise a ValueError."""
+    img = as_image(image, camera)
+    msg = describe_non_finite(img)
+    if msg:
+        raise ValueError(msg)
+    return img

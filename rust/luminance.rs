@@ -1,0 +1,267 @@
+//! The pure-luminance baseline (Collewet & Marchand; the paper's eqs. 10-11): the feature is
+//! the image itself minus a border, s = (I(x))_x, with the interaction matrix
+//! `L_I = -∇Iᵀ L_x`, one row per pixel:
+//!
+//! ```text
+//! L_I = [ Ix/Z, Iy/Z, -(x Ix + y Iy)/Z, -x y Ix - (1 + y²) Iy, (1 + x²) Ix + x y Iy, -y Ix + x Iy ]
+//! ```
+//!
+//! with 1/Z = A x + B y + C and the image gradient in normalized coordinates
+//! (`Ix = px ∂I/∂u`, `Iy = py ∂I/∂v`, five-point central differences).
+//! `Luminance` holds L_I and H = L_Iᵀ L_I at the desired image (as in ViSP's photometric
+//! servoing example; H is a dense product over all the pixels, done by faer). Each step then
+//! needs only `L_Iᵀ (I - I*)`: since every column of L_I is a polynomial of degree <= 2 in
+//! (x, y) times Ix or Iy, it is a combination of the order-2 moments of `e Ix` and `e Iy`,
+//! summed in one pass over I, I*, Ix and Iy (28 bytes a pixel instead of the 48 of a row of
+//! L_I, and no re-reading of e for each column as a generic product would).
+
+use crate::error::Error;
+use crate::image::{ImageView, Pixel};
+use crate::moments::Geometry;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
+
+/// The desired image's luminance feature: its interior pixels, L_I and H.
+pub struct Luminance {
+    geom: Geometry,
+    border: usize,
+    /// I*, and its gradient in normalized coordinates, at the interior pixels, row by row.
+    i_star: Vec<f64>,
+    ix: Vec<f64>,
+    iy: Vec<f64>,
+    /// Powers x and x² of the interior columns.
+    xs: Vec<f64>,
+    xs2: Vec<f64>,
+    /// The plane of L_I.
+    plane: [f64; 3],
+    /// L_I at the desired image, N x 6.
+    l: Mat<f64>,
+    /// H = L_Iᵀ L_I, 6 x 6 row-major.
+    h: [f64; 36],
+}
+
+/// Five-point derivative of a function sampled at unit spacing.
+#[inline(always)]
+fn d5(m2: f64, m1: f64, p1: f64, p2: f64) -> f64 {
+    (m2 - 8.0 * m1 + 8.0 * p1 - p2) / 12.0
+}
+
+impl Luminance {
+    /// `border`: pixels left out on each side (at least 2, for the gradient stencil).
+    pub fn new<T: Pixel>(geom: Geometry, desired: ImageView<'_, T>, plane: [f64; 3], border: usize) -> Result<Self, Error> {
+        geom.validate()?;
+        if desired.rows() != geom.height || desired.cols() != geom.width {
+            return Err(Error::ShapeMismatch {
+                expected: (geom.height, geom.width),
+                got: (desired.rows(), desired.cols()),
+            });
+        }
+        if border < 2 {
+            return Err(Error::BadParameter(format!("border must be at least 2 pixels (the gradient stencil), got {border}")));
+        }
+        if 2 * border >= geom.width || 2 * border >= geom.height {
+            return Err(Error::BadParameter(format!(
+                "a border of {border} pixels leaves nothing of a {}x{} image",
+                geom.width, geom.height
+            )));
+        }
+        if let Some(v) = plane.iter().find(|v| !v.is_finite()) {
+            return Err(Error::BadParameter(format!("plane (A, B, C) must be finite, found {v}")));
+        }
+        let (w, h) = (geom.width, geom.height);
+        let n = (w - 2 * border) * (h - 2 * border);
+        let mut i_star = Vec::with_capacity(n);
+        let (mut gx, mut gy) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let mut l = Mat::<f64>::zeros(n, 6);
+        let [a, b, c] = plane;
+        let mut k = 0;
+        for r in border..h - border {
+            let y = (r as f64 - geom.v0) / geom.py;
+            for col in border..w - border {
+                let x = (col as f64 - geom.u0) / geom.px;
+                let px = |dc: isize| desired.get(r, (col as isize + dc) as usize).to_f64();
+                let py = |dr: isize| desired.get((r as isize + dr) as usize, col).to_f64();
+                let ix = geom.px * d5(px(-2), px(-1), px(1), px(2));
+                let iy = geom.py * d5(py(-2), py(-1), py(1), py(2));
+                let iz = a * x + b * y + c;
+                let row = [
+                    ix * iz,
+                    iy * iz,
+                    -(x * ix + y * iy) * iz,
+                    -x * y * ix - (1.0 + y * y) * iy,
+                    (1.0 + x * x) * ix + x * y * iy,
+                    -y * ix + x * iy,
+                ];
+                for (j, v) in row.into_iter().enumerate() {
+                    l[(k, j)] = v;
+                }
+                i_star.push(px(0));
+                gx.push(ix);
+                gy.push(iy);
+                k += 1;
+            }
+        }
+        if i_star.iter().any(|v| !v.is_finite()) || (0..6).any(|j| l.col(j).iter().any(|v| !v.is_finite())) {
+            return Err(Error::NonFinite);
+        }
+        let mut hm = Mat::<f64>::zeros(6, 6);
+        matmul(hm.as_mut(), Accum::Replace, l.transpose(), l.as_ref(), 1.0, Par::Seq);
+        let mut hh = [0.0; 36];
+        for i in 0..6 {
+            for j in 0..6 {
+                hh[i * 6 + j] = hm[(i, j)];
+            }
+        }
+        let xs: Vec<f64> = (border..w - border).map(|c| (c as f64 - geom.u0) / geom.px).collect();
+        let xs2 = xs.iter().map(|x| x * x).collect();
+        Ok(Luminance { geom, border, i_star, ix: gx, iy: gy, xs, xs2, plane, l, h: hh })
+    }
+
+    /// H = L_Iᵀ L_I at the desired image, row-major 6 x 6.
+    pub fn hessian(&self) -> [f64; 36] {
+        self.h
+    }
+
+    /// Number of pixels in the feature.
+    pub fn len(&self) -> usize {
+        self.i_star.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.i_star.is_empty()
+    }
+
+    /// `(L_Iᵀ (I - I*), Σ (I - I*)²)` for the current image.
+    pub fn project<T: Pixel>(&self, img: ImageView<'_, T>) -> Result<([f64; 6], f64), Error> {
+        let (w, h, b) = (self.geom.width, self.geom.height, self.border);
+        if img.rows() != h || img.cols() != w {
+            return Err(Error::ShapeMismatch {
+                expected: (h, w),
+                got: (img.rows(), img.cols()),
+            });
+        }
+        // Per row: S[p] = Σ_c x^p e Ix and T[p] = Σ_c x^p e Iy for p <= 2, e = I - I*;
+        // then the moments Mx_pq, My_pq (p + q <= 2) with the row's y.
+        let inner = w - 2 * b;
+        let (mut mx, mut my) = ([0.0f64; 6], [0.0f64; 6]); // [00, 10, 01, 20, 11, 02]
+        let mut ssd = 0.0;
+        let mut row_buf = vec![0.0f64; inner];
+        for (j, r) in (b..h - b).enumerate() {
+            match img.row_slice(r) {
+                Some(row) => {
+                    for (d, &i) in row_buf.iter_mut().zip(&row[b..w - b]) {
+                        *d = i.to_f64();
+                    }
+                }
+                None => {
+                    for (c, d) in row_buf.iter_mut().enumerate() {
+                        *d = img.get(r, b + c).to_f64();
+                    }
+                }
+            }
+            let range = j * inner..(j + 1) * inner;
+            let (is, ixs, iys) = (&self.i_star[range.clone()], &self.ix[range.clone()], &self.iy[range]);
+            let (mut s, mut t, mut sq) = ([0.0f64; 3], [0.0f64; 3], 0.0);
+            for k in 0..inner {
+                let e = row_buf[k] - is[k];
+                let (ex, ey) = (e * ixs[k], e * iys[k]);
+                let (x, x2) = (self.xs[k], self.xs2[k]);
+                s[0] += ex;
+                s[1] += ex * x;
+                s[2] += ex * x2;
+                t[0] += ey;
+                t[1] += ey * x;
+                t[2] += ey * x2;
+                sq += e * e;
+            }
+            let y = (r as f64 - self.geom.v0) / self.geom.py;
+            for (m, u) in [(&mut mx, &s), (&mut my, &t)] {
+                m[0] += u[0];
+                m[1] += u[1];
+                m[2] += y * u[0];
+                m[3] += u[2];
+                m[4] += y * u[1];
+                m[5] += y * y * u[0];
+            }
+            ssd += sq;
+        }
+        if !(ssd.is_finite() && mx.iter().chain(&my).all(|v| v.is_finite())) {
+            return Err(Error::NonFinite);
+        }
+        let [a, bb, c] = self.plane;
+        let (x00, x10, x01, x20, x11) = (mx[0], mx[1], mx[2], mx[3], mx[4]);
+        let (y00, y10, y01, y11, y02) = (my[0], my[1], my[2], my[4], my[5]);
+        let g = [
+            a * x10 + bb * x01 + c * x00,
+            a * y10 + bb * y01 + c * y00,
+            -(a * x20 + bb * x11 + c * x10 + a * y11 + bb * y02 + c * y01),
+            -x11 - y00 - y02,
+            x00 + x20 + y11,
+            -x01 + y10,
+        ];
+        Ok((g, ssd))
+    }
+
+    /// L_I as rows (N x 6), for tests and inspection.
+    pub fn interaction_rows(&self) -> Vec<[f64; 6]> {
+        (0..self.l.nrows()).map(|k| core::array::from_fn(|j| self.l[(k, j)])).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_follow_eq11_for_a_linear_ramp() {
+        // I = 3u + 2v: Ix = 3 px, Iy = 2 py exactly (the stencil is exact on polynomials).
+        let g = Geometry { width: 12, height: 9, px: 100.0, py: 80.0, u0: 6.0, v0: 4.0 };
+        let img: Vec<f64> = (0..9).flat_map(|r| (0..12).map(move |c| 3.0 * c as f64 + 2.0 * r as f64)).collect();
+        let lum = Luminance::new(g, ImageView::from_slice(&img, 9, 12).unwrap(), [0.1, -0.2, 1.5], 2).unwrap();
+        let rows = lum.interaction_rows();
+        assert_eq!(rows.len(), 8 * 5);
+        let (r, c) = (3usize, 7usize); // pixel -> index in the interior
+        let k = (r - 2) * 8 + (c - 2);
+        let (x, y) = ((c as f64 - 6.0) / 100.0, (r as f64 - 4.0) / 80.0);
+        let (ix, iy, iz) = (300.0, 160.0, 0.1 * x - 0.2 * y + 1.5);
+        let want = [ix * iz, iy * iz, -(x * ix + y * iy) * iz, -x * y * ix - (1.0 + y * y) * iy, (1.0 + x * x) * ix + x * y * iy, -y * ix + x * iy];
+        for j in 0..6 {
+            assert!((rows[k][j] - want[j]).abs() < 1e-9 * want[j].abs().max(1.0), "col {j}: {} vs {}", rows[k][j], want[j]);
+        }
+        // L_Iᵀ e against a plain sum, and the SSD.
+        let cur: Vec<f64> = img.iter().enumerate().map(|(i, v)| v + (i % 7) as f64).collect();
+        let (gvec, ssd) = lum.project(ImageView::from_slice(&cur, 9, 12).unwrap()).unwrap();
+        let mut want_g = [0.0; 6];
+        let mut want_ssd = 0.0;
+        let mut kk = 0;
+        for r in 2..7 {
+            for c in 2..10 {
+                let e = ((r * 12 + c) % 7) as f64;
+                for j in 0..6 {
+                    want_g[j] += rows[kk][j] * e;
+                }
+                want_ssd += e * e;
+                kk += 1;
+            }
+        }
+        for j in 0..6 {
+            assert!((gvec[j] - want_g[j]).abs() < 1e-9 * want_g[j].abs().max(1.0));
+        }
+        assert!((ssd - want_ssd).abs() < 1e-9);
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let g = Geometry { width: 12, height: 9, px: 100.0, py: 80.0, u0: 6.0, v0: 4.0 };
+        let img = vec![1.0; 108];
+        let v = ImageView::from_slice(&img, 9, 12).unwrap();
+        assert!(Luminance::new(g, v, [0.0, 0.0, 1.0], 1).is_err());
+        assert!(Luminance::new(g, v, [0.0, 0.0, 1.0], 5).is_err());
+        assert!(Luminance::new(g, v, [0.0, f64::NAN, 1.0], 2).is_err());
+        let lum = Luminance::new(g, v, [0.0, 0.0, 1.0], 2).unwrap();
+        let mut bad = img.clone();
+        bad[50] = f64::NAN;
+        assert_eq!(lum.project(ImageView::from_slice(&bad, 9, 12).unwrap()).unwrap_err(), Error::NonFinite);
+        assert!(lum.project(ImageView::from_slice(&img[..96], 8, 12).unwrap()).is_err());
+    }
+}
