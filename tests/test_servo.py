@@ -171,3 +171,47 @@ def test_luminance_bad_input():
         Servo(cam, desired, features="luminance", border=300)
     step = servo.step(np.zeros(cam.shape, np.uint8))
     assert step.status == "ok" and np.all(np.isfinite(step.velocity))
+
+
+def black_surround_scene():
+    n = 400
+    yy, xx = np.mgrid[0:n, 0:n] / n - 0.5
+    tex = pm.bundled_image()[:n, :n].astype(np.float32)
+    tex = tex * np.exp(-((xx / 0.42) ** 2 + (yy / 0.3) ** 2) ** 2)
+    tex += 150 * np.exp(-(((xx - 0.15) / 0.06) ** 2 + ((yy + 0.1) / 0.08) ** 2))  # asymmetry for α, r
+    tex[np.exp(-((xx / 0.42) ** 2 + (yy / 0.3) ** 2) ** 2) < 1e-6] = 0
+    return sim.PlanarScene(tex, 0.5)
+
+
+@pytest.mark.parametrize("features", ["wpm6", "wpm4", "uwpm6", "uwpm4"])
+def test_feature_interaction_matches_finite_differences_through_the_simulator(features):
+    """L_s = (∂s/∂m) L_m against central differences of s over small camera motions, in the
+    cv2 homography simulator: within 3 % of each row's largest entry."""
+    from photomoments.features import feature_interaction
+
+    cam = pm.Camera.default()
+    if features.startswith("wpm"):
+        scene, weight = full_texture_scene(), pm.RadialWeight(a=2500.0)  # vanishes on the border
+        cMo = sim.pose((0.02, -0.01, 1.0), (5, -4, 10))
+    else:
+        scene, weight = black_surround_scene(), pm.UniformWeight()
+        cMo = sim.pose((0.01, 0.015, 1.0), (8, -6, 15))
+    servo = Servo(cam, scene.render(cam, cMo), features=features, weight=weight, depth=1.0)
+    img = scene.render(cam, cMo)
+    if features.startswith("uwpm"):
+        assert max(img[0].max(), img[-1].max(), img[:, 0].max(), img[:, -1].max()) == 0, "target inside the view"
+    m = servo.engine.moments(img)
+    f = servo._features(m, servo.m00_star, servo.depth)
+    L = feature_interaction(f, m, scene.plane(cMo), weight)
+    h = 1e-3
+    fd = np.empty_like(L)
+    for j in range(6):
+        v = np.zeros(6)
+        v[j] = 1.0
+        sp = servo._features(servo.engine.moments(scene.render(cam, sim.move(cMo, v, h))), servo.m00_star, 1.0).s
+        sm = servo._features(servo.engine.moments(scene.render(cam, sim.move(cMo, v, -h))), servo.m00_star, 1.0).s
+        d = sp - sm
+        d[-1] = (d[-1] + math.pi / 2) % math.pi - math.pi / 2  # α differences modulo π
+        fd[:, j] = d / (2 * h)
+    err = np.abs(L - fd).max(axis=1) / np.abs(fd).max(axis=1)
+    assert err.max() < 0.03, f"{features}: worst row {f.names[int(err.argmax())]} {err.max():.3%}\n{L}\n{fd}"
