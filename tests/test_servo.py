@@ -215,3 +215,35 @@ def test_feature_interaction_matches_finite_differences_through_the_simulator(fe
         fd[:, j] = d / (2 * h)
     err = np.abs(L - fd).max(axis=1) / np.abs(fd).max(axis=1)
     assert err.max() < 0.03, f"{features}: worst row {f.names[int(err.argmax())]} {err.max():.3%}\n{L}\n{fd}"
+
+
+def iv_a_scene():
+    """A textured target on a black surround (intensities in [0, 1]), 0.8 m wide, with a
+    bright off-centre spot so that α and the r invariants are well defined."""
+    n = 400
+    yy, xx = np.mgrid[0:n, 0:n] / n - 0.5
+    win = np.exp(-((xx / 0.42) ** 2 + (yy / 0.3) ** 2) ** 2)
+    tex = pm.bundled_image()[:n, :n].astype(np.float32) * win
+    tex += 150 * np.exp(-(((xx - 0.15) / 0.06) ** 2 + ((yy + 0.1) / 0.08) ** 2))
+    tex[win < 1e-6] = 0
+    return sim.PlanarScene(tex / 255.0, 0.8)
+
+
+def test_uwpm6_converges_from_the_papers_iv_a_displacement():
+    """Section IV-A: UWPM, 6 dof, L̂ = L_s(s(t), Z(t)), λ = 1, from a displacement of
+    |t| = (1, 1, 1) m and R = (25°, 10°, 55°) to a fronto-parallel goal at 1.5 m. The paper
+    gives no signs; t = (-1, 1, -1) keeps the target inside the view all along (as IV-A needs)."""
+    cam = pm.Camera.default()
+    scene = iv_a_scene()
+    cdMo = sim.pose((0, 0, 1.5))
+    cdMc = sim.pose((-1.0, 1.0, -1.0), (25, 10, 55))  # the start camera in the desired frame
+    start = np.linalg.inv(cdMc) @ cdMo
+    servo = Servo(cam, scene.render(cam, cdMo), features="uwpm6", depth=1.5, interaction="current", gain=1.0)
+    tr = sim.simulate(servo, scene, start, cdMo, iterations=400, dt=0.1)
+    assert tr.converged, (tr.statuses[-1], tr.error_norms[-1])
+    assert tr.final_translation_error < 1e-3 and tr.final_rotation_error_deg < 0.1
+    for pose in tr.poses[::10]:  # information persistence: the target never touches the border
+        img = scene.render(cam, pose)
+        assert max(img[0].max(), img[-1].max(), img[:, 0].max(), img[:, -1].max()) == 0
+    rate = np.diff(np.log(tr.error_norms[tr.error_norms > 1e-7]))
+    assert np.all(rate < 0) and np.median(rate) == pytest.approx(math.log(0.9), abs=0.01)
