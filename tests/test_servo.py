@@ -95,6 +95,15 @@ def test_bad_images_give_status_or_value_error():
         servo.step(bad)
     ok = servo.step(desired)
     assert ok.status == "ok" and ok.error_norm < 1e-12 and np.all(np.isfinite(ok.velocity))
+    near = scene.render(cam, sim.pose((0.01, 0, 1.0)))
+    singular = Servo(cam, desired, features="wpm6", depth=1.0, interaction="desired")
+    singular.L_star[:, 3] = singular.L_star[:, 4]  # two equal columns: L̂ has rank 5
+    st = singular.step(near)
+    assert st.status == "singular" and np.all(st.velocity == 0)
+    broken = Servo(cam, desired, features="wpm4", depth=1.0, interaction="desired")
+    broken.L_star[0, 0] = np.nan
+    st = broken.step(near)
+    assert st.status == "non-finite" and np.all(st.velocity == 0)
     with pytest.raises(ValueError, match="unknown features"):
         Servo(cam, desired, features="sift")
     with pytest.raises(ValueError, match="unknown interaction"):

@@ -103,6 +103,7 @@ class Servo:
         f_star = self._features(m_star, self.m00_star, self.depth)
         self.s_star = f_star.s
         self.L_star = feature_interaction(f_star, m_star, plane_star, weight)
+        self._terms = weight.polynomial_terms()  # validated once, reused every step
 
     def _init_luminance(self, desired_image, plane_star, mu, border) -> None:
         if not (isinstance(mu, (int, float)) and math.isfinite(mu) and mu >= 0):
@@ -142,17 +143,22 @@ class Servo:
             L = self.L_star
         else:
             pl = self.default_plane if plane is None else _plane(plane)
-            Lc = feature_interaction(f, m, pl, self.weight)
+            Lc = f.ds_dm @ _core.interaction_matrix(m, 3, pl, self._terms)  # eq. (30)
             L = Lc if self.interaction == "current" else 0.5 * (Lc + self.L_star)
         cols = slice(None) if self.six_dof else SCARA_DOF
         Lr = L[:, cols]
         norm = float(np.linalg.norm(e))
-        if not (np.all(np.isfinite(Lr)) and np.all(np.isfinite(e))):
+        if not (math.isfinite(norm) and np.isfinite(Lr).all()):
             return Step(zero, e, norm, "non-finite", f.s)
-        if np.linalg.cond(Lr) > MAX_CONDITION:
+        try:
+            inv = np.linalg.inv(Lr)
+        except np.linalg.LinAlgError:
             return Step(zero, e, norm, "singular", f.s)
-        vr = -self._gain(norm) * np.linalg.solve(Lr, e)
-        if not np.all(np.isfinite(vr)):
+        # 1-norm condition number, from the inverse we need anyway (an SVD costs more).
+        if not np.abs(Lr).sum(axis=0).max() * np.abs(inv).sum(axis=0).max() < MAX_CONDITION:
+            return Step(zero, e, norm, "singular", f.s)
+        vr = -self._gain(norm) * (inv @ e)
+        if not np.isfinite(vr).all():
             return Step(zero, e, norm, "non-finite", f.s)
         v = np.zeros(6)
         v[cols] = vr

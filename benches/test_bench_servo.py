@@ -1,0 +1,83 @@
+"""One control step at 640x480 (moments, features, L_s, solve), and its parts."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import photomoments as pm
+from photomoments import sim
+from photomoments.features import feature_interaction, six_dof_features
+
+CAM = pm.Camera.default()
+GROUP = "control step, 640x480 float32 image from the simulator"
+
+
+@pytest.fixture(scope="module")
+def images():
+    scene = sim.PlanarScene(pm.bundled_image(), 1.6)
+    desired = scene.render(CAM, sim.pose((0, 0, 1.0)))
+    current = scene.render(CAM, sim.pose((0.01, -0.005, 1.02), (0.5, -0.3, 3.0)))
+    return desired, current
+
+
+def servo(desired, **kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", pm.BorderLeakWarning)
+        return pm.Servo(CAM, desired, **kw)
+
+
+@pytest.mark.benchmark(group=GROUP)
+@pytest.mark.parametrize("features,interaction", [("wpm6", "desired"), ("wpm6", "current"), ("wpm4", "mean"), ("uwpm6", "current")])
+def test_step_moments(benchmark, images, features, interaction):
+    desired, current = images
+    s = servo(desired, features=features, interaction=interaction)
+    step = benchmark(s.step, current)
+    assert step.status == "ok"
+
+
+@pytest.mark.benchmark(group=GROUP)
+@pytest.mark.parametrize("mu", [0.0, 0.01])
+def test_step_luminance(benchmark, images, mu):
+    desired, current = images
+    s = servo(desired, features="luminance", mu=mu)
+    assert benchmark(s.step, current).status == "ok"
+
+
+PARTS = "parts of the wpm6 step (current L̂)"
+
+
+@pytest.fixture(scope="module")
+def wpm6(images):
+    desired, current = images
+    s = servo(desired, features="wpm6", interaction="current")
+    m = s.engine.moments(current)
+    f = six_dof_features(m, s.m00_star, 1.0)
+    return s, current, m, f
+
+
+@pytest.mark.benchmark(group=PARTS)
+def test_part_moments_order8_radial_float32(benchmark, wpm6):
+    s, current, _, _ = wpm6
+    benchmark(s.engine.moments, current)
+
+
+@pytest.mark.benchmark(group=PARTS)
+def test_part_features_and_jacobian(benchmark, wpm6):
+    s, _, m, _ = wpm6
+    benchmark(six_dof_features, m, s.m00_star, 1.0)
+
+
+@pytest.mark.benchmark(group=PARTS)
+def test_part_feature_interaction(benchmark, wpm6):
+    s, _, m, f = wpm6
+    benchmark(feature_interaction, f, m, (0.0, 0.0, 1.0), s.weight)
+
+
+@pytest.mark.benchmark(group=PARTS)
+def test_part_solve_and_condition(benchmark, wpm6):
+    L = np.random.default_rng(0).random((6, 6)) + np.eye(6)
+    e = np.ones(6)
+    benchmark(lambda: (np.linalg.cond(L), np.linalg.solve(L, e)))
