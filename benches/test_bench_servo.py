@@ -77,7 +77,12 @@ def test_part_feature_interaction(benchmark, wpm6):
 
 
 @pytest.mark.benchmark(group=PARTS)
-def test_part_solve_and_condition(benchmark, wpm6):
+def test_part_inverse_condition_and_velocity(benchmark, wpm6):
     L = np.random.default_rng(0).random((6, 6)) + np.eye(6)
     e = np.ones(6)
-    benchmark(lambda: (np.linalg.cond(L), np.linalg.solve(L, e)))
+
+    def solve():
+        inv = np.linalg.inv(L)
+        return np.abs(L).sum(axis=0).max() * np.abs(inv).sum(axis=0).max(), -(inv @ e)
+
+    benchmark(solve)
