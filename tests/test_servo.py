@@ -174,6 +174,10 @@ def test_luminance_bad_input():
         servo.step(bad)
     with pytest.raises(ValueError, match="shape"):
         servo.step(desired[:, :10])
+    with pytest.raises(ValueError, match="desired"):
+        Servo(cam, desired, features="luminance", interaction="current")
+    with pytest.raises(ValueError, match="weight"):
+        Servo(cam, desired, features="luminance", weight=pm.UniformWeight())
     with pytest.raises(ValueError, match="mu"):
         Servo(cam, desired, features="luminance", mu=-1.0)
     with pytest.raises(ValueError, match="border"):

@@ -87,6 +87,10 @@ class Servo:
         self.default_plane = (0.0, 0.0, 1.0 / self.depth)
         plane_star = self.default_plane if desired_plane is None else _plane(desired_plane)
         if features == "luminance":
+            if interaction != "desired":
+                raise ValueError("the luminance law uses L_I and H at the desired image: interaction='desired'")
+            if weight is not None:
+                raise ValueError("the luminance feature takes no weight")
             self._init_luminance(desired_image, plane_star, mu, border)
             return
         if weight is None:
