@@ -187,13 +187,9 @@ def test_luminance_bad_input():
 
 
 def black_surround_scene():
-    n = 400
-    yy, xx = np.mgrid[0:n, 0:n] / n - 0.5
-    tex = pm.bundled_image()[:n, :n].astype(np.float32)
-    tex = tex * np.exp(-((xx / 0.42) ** 2 + (yy / 0.3) ** 2) ** 2)
-    tex += 150 * np.exp(-(((xx - 0.15) / 0.06) ** 2 + ((yy + 0.1) / 0.08) ** 2))  # asymmetry for α, r
-    tex[np.exp(-((xx / 0.42) ** 2 + (yy / 0.3) ** 2) ** 2) < 1e-6] = 0
-    return sim.PlanarScene(tex, 0.5)
+    from photomoments.scenes import target_on_black
+
+    return sim.PlanarScene(target_on_black() * 255.0, 0.5)
 
 
 @pytest.mark.parametrize("features", ["wpm6", "wpm4", "uwpm6", "uwpm4"])
@@ -231,15 +227,10 @@ def test_feature_interaction_matches_finite_differences_through_the_simulator(fe
 
 
 def iv_a_scene():
-    """A textured target on a black surround (intensities in [0, 1]), 0.8 m wide, with a
-    bright off-centre spot so that α and the r invariants are well defined."""
-    n = 400
-    yy, xx = np.mgrid[0:n, 0:n] / n - 0.5
-    win = np.exp(-((xx / 0.42) ** 2 + (yy / 0.3) ** 2) ** 2)
-    tex = pm.bundled_image()[:n, :n].astype(np.float32) * win
-    tex += 150 * np.exp(-(((xx - 0.15) / 0.06) ** 2 + ((yy + 0.1) / 0.08) ** 2))
-    tex[win < 1e-6] = 0
-    return sim.PlanarScene(tex / 255.0, 0.8)
+    """The bundled target on a black surround (intensities in [0, 1]), 0.8 m wide."""
+    from photomoments.scenes import target_on_black
+
+    return sim.PlanarScene(target_on_black(), 0.8)
 
 
 def test_uwpm6_converges_from_the_papers_iv_a_displacement():

@@ -1,5 +1,10 @@
-"""Command line: `photomoments moments [IMAGE]` prints the moments of an image (the bundled
-texture by default) and the border leak of the weights, for the default camera."""
+"""Command line.
+
+    photomoments demo [--out DIR]          the paper's V-A task for WPM, UWPM and luminance
+    photomoments experiment NAME           iv-a, v-a or v-b, with figures and JSON
+    photomoments study [options]           the V-C convergence study
+    photomoments moments [IMAGE]           the moments and border leak of an image
+"""
 
 from __future__ import annotations
 
@@ -49,17 +54,97 @@ def _moments_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def _experiment_command(name: str, out: str, iterations: int | None) -> int:
+    from .experiments import format_table, run_experiment
+
+    summary = run_experiment(name, out, iterations=iterations)
+    print(summary["title"])
+    print(format_table(summary))
+    print(f"paper: {summary['paper']}")
+    for note in summary["notes"]:
+        print(f"note: {note}")
+    print(f"figures and summary.json in {out}")
+    return 0
+
+
+def _study_command(args: argparse.Namespace) -> int:
+    from .experiments import StudyConfig, format_rates, run_study
+
+    if args.texture and args.plane_width is None:
+        raise ValueError("--texture needs --plane-width METRES")
+    if args.plane_width is not None and not args.texture:
+        raise ValueError("--plane-width goes with --texture FILE")
+    if args.texture:
+        from .image import load_image
+
+        load_image(args.texture)  # a clear error now rather than in every worker
+    cfg = StudyConfig(
+        methods=tuple(args.method),
+        scene=args.scene,
+        texture_path=args.texture,
+        plane_width=args.plane_width,
+        dof=args.dof,
+        gain=args.gain,
+        grid=args.grid,
+        iterations=args.iterations,
+        threshold=args.threshold,
+    )
+    try:
+        summary = run_study(cfg, args.out, workers=args.workers, scheduler=args.scheduler)
+    except KeyboardInterrupt:
+        print(f"photomoments: interrupted; the rows already run are in {args.out}/rows.jsonl and rows.csv", file=sys.stderr)
+        return 130
+    print(format_rates(summary))
+    print(f"rows, summary.json and convergence_map.png in {args.out}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="photomoments", description=__doc__)
+    from .experiments import EXPERIMENTS, METHODS
+
+    parser = argparse.ArgumentParser(prog="photomoments", description="Direct dense visual servoing with photometric moments.")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("moments", help="print the weighted photometric moments of an image")
     p.add_argument("image", nargs="?", help="image file (default: the bundled texture)")
     p.add_argument("--order", type=int, default=3, help="highest moment order (default 3)")
     p.add_argument("--a", type=float, default=650.0, help="radial weight parameter a (default 650)")
+    d = sub.add_parser("demo", help="the paper's V-A positioning task for WPM, UWPM and luminance, with figures")
+    d.add_argument("--out", default="photomoments-demo", help="output folder (default ./photomoments-demo)")
+    d.add_argument("--iterations", type=int, default=None, help="iterations per run (default: the experiment's)")
+    e = sub.add_parser("experiment", help="one of the paper's simulations: " + ", ".join(EXPERIMENTS))
+    e.add_argument("name", help="experiment: " + ", ".join(EXPERIMENTS))
+    e.add_argument("--out", default=None, help="output folder (default ./photomoments-NAME)")
+    e.add_argument("--iterations", type=int, default=None)
+    s = sub.add_parser("study", help="the V-C convergence study (243 starts by default)")
+    s.add_argument("--method", nargs="+", default=["wpm", "uwpm", "luminance"], help="methods: " + ", ".join(METHODS))
+    s.add_argument("--scene", default="blocks", choices=["blocks", "texture"], help="bundled scene (default blocks, Fig. 10)")
+    s.add_argument("--texture", default=None, help="an image file to use as the scene plane")
+    s.add_argument("--plane-width", type=float, default=None, help="width of the --texture plane in metres")
+    s.add_argument("--dof", type=int, default=4, choices=[4, 6])
+    s.add_argument("--gain", type=float, default=1.0)
+    s.add_argument("--grid", type=int, default=9, help="N x N starts per depth (default 9)")
+    s.add_argument("--iterations", type=int, default=300)
+    s.add_argument("--threshold", type=float, default=1e-10, help="feature error that counts as converged")
+    s.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    s.add_argument("--scheduler", default=None, help="address of a Dask scheduler (tcp://host:8786)")
+    s.add_argument("--out", default="photomoments-study")
     args = parser.parse_args(argv)
     try:
         if args.command == "moments":
             return _moments_command(args)
+        if args.command == "demo":
+            return _experiment_command("v-a", args.out, args.iterations)
+        if args.command == "experiment":
+            if args.name not in EXPERIMENTS:
+                raise ValueError(f"unknown experiment {args.name!r}: choose one of {', '.join(EXPERIMENTS)}")
+            return _experiment_command(args.name, args.out or f"photomoments-{args.name}", args.iterations)
+        if args.command == "study":
+            for m in args.method:
+                if m not in METHODS:
+                    raise ValueError(f"unknown method {m!r}: choose among {', '.join(METHODS)}")
+            return _study_command(args)
+    except BrokenPipeError:
+        return 0
     except (OSError, ValueError, TypeError) as e:
         print(f"photomoments: error: {e}", file=sys.stderr)
         return 2

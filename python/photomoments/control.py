@@ -59,7 +59,7 @@ class Servo:
     def __init__(self, camera: Camera, desired_image, features: str = "wpm6", weight: Weight | None = None,
                  depth: float = 1.0, interaction: str = "desired", gain: float = 1.0,
                  desired_plane=None, adaptive_gain: tuple[float, float, float] | None = None,
-                 mu: float = 0.01, border: int = 10):
+                 mu: float = 0.01, border: int = 10, dof: int | None = None):
         if features not in FEATURE_SETS:
             raise ValueError(f"unknown features {features!r}: choose one of {', '.join(FEATURE_SETS)}")
         if interaction not in INTERACTIONS:
@@ -78,6 +78,10 @@ class Servo:
                     f"adaptive_gain needs finite λ(0) > λ(∞) > 0 and a slope > 0, got {adaptive_gain!r}"
                 )
             adaptive_gain = (lam0, lam_inf, slope)
+        if dof not in (None, 4, 6):
+            raise ValueError(f"dof must be 4 (vx, vy, vz, ωz) or 6, got {dof!r}")
+        if features != "luminance" and dof is not None and dof != int(features[-1]):
+            raise ValueError(f"features {features!r} control {features[-1]} dof, not {dof}")
         self.camera = camera
         self.kind = features
         self.depth = float(depth)
@@ -91,7 +95,7 @@ class Servo:
                 raise ValueError("the luminance law uses L_I and H at the desired image: interaction='desired'")
             if weight is not None:
                 raise ValueError("the luminance feature takes no weight")
-            self._init_luminance(desired_image, plane_star, mu, border)
+            self._init_luminance(desired_image, plane_star, mu, border, 6 if dof is None else dof)
             return
         if weight is None:
             weight = RadialWeight(a=650.0) if features.startswith("wpm") else UniformWeight()
@@ -109,17 +113,18 @@ class Servo:
         self.L_star = feature_interaction(f_star, m_star, plane_star, weight)
         self._terms = weight.polynomial_terms()  # validated once, reused every step
 
-    def _init_luminance(self, desired_image, plane_star, mu, border) -> None:
+    def _init_luminance(self, desired_image, plane_star, mu, border, dof) -> None:
         if not (isinstance(mu, (int, float)) and math.isfinite(mu) and mu >= 0):
             raise ValueError(f"mu must be finite and >= 0 (0 is Gauss-Newton), got {mu!r}")
         if isinstance(border, bool) or not isinstance(border, int):
             raise TypeError(f"border must be an integer number of pixels, got {border!r}")
         img = _checked(desired_image, self.camera)
         cam = self.camera
-        self.six_dof = True
+        self.six_dof = dof == 6
         self.mu = float(mu)
         self.luminance = _core.Luminance(cam.width, cam.height, cam.px, cam.py, cam.u0, cam.v0, img, plane_star, border)
-        H = self.luminance.hessian()
+        cols = slice(None) if self.six_dof else SCARA_DOF
+        H = self.luminance.hessian()[cols][:, cols]
         self.H_lm = H + self.mu * np.diag(np.diag(H))
         if not np.all(np.isfinite(self.H_lm)) or np.linalg.cond(self.H_lm) > MAX_CONDITION:
             raise ValueError("the desired image has too little texture: H = L_Iᵀ L_I is singular")
@@ -173,9 +178,12 @@ class Servo:
         g, ssd = self.luminance.project(img)
         norm = math.sqrt(ssd)
         e = np.array([norm])
-        v = -self._gain(norm) * np.linalg.solve(self.H_lm, g)
-        if not np.all(np.isfinite(v)):
+        cols = slice(None) if self.six_dof else SCARA_DOF
+        vr = -self._gain(norm) * np.linalg.solve(self.H_lm, g[cols])
+        if not np.all(np.isfinite(vr)):
             return Step(np.zeros(6), e, norm, "non-finite", e)
+        v = np.zeros(6)
+        v[cols] = vr
         return Step(v, e, norm, "ok", e)
 
 

@@ -1,8 +1,13 @@
-"""Procedural, seeded scene textures (nothing is downloaded at run time).
+"""Procedural, seeded scene textures (nothing is downloaded at run time), intensities in
+[0, 1] as float32 unless noted.
 
-`dense_texture` is a smooth random texture (sums of Gaussian blobs at several scales): a
-stand-in for the paper's dense photograph of Fig. 11, and the image bundled as
-`data/texture.png` (regenerate with `python -m photomoments.scenes`).
+* `dense_texture`: a smooth random texture (Gaussian blobs at several scales), a stand-in for
+  the paper's dense photograph of Fig. 11; the image bundled as `data/texture.png` (uint8,
+  regenerate with `python -m photomoments.scenes`).
+* `polygon_blocks`: grey polygonal blocks sprinkled on a black plane, like Fig. 10, so that
+  blocks enter and leave the view during a servo.
+* `target_on_black`: a textured target fading to a black surround, for UWPM (Section IV-A).
+* `SCENES` maps the names the command line knows to (texture, plane width in metres).
 """
 
 from __future__ import annotations
@@ -26,6 +31,50 @@ def dense_texture(width: int = 640, height: int = 480, seed: int = 7) -> np.ndar
     img -= img.min()
     img /= img.max()
     return np.round(20 + 215 * img).astype(np.uint8)
+
+
+def polygon_blocks(size: int = 1024, seed: int = 10, blocks: int = 60) -> np.ndarray:
+    """Convex grey polygons (3 to 7 vertices) of random size, grey level and orientation,
+    sprinkled over a black square, slightly smoothed (so the warp interpolates well)."""
+    import cv2
+
+    rng = np.random.default_rng(seed)
+    img = np.zeros((size, size), np.float32)
+    for _ in range(blocks):
+        k = int(rng.integers(3, 8))
+        r = rng.uniform(0.02, 0.07) * size
+        c = rng.uniform(0.05, 0.95, 2) * size
+        ang = rng.uniform(0, 2 * np.pi) + np.arange(k) * 2 * np.pi / k + rng.uniform(-0.3, 0.3, k) * np.pi / k
+        pts = np.stack([c[0] + r * np.cos(ang), c[1] + r * np.sin(ang)], axis=1).astype(np.int32)
+        cv2.fillConvexPoly(img, pts, float(rng.uniform(0.25, 1.0)), lineType=cv2.LINE_AA)
+    return cv2.GaussianBlur(img, (0, 0), 1.5)
+
+
+def target_on_black(size: int = 400) -> np.ndarray:
+    """A crop of the bundled texture inside a smooth super-elliptic window (0.84 x 0.6 of the
+    square), with a bright off-centre spot so that the orientation and the r invariants are
+    well defined, and exactly 0 outside the window (Section IV-A's black surround)."""
+    yy, xx = np.mgrid[0:size, 0:size] / size - 0.5
+    win = np.exp(-((xx / 0.42) ** 2 + (yy / 0.3) ** 2) ** 2)
+    tex = bundled_texture()[:size, :size] * win
+    tex += (150 / 255) * np.exp(-(((xx - 0.15) / 0.06) ** 2 + ((yy + 0.1) / 0.08) ** 2))
+    tex[win < 1e-6] = 0.0
+    return tex.astype(np.float32)
+
+
+def bundled_texture() -> np.ndarray:
+    """The bundled dense texture, float32 in [0, 1]."""
+    from .image import bundled_image
+
+    return bundled_image().astype(np.float32) / 255.0
+
+
+#: name -> (texture factory, plane width in metres)
+SCENES = {
+    "blocks": (lambda: polygon_blocks(), 3.0),
+    "texture": (bundled_texture, 1.6),
+    "target": (lambda: target_on_black(), 0.8),
+}
 
 
 if __name__ == "__main__":  # pragma: no cover - regenerates the bundled image

@@ -1,0 +1,127 @@
+"""The commands, on reduced settings: outputs written and well formed, errors one line."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from photomoments import cli
+from photomoments.experiments import EXPERIMENTS, StudyConfig, run_study
+
+
+def _check_figures(out, names):
+    for name in names:
+        p = out / name
+        assert p.is_file() and p.stat().st_size > 5000, name
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_demo_writes_table_figures_and_json(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert cli.main(["demo", "--out", str(out), "--iterations", "15"]) == 0
+    text = capsys.readouterr().out
+    assert "method" in text and "WPM" in text and "luminance" in text
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["experiment"] == "v-a"
+    assert {r["method"] for r in summary["runs"]} >= {"UWPM", "luminance"}
+    for r in summary["runs"]:
+        assert set(r) >= {"iterations", "converged", "status", "final_translation_error_m", "final_rotation_error_deg"}
+        assert 1 <= r["iterations"] <= 15
+    _check_figures(out, summary["figures"])
+    assert set(summary["figures"]) == {"errors.png", "velocities.png", "trajectory.png", "images.png"}
+
+
+@pytest.mark.parametrize("name", sorted(EXPERIMENTS))
+def test_each_experiment_runs(tmp_path, name, capsys):
+    out = tmp_path / name
+    assert cli.main(["experiment", name, "--out", str(out), "--iterations", "8"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["experiment"] == name and summary["paper"]
+    _check_figures(out, summary["figures"])
+
+
+def test_iv_a_reproduces_the_paper(tmp_path):
+    from photomoments.experiments import run_experiment
+
+    s = run_experiment("iv-a", tmp_path, figures=False)
+    uwpm, lum = s["runs"]
+    assert uwpm["converged"] and uwpm["final_translation_error_m"] < 1e-3 and uwpm["final_rotation_error_deg"] < 0.1
+    assert not lum["converged"] and lum["final_translation_error_m"] > 0.1
+
+
+def _rows(out):
+    return [json.loads(line) for line in (out / "rows.jsonl").read_text().splitlines()]
+
+
+def test_study_small_grid(tmp_path, capsys):
+    out = tmp_path / "study"
+    args = ["study", "--grid", "1", "--iterations", "30", "--method", "wpm", "luminance", "--workers", "2", "--out", str(out)]
+    assert cli.main(args) == 0
+    assert "rate" in capsys.readouterr().out
+    rows = _rows(out)
+    assert len(rows) == 2 * 3  # 2 methods x 3 depths x 1 x 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary) == {"wpm", "luminance"}
+    for m, s in summary.items():
+        assert s["runs"] == 3 and 0 <= s["rate"] <= 1 and s["converged"] == sum(r["converged"] for r in rows if r["method"] == m)
+    assert (out / "rows.csv").read_text().count("\n") == 7
+    _check_figures(out, ["convergence_map.png"])
+    assert json.loads((out / "config.json").read_text())["grid"] == 1
+
+
+def test_study_on_a_local_dask_cluster(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        cfg = StudyConfig(methods=("wpm",), grid=1, iterations=20)
+        summary = run_study(cfg, tmp_path, scheduler=cluster.scheduler_address, progress=None)
+    assert summary["wpm"]["runs"] == 3
+    assert len(_rows(tmp_path)) == 3
+
+
+def test_interrupted_study_keeps_its_rows(tmp_path):
+    class Interrupt:
+        calls = 0
+
+        def write(self, s):
+            if s.startswith("\r"):
+                Interrupt.calls += 1
+                if Interrupt.calls == 2:
+                    raise KeyboardInterrupt
+
+        def flush(self):
+            pass
+
+    cfg = StudyConfig(methods=("wpm",), grid=2, iterations=10)
+    with pytest.raises(KeyboardInterrupt):
+        run_study(cfg, tmp_path, workers=1, progress=Interrupt())
+    rows = _rows(tmp_path)
+    assert len(rows) == 2 and all(r["method"] == "wpm" for r in rows)
+    assert (tmp_path / "rows.csv").read_text().count("\n") == 3
+
+
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (["experiment", "v-z"], "unknown experiment"),
+        (["study", "--method", "sift"], "unknown method"),
+        (["study", "--texture", "/no/such/file.png", "--plane-width", "2"], "not found"),
+        (["study", "--texture", __file__, "--plane-width", "2"], "not a readable image"),
+        (["study", "--texture", __file__], "--plane-width"),
+        (["demo", "--out", "/proc/forbidden"], "cannot write"),
+    ],
+)
+def test_bad_input_is_one_line_and_nonzero(argv, message, capsys):
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and "\n" not in err and "Traceback" not in err
+
+
+def test_plane_too_small_is_reported(tmp_path, capsys):
+    import cv2
+
+    img = tmp_path / "small.png"
+    cv2.imwrite(str(img), (np.random.default_rng(0).random((64, 64)) * 255).astype(np.uint8))
+    assert cli.main(["study", "--texture", str(img), "--plane-width", "0.5", "--out", str(tmp_path / "o")]) == 2
+    assert "does not fill the view" in capsys.readouterr().err
