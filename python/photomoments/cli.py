@@ -85,6 +85,7 @@ def _study_command(args: argparse.Namespace) -> int:
         plane_width=args.plane_width,
         dof=args.dof,
         gain=args.gain,
+        a=args.a,
         grid=args.grid,
         iterations=args.iterations,
         threshold=args.threshold,
@@ -122,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--plane-width", type=float, default=None, help="width of the --texture plane in metres")
     s.add_argument("--dof", type=int, default=4, choices=[4, 6])
     s.add_argument("--gain", type=float, default=1.0)
+    s.add_argument("--a", type=float, default=650.0, help="radial weight parameter of wpm (default 650, the paper's)")
     s.add_argument("--grid", type=int, default=9, help="N x N starts per depth (default 9)")
     s.add_argument("--iterations", type=int, default=300)
     s.add_argument("--threshold", type=float, default=1e-10, help="feature error that counts as converged")

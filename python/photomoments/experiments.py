@@ -207,6 +207,10 @@ def format_table(summary: dict) -> str:
 
 METHODS = {"wpm": "wpm", "uwpm": "uwpm", "luminance": "luminance"}
 
+#: Plane widths of the bundled scenes in the study: large enough to fill the view from 2.2 m
+#: turned by 25 degrees (checked by check_study_scene).
+STUDY_PLANE_WIDTH = {"blocks": 3.0, "texture": 3.2}
+
 
 @dataclass(frozen=True)
 class StudyConfig:
@@ -216,6 +220,7 @@ class StudyConfig:
     plane_width: float | None = None
     dof: int = 4
     gain: float = 1.0
+    a: float = 650.0  # the radial weight of WPM
     grid: int = 9
     depths: tuple = (1.8, 1.9, 2.0)
     desired_depth: float = 1.8
@@ -249,7 +254,8 @@ def _study_scene(cfg: StudyConfig) -> sim.PlanarScene:
             tex /= max(float(tex.max()), 1.0)
             _CACHE[key] = sim.PlanarScene(tex, cfg.plane_width)
         else:
-            _CACHE[key] = _scene(cfg.scene)
+            factory, _ = SCENES[cfg.scene]
+            _CACHE[key] = sim.PlanarScene(factory(), STUDY_PLANE_WIDTH[cfg.scene])
     return _CACHE[key]
 
 
@@ -269,8 +275,9 @@ def study_run(cfg: StudyConfig, method: str, start_xyz) -> dict:
         servo = _quiet_servo(cam, desired, features="luminance", depth=cfg.desired_depth, gain=cfg.gain, dof=cfg.dof)
         threshold = 0.0  # no feature threshold: the SSD and pose criteria decide
     else:
+        weight = RadialWeight(cfg.a) if method == "wpm" else None
         servo = _quiet_servo(cam, desired, features=f"{method}{cfg.dof}", depth=cfg.desired_depth, gain=cfg.gain,
-                             interaction="desired")
+                             interaction="desired", weight=weight)
         threshold = cfg.threshold
     tr = sim.simulate(servo, scene, cMo, cdMo, iterations=cfg.iterations, dt=cfg.dt, threshold=threshold, true_depth=False)
     ok_status = tr.statuses[-1] not in ("left-scene", "lost") if tr.statuses else False
