@@ -30,7 +30,8 @@ def experiment_figures(out: Path, setup, trajs: dict, cdMo, initial, desired) ->
         else:
             ax.semilogy(it, np.maximum(tr.error_norms, 1e-16), "k")
             ax.set_ylabel("‖I - I*‖")
-        ax.set_title(f"{label}: {'converged' if tr.converged else tr.statuses[-1] if tr.statuses else ''}")
+        status = tr.statuses[-1] if tr.statuses else ""
+        ax.set_title(f"{label}: " + ("converged" if tr.converged else "not converged" if status == "ok" else status))
         ax.set_xlabel("iteration")
     fig.suptitle(setup.title)
     fig.tight_layout()
