@@ -414,6 +414,8 @@ def _execute(tasks, workers, scheduler):
 
 
 def _progress(stream, done, total, t0):
+    if not getattr(stream, "isatty", lambda: False)() and done % max(1, total // 10) and done != total:
+        return  # in a log, one line per tenth
     width = 30
     fill = int(width * done / total)
     rate = done / max(time.perf_counter() - t0, 1e-9)
