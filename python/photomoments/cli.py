@@ -12,7 +12,6 @@ import argparse
 import sys
 import warnings
 
-import numpy as np
 
 from .camera import Camera
 from .image import bundled_image, load_image

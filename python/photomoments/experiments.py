@@ -450,4 +450,4 @@ def format_rates(summary: dict) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["EXPERIMENTS", "RadialWeight", "StudyConfig", "format_rates", "format_table", "run_experiment", "run_study", "ssd"]
+__all__ = ["EXPERIMENTS", "StudyConfig", "format_rates", "format_table", "run_experiment", "run_study", "ssd"]
