@@ -20,6 +20,7 @@ Levenberg-Marquardt otherwise). Its `error` is the one-element ‖I - I*‖.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,9 +65,11 @@ class Servo:
             raise ValueError(f"unknown features {features!r}: choose one of {', '.join(FEATURE_SETS)}")
         if interaction not in INTERACTIONS:
             raise ValueError(f"unknown interaction {interaction!r}: choose one of {', '.join(INTERACTIONS)}")
-        if not (isinstance(depth, (int, float)) and math.isfinite(depth) and depth > 0):
+        if not isinstance(camera, Camera):
+            raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
+        if not (_real(depth) and depth > 0):
             raise ValueError(f"depth (Z*) must be finite and > 0, got {depth!r}")
-        if not (isinstance(gain, (int, float)) and math.isfinite(gain) and gain > 0):
+        if not (_real(gain) and gain > 0):
             raise ValueError(f"gain must be finite and > 0, got {gain!r}")
         if adaptive_gain is not None:
             try:
@@ -114,7 +117,7 @@ class Servo:
         self._terms = weight.polynomial_terms()  # validated once, reused every step
 
     def _init_luminance(self, desired_image, plane_star, mu, border, dof) -> None:
-        if not (isinstance(mu, (int, float)) and math.isfinite(mu) and mu >= 0):
+        if not (_real(mu) and mu >= 0):
             raise ValueError(f"mu must be finite and >= 0 (0 is Gauss-Newton), got {mu!r}")
         if isinstance(border, bool) or not isinstance(border, int):
             raise TypeError(f"border must be an integer number of pixels, got {border!r}")
@@ -194,3 +197,8 @@ def _checked(image, camera: Camera):
     if msg:
         raise ValueError(msg)
     return img
+
+
+def _real(v) -> bool:
+    """A finite real number (Python or NumPy), not a bool."""
+    return isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
