@@ -46,6 +46,7 @@ class Setup:
     dt: float = 0.1
     paper: str = ""
     notes: list[str] = field(default_factory=list)
+    plane_width: float | None = None  # default: the scene's (scenes.SCENES)
 
 
 EXPERIMENTS = {
@@ -88,20 +89,25 @@ EXPERIMENTS = {
         "texture",
         1.0,
         ((0.05, 0.04, 0.25), (0.0, 0.0, 100.0)),
-        [Run("WPM", dict(features="wpm4", interaction="mean", gain=2.0), true_depth=False)],
-        iterations=600,
+        [
+            Run("WPM a=650, mean L, Z*=1", dict(features="wpm4", interaction="mean", gain=2.0), true_depth=False),
+            Run("WPM a=1200, current L, true Z", dict(features="wpm4", interaction="current", gain=2.0, weight=RadialWeight(1200.0))),
+        ],
+        iterations=800,
         dt=0.05,
-        paper="converges to 0.29 deg and (-0.07, -0.48, 0.61) mm",
-        notes=["alpha (eq. 33) is defined modulo pi: a 100 deg rotation is seen as -80 deg"],
+        paper="converges to 0.29 deg and (-0.07, -0.48, 0.61) mm (mean L, Z* = 1, lambda = 2)",
+        notes=[
+            "alpha (eq. 33) is defined modulo pi; the weighted alpha error at the start reads 77.5 deg, not 100",
+            "the paper's configuration (a = 650, mean L, Z* = 1) leaves the scene here; a = 1200 with the current L and the true depth reaches the pose",
+        ],
+        plane_width=3.2,
     ),
 }
 
 
-def _scene(name: str, texture=None, width_m=None) -> sim.PlanarScene:
-    if texture is not None:
-        return sim.PlanarScene(texture, width_m)
+def _scene(name: str, width_m: float | None = None) -> sim.PlanarScene:
     factory, width = SCENES[name]
-    return sim.PlanarScene(factory(), width)
+    return sim.PlanarScene(factory(), width if width_m is None else width_m)
 
 
 def _quiet_servo(camera, desired, **kw) -> Servo:
@@ -126,7 +132,7 @@ def run_experiment(name: str, out: Path | str, iterations: int | None = None, fi
     setup = EXPERIMENTS[name]
     out = _out_dir(out)
     cam = Camera.default()
-    scene = _scene(setup.scene)
+    scene = _scene(setup.scene, setup.plane_width)
     cdMo = sim.pose((0, 0, setup.depth))
     start = np.linalg.inv(sim.pose(*setup.start)) @ cdMo
     desired = scene.render(cam, cdMo)
@@ -159,6 +165,7 @@ def run_experiment(name: str, out: Path | str, iterations: int | None = None, fi
         experiment=setup.name,
         title=setup.title,
         scene=setup.scene,
+        plane_width_m=scene.width_m,
         desired_depth_m=setup.depth,
         start=dict(t_m=list(setup.start[0]), r_deg=list(setup.start[1])),
         dt=setup.dt,
@@ -193,12 +200,13 @@ def _out_dir(out) -> Path:
 
 
 def format_table(summary: dict) -> str:
-    rows = [f"{'method':<12} {'iterations':>10} {'t error (m)':>12} {'R error (deg)':>14} {'SSD':>10}  converged  status"]
+    w = max([12] + [len(r["method"]) for r in summary["runs"]])
+    rows = [f"{'method':<{w}} {'iterations':>10} {'t error (m)':>12} {'R error (deg)':>14} {'SSD':>10}  converged  status"]
     for r in summary["runs"]:
         t = "-" if r["final_translation_error_m"] is None else f"{r['final_translation_error_m']:.2e}"
         a = "-" if r["final_rotation_error_deg"] is None else f"{r['final_rotation_error_deg']:.2e}"
         s = "-" if r["final_ssd"] is None else f"{r['final_ssd']:.3g}"
-        rows.append(f"{r['method']:<12} {r['iterations']:>10} {t:>12} {a:>14} {s:>10}  {'yes' if r['converged'] else 'no':<9}  {r['status']}")
+        rows.append(f"{r['method']:<{w}} {r['iterations']:>10} {t:>12} {a:>14} {s:>10}  {'yes' if r['converged'] else 'no':<9}  {r['status']}")
     return "\n".join(rows)
 
 
