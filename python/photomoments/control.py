@@ -177,8 +177,14 @@ class Servo:
         return Step(v, e, norm, "ok", f.s)
 
     def _luminance_step(self, image) -> Step:
-        img = _checked(image, self.camera)
-        g, ssd = self.luminance.project(img)
+        img = as_image(image, self.camera)
+        try:
+            g, ssd = self.luminance.project(img)  # the core reports a non-finite sum itself
+        except ValueError:
+            msg = describe_non_finite(img)  # name the pixel, on the error path only
+            if msg:
+                raise ValueError(msg) from None
+            raise
         norm = math.sqrt(ssd)
         e = np.array([norm])
         cols = slice(None) if self.six_dof else SCARA_DOF
