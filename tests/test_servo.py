@@ -61,6 +61,31 @@ def test_render_fronto_parallel_maps_texture_centre_to_principal_point():
     assert sim.pose_error(sim.pose((0, 0, 1)), sim.move(sim.pose((0, 0, 1)), [0, 0, 0, 0, 0, 0.1], 1.0))[1] == pytest.approx(math.degrees(0.1))
 
 
+
+def test_render_blur_is_a_gaussian_of_the_image():
+    # A bright point seen through blur = 2 px spreads into a Gaussian of that width.
+    cam = pm.Camera.default()
+    tex = np.zeros((101, 101), np.float32)
+    tex[50, 50] = 255.0
+    sharp = sim.PlanarScene(tex, 0.101).render(cam, sim.pose((0, 0, 0.8)))
+    blurred = sim.PlanarScene(tex, 0.101, blur=2.0).render(cam, sim.pose((0, 0, 0.8)))
+    assert blurred.sum() == pytest.approx(sharp.sum(), rel=1e-5)  # energy kept (far from the edge)
+    rows, cols = np.mgrid[0:480, 0:640]
+    var = (blurred * ((cols - 320.0) ** 2)).sum() / blurred.sum()
+    assert var == pytest.approx(4.0, rel=0.02)
+    assert np.array_equal(sim.PlanarScene(tex, 0.101, blur=0.0).render(cam, sim.pose((0, 0, 0.8))), sharp)
+    for bad in (-1.0, math.nan, math.inf):
+        with pytest.raises(ValueError, match="blur"):
+            sim.PlanarScene(tex, 0.101, blur=bad)
+
+
+def test_bundled_photograph_is_a_deterministic_grey_image():
+    from photomoments import scenes
+
+    a, b = scenes.photograph(), scenes.photograph()
+    assert a.shape == (600, 512) and a.dtype == np.float32 and np.array_equal(a, b)
+    assert 0.0 <= a.min() and a.max() <= 1.0 and a.std() > 0.1  # a real, contrasted photograph
+
 def full_texture_scene():
     return sim.PlanarScene(pm.bundled_image(), 1.6)
 

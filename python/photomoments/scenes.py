@@ -7,6 +7,8 @@
 * `polygon_blocks`: grey polygonal blocks sprinkled on a black plane, like Fig. 10, so that
   blocks enter and leave the view during a servo.
 * `target_on_black`: a textured target fading to a black surround, for UWPM (Section IV-A).
+* `photograph`: a real photograph that an installed dependency ships (matplotlib's sample
+  image of Grace Hopper, a public-domain U.S. Navy portrait), as grey levels.
 * `SCENES` maps the names the command line knows to (texture, plane width in metres).
 """
 
@@ -62,6 +64,22 @@ def target_on_black(size: int = 400) -> np.ndarray:
     return tex.astype(np.float32)
 
 
+def photograph() -> np.ndarray:
+    """matplotlib's sample photograph `grace_hopper.jpg` (600 x 512) in grey, float32 in
+    [0, 1]. Decoded by OpenCV, so the same installed versions give the same pixels."""
+    import cv2
+    from matplotlib import cbook
+
+    try:
+        path = cbook.get_sample_data("grace_hopper.jpg", asfileobj=False)
+    except (OSError, ValueError) as e:  # pragma: no cover - a matplotlib without sample data
+        raise ValueError(f"matplotlib's sample photograph is not installed: {e}") from None
+    img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if img is None:  # pragma: no cover
+        raise ValueError(f"cannot decode matplotlib's sample photograph {path}")
+    return img.astype(np.float32) / 255.0
+
+
 def bundled_texture() -> np.ndarray:
     """The bundled dense texture, float32 in [0, 1]."""
     from .image import bundled_image
@@ -73,6 +91,7 @@ def bundled_texture() -> np.ndarray:
 SCENES = {
     "blocks": (lambda: polygon_blocks(), 3.0),
     "texture": (bundled_texture, 1.6),
+    "photo": (photograph, 1.6),
     "target": (lambda: target_on_black(), 0.8),
 }
 

@@ -76,9 +76,10 @@ def pose_error(cMo: np.ndarray, cdMo: np.ndarray) -> tuple[float, float]:
 
 class PlanarScene:
     """A textured plane `width_m` metres wide (height from the texture's aspect), on a uniform
-    `background` intensity outside the texture."""
+    `background` intensity outside the texture. `blur` > 0 models the camera's optics: each
+    rendered image is smoothed by a Gaussian of that standard deviation, in image pixels."""
 
-    def __init__(self, texture, width_m: float, background: float = 0.0):
+    def __init__(self, texture, width_m: float, background: float = 0.0, blur: float = 0.0):
         tex = np.asarray(texture)
         if tex.ndim != 2 or tex.size == 0:
             raise ValueError(f"texture must be a non-empty 2-D grayscale array, got shape {tex.shape}")
@@ -89,6 +90,9 @@ class PlanarScene:
         self.pixel_m = self.width_m / tex.shape[1]
         self.height_m = self.pixel_m * tex.shape[0]
         self.background = float(background)
+        if not (math.isfinite(blur) and blur >= 0):
+            raise ValueError(f"blur must be finite and >= 0 (image pixels), got {blur!r}")
+        self.blur = float(blur)
 
     def plane(self, cMo: np.ndarray) -> tuple[float, float, float]:
         """(A, B, C) with 1/Z = A x + B y + C for the plane seen from pose cMo."""
@@ -113,7 +117,7 @@ class PlanarScene:
 
         self.plane(cMo)  # raises if behind
         H = self.homography(camera, cMo)
-        return cv2.warpPerspective(
+        img = cv2.warpPerspective(
             self.texture,
             H,
             (camera.width, camera.height),
@@ -121,6 +125,10 @@ class PlanarScene:
             borderMode=cv2.BORDER_CONSTANT,
             borderValue=self.background,
         )
+        if self.blur > 0:
+            # The image edge replicates (as a lens would see more of the scene), not reflects.
+            img = cv2.GaussianBlur(img, (0, 0), self.blur, borderType=cv2.BORDER_REPLICATE)
+        return img
 
 
 @dataclass
