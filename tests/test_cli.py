@@ -51,6 +51,19 @@ def test_iv_a_reproduces_the_paper(tmp_path):
     assert not lum["converged"] and lum["final_translation_error_m"] > 0.1
 
 
+def test_v_a_reproduces_the_paper(tmp_path):
+    # The demo's task: WPM converges; UWPM does not (the paper: it diverges after about 25
+    # iterations); pure luminance does not converge either.
+    from photomoments.experiments import run_experiment
+
+    s = run_experiment("v-a", tmp_path, figures=False)
+    runs = {r["method"]: r for r in s["runs"]}
+    assert runs["WPM"]["converged"] and runs["WPM"]["final_translation_error_m"] < 1e-6
+    assert runs["WPM"]["final_rotation_error_deg"] < 1e-3
+    assert not runs["UWPM"]["converged"] and runs["UWPM"]["final_translation_error_m"] > 0.1
+    assert not runs["luminance"]["converged"]
+
+
 def _rows(out):
     return [json.loads(line) for line in (out / "rows.jsonl").read_text().splitlines()]
 
@@ -69,6 +82,16 @@ def test_study_small_grid(tmp_path, capsys):
     assert (out / "rows.csv").read_text().count("\n") == 7
     _check_figures(out, ["convergence_map.png"])
     assert json.loads((out / "config.json").read_text())["grid"] == 1
+
+
+def test_study_on_the_photograph_with_blur(tmp_path):
+    out = tmp_path / "photo"
+    args = ["study", "--scene", "photo", "--blur", "1.5", "--grid", "1", "--iterations", "5", "--method", "wpm",
+            "--workers", "1", "--out", str(out)]
+    assert cli.main(args) == 0
+    config = json.loads((out / "config.json").read_text())
+    assert config["scene"] == "photo" and config["blur"] == 1.5
+    assert len(_rows(out)) == 3
 
 
 def test_study_on_a_local_dask_cluster(tmp_path):
@@ -110,6 +133,9 @@ def test_interrupted_study_keeps_its_rows(tmp_path):
         (["study", "--texture", __file__, "--plane-width", "2"], "not a readable image"),
         (["study", "--texture", __file__], "--plane-width"),
         (["demo", "--out", "/proc/forbidden"], "cannot write"),
+        (["study", "--iterations", "0"], "--iterations"),
+        (["study", "--blur", "-1"], "--blur"),
+        (["study", "--gain", "0"], "--gain"),
     ],
 )
 def test_bad_input_is_one_line_and_nonzero(argv, message, capsys):

@@ -88,6 +88,7 @@ def _study_command(args: argparse.Namespace) -> int:
         grid=args.grid,
         iterations=args.iterations,
         threshold=args.threshold,
+        blur=args.blur,
     )
     try:
         summary = run_study(cfg, args.out, workers=args.workers, scheduler=args.scheduler)
@@ -117,11 +118,13 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--iterations", type=int, default=None)
     s = sub.add_parser("study", help="the V-C convergence study (243 starts by default)")
     s.add_argument("--method", nargs="+", default=["wpm", "uwpm", "luminance"], help="methods: " + ", ".join(METHODS))
-    s.add_argument("--scene", default="blocks", choices=["blocks", "texture"], help="bundled scene (default blocks, Fig. 10)")
+    s.add_argument("--scene", default="blocks", choices=["blocks", "texture", "photo"],
+                   help="bundled scene: blocks (default, Fig. 10), texture (procedural), photo (a photograph, Fig. 11)")
     s.add_argument("--texture", default=None, help="an image file to use as the scene plane")
     s.add_argument("--plane-width", type=float, default=None, help="width of the --texture plane in metres")
     s.add_argument("--dof", type=int, default=4, choices=[4, 6])
     s.add_argument("--gain", type=float, default=1.0)
+    s.add_argument("--blur", type=float, default=0.0, help="Gaussian blur of every image, in pixels (camera optics; default 0)")
     s.add_argument("--a", type=float, default=650.0, help="radial weight parameter of wpm (default 650, the paper's)")
     s.add_argument("--grid", type=int, default=9, help="N x N starts per depth (default 9)")
     s.add_argument("--iterations", type=int, default=300)

@@ -67,12 +67,11 @@ EXPERIMENTS = {
     "v-a": Setup(
         "v-a",
         "V-A: WPM, 6 dof, content entering and leaving the view",
-        "texture",
+        "photo",
         1.0,
         ((0.01, -0.01, 0.02), (1.0, -1.0, 3.0)),
         [
-            Run("WPM a=650", dict(features="wpm6", interaction="current", gain=1.5, weight=RadialWeight(650.0))),
-            Run("WPM a=1200", dict(features="wpm6", interaction="current", gain=1.5, weight=RadialWeight(1200.0))),
+            Run("WPM", dict(features="wpm6", interaction="current", gain=1.5, weight=RadialWeight(650.0))),
             Run("UWPM", dict(features="uwpm6", interaction="current", gain=1.5)),
             Run("luminance", dict(features="luminance", gain=1.5, mu=0.01)),
         ],
@@ -80,7 +79,8 @@ EXPERIMENTS = {
         paper="WPM converges; UWPM diverges after about 25 iterations; pure luminance diverges",
         notes=[
             "the paper does not give the V-A displacement; this small one makes content enter and leave the view",
-            "a = 650 leaks 5.6e-3 of the weight on the border; a = 1200 leaks 1e-4",
+            "the scene is matplotlib's sample photograph on a 1.6 m plane; WPM uses the paper's a = 650",
+            "on the procedural texture (scenes.bundled_texture) WPM needs a = 1200: a = 650 leaves the scene there",
         ],
     ),
     "v-b": Setup(
@@ -217,7 +217,7 @@ METHODS = {"wpm": "wpm", "uwpm": "uwpm", "luminance": "luminance"}
 
 #: Plane widths of the bundled scenes in the study: large enough to fill the view from 2.2 m
 #: turned by 25 degrees (checked by check_study_scene).
-STUDY_PLANE_WIDTH = {"blocks": 3.0, "texture": 3.2}
+STUDY_PLANE_WIDTH = {"blocks": 3.0, "texture": 3.2, "photo": 3.2}
 
 
 @dataclass(frozen=True)
@@ -240,6 +240,7 @@ class StudyConfig:
     ssd_max: float = 1.0
     t_max_m: float = 1e-3
     r_max_deg: float = 1.0
+    blur: float = 0.0  # Gaussian blur of every rendered image (camera optics), in image pixels
 
     def starts(self):
         xs = np.linspace(-self.span, self.span, self.grid) if self.grid > 1 else np.array([0.0])
@@ -253,17 +254,17 @@ _CACHE: dict = {}
 
 
 def _study_scene(cfg: StudyConfig) -> sim.PlanarScene:
-    key = (cfg.scene, cfg.texture_path, cfg.plane_width)
+    key = (cfg.scene, cfg.texture_path, cfg.plane_width, cfg.blur)
     if key not in _CACHE:
         if cfg.texture_path:
             from .image import load_image
 
             tex = load_image(cfg.texture_path).astype(np.float32)
             tex /= max(float(tex.max()), 1.0)
-            _CACHE[key] = sim.PlanarScene(tex, cfg.plane_width)
+            _CACHE[key] = sim.PlanarScene(tex, cfg.plane_width, blur=cfg.blur)
         else:
             factory, _ = SCENES[cfg.scene]
-            _CACHE[key] = sim.PlanarScene(factory(), STUDY_PLANE_WIDTH[cfg.scene])
+            _CACHE[key] = sim.PlanarScene(factory(), STUDY_PLANE_WIDTH[cfg.scene], blur=cfg.blur)
     return _CACHE[key]
 
 
@@ -348,6 +349,14 @@ def run_study(cfg: StudyConfig, out, workers: int | None = None, scheduler: str 
         raise ValueError(f"--dof must be 4 or 6, got {cfg.dof}")
     if cfg.grid < 1:
         raise ValueError(f"--grid must be >= 1, got {cfg.grid}")
+    if cfg.iterations < 1:
+        raise ValueError(f"--iterations must be >= 1, got {cfg.iterations}")
+    for name, value, low in (("gain", cfg.gain, 0.0), ("dt", cfg.dt, 0.0)):
+        if not (math.isfinite(value) and value > low):
+            raise ValueError(f"--{name} must be finite and > 0, got {value}")
+    for name, value in (("a", cfg.a), ("blur", cfg.blur), ("threshold", cfg.threshold)):
+        if not (math.isfinite(value) and value >= 0):
+            raise ValueError(f"--{name} must be finite and >= 0, got {value}")
     out = _out_dir(out)
     check_study_scene(cfg)
     tasks = [(cfg, m, s) for m in cfg.methods for s in cfg.starts()]
