@@ -46,21 +46,33 @@ def experiment_figures(out: Path, setup, trajs: dict, cdMo, initial, desired) ->
         ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     files.append(_save(fig, out / "velocities.png"))
-    # 3-D trajectory of the camera centre, in the object (scene) frame.
-    fig = plt.figure(figsize=(6, 5))
-    ax = fig.add_subplot(projection="3d")
-    for label, tr in trajs.items():
-        c = np.array([np.linalg.inv(p)[:3, 3] for p in tr.poses])
-        ax.plot(c[:, 0], c[:, 1], c[:, 2], label=label)
-        ax.scatter(*c[0], marker="o", s=20)
+    # 3-D trajectory of the camera centre, in the object (scene) frame: every path, and a
+    # close-up around the start and the goal (a diverging run would hide the others).
+    centres = {label: np.array([np.linalg.inv(p)[:3, 3] for p in tr.poses]) for label, tr in trajs.items()}
     goal = np.linalg.inv(cdMo)[:3, 3]
-    ax.scatter(*goal, marker="*", s=120, c="k", label="desired")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_zlabel("z (m)")
-    ax.invert_zaxis()
-    ax.legend(fontsize=8)
-    ax.set_title("camera path (object frame)")
+    start = next(iter(centres.values()))[0]
+    mid, half = (start + goal) / 2, max(1.5 * float(np.linalg.norm(start - goal)), 0.02)
+    fig = plt.figure(figsize=(11, 5))
+    for k, title in enumerate(("camera path (object frame)", f"close-up: ±{half * 100:.3g} cm about start and goal")):
+        ax = fig.add_subplot(1, 2, k + 1, projection="3d")
+        for label, c in centres.items():
+            if k == 1:  # points outside the box become gaps in the line
+                c = np.where((np.abs(c - mid) <= half).all(axis=1, keepdims=True), c, np.nan)
+            ax.plot(c[:, 0], c[:, 1], c[:, 2], label=label)
+        ax.scatter(*start, marker="o", s=25, c="k", label="start")
+        ax.scatter(*goal, marker="*", s=120, c="k", label="desired")
+        if k == 1:
+            ax.set_xlim(mid[0] - half, mid[0] + half)
+            ax.set_ylim(mid[1] - half, mid[1] + half)
+            ax.set_zlim(mid[2] - half, mid[2] + half)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_zlabel("z (m)")
+        ax.invert_zaxis()
+        ax.set_title(title, fontsize=10)
+        if k == 0:
+            ax.legend(fontsize=8)
+    fig.tight_layout()
     files.append(_save(fig, out / "trajectory.png"))
     # Images.
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.4))
