@@ -151,3 +151,8 @@ def test_plane_too_small_is_reported(tmp_path, capsys):
     cv2.imwrite(str(img), (np.random.default_rng(0).random((64, 64)) * 255).astype(np.uint8))
     assert cli.main(["study", "--texture", str(img), "--plane-width", "0.5", "--out", str(tmp_path / "o")]) == 2
     assert "does not fill the view" in capsys.readouterr().err
+    # ... unless the surround is asked for: then the black around the plane enters the view.
+    args = ["study", "--texture", str(img), "--plane-width", "0.5", "--surround", "--grid", "1", "--iterations", "3",
+            "--method", "uwpm", "--workers", "1", "--out", str(tmp_path / "o")]
+    assert cli.main(args) == 0
+    assert json.loads((tmp_path / "o" / "config.json").read_text())["surround"] is True

@@ -89,6 +89,7 @@ def _study_command(args: argparse.Namespace) -> int:
         iterations=args.iterations,
         threshold=args.threshold,
         blur=args.blur,
+        surround=args.surround,
     )
     try:
         summary = run_study(cfg, args.out, workers=args.workers, scheduler=args.scheduler)
@@ -122,6 +123,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="bundled scene: blocks (default, Fig. 10), texture (procedural), photo (a photograph, Fig. 11)")
     s.add_argument("--texture", default=None, help="an image file to use as the scene plane")
     s.add_argument("--plane-width", type=float, default=None, help="width of the --texture plane in metres")
+    s.add_argument("--surround", action="store_true",
+                   help="allow a plane that does not fill the view: its black surround enters the image")
     s.add_argument("--dof", type=int, default=4, choices=[4, 6])
     s.add_argument("--gain", type=float, default=1.0)
     s.add_argument("--blur", type=float, default=0.0, help="Gaussian blur of every image, in pixels (camera optics; default 0)")

@@ -241,6 +241,7 @@ class StudyConfig:
     t_max_m: float = 1e-3
     r_max_deg: float = 1.0
     blur: float = 0.0  # Gaussian blur of every rendered image (camera optics), in image pixels
+    surround: bool = False  # let the plane's black surround enter the view (no fill check)
 
     def starts(self):
         xs = np.linspace(-self.span, self.span, self.grid) if self.grid > 1 else np.array([0.0])
@@ -332,7 +333,7 @@ def check_study_scene(cfg: StudyConfig) -> None:
                 if img.min() < 0.5:
                     raise ValueError(
                         f"the plane ({scene.width_m:g} m wide) does not fill the view from "
-                        f"(x, y, depth) = ({x:g}, {y:g}, {z:g}) m: use a larger --plane-width"
+                        f"(x, y, depth) = ({x:g}, {y:g}, {z:g}) m: use a larger --plane-width, or --surround to let its black surround in"
                     )
 
 
@@ -358,7 +359,10 @@ def run_study(cfg: StudyConfig, out, workers: int | None = None, scheduler: str 
         if not (math.isfinite(value) and value >= 0):
             raise ValueError(f"--{name} must be finite and >= 0, got {value}")
     out = _out_dir(out)
-    check_study_scene(cfg)
+    if cfg.surround:
+        _study_scene(cfg)  # still a clear error now for a bad texture or blur
+    else:
+        check_study_scene(cfg)
     tasks = [(cfg, m, s) for m in cfg.methods for s in cfg.starts()]
     rows = []
     fields = ["method", "x", "y", "depth", "iterations", "converged", "outcome", "status",
