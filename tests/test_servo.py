@@ -79,6 +79,43 @@ def test_render_blur_is_a_gaussian_of_the_image():
             sim.PlanarScene(tex, 0.101, blur=bad)
 
 
+
+def _alpha_rate(scene, cam):
+    """dα/dθ of the UWPM orientation (eq. 33) for turns of the plane about the optical axis."""
+    des = scene.render(cam, sim.pose((0, 0, 1.8)))
+    servo = Servo(cam, des, features="uwpm4", depth=1.8, interaction="desired")
+    return [servo.step(scene.render(cam, sim.pose((0, 0, 1.8), (0, 0, th)))).error[3] / math.radians(th)
+            for th in (0.1, -0.1, 1.0)]
+
+
+def test_antialiased_render_turns_the_image_rigidly():
+    # A photograph minified 1.44x (0.8 m plane at 1.8 m): bilinear sampling alone aliases and
+    # α moves 0.5 to 3 times as fast as the plane turns; the mip-mapped render keeps it near 1.
+    from photomoments import scenes
+
+    cam = pm.Camera.default()
+    photo = np.pad(scenes.photograph(), 8)  # a black margin: the target stays inside the view
+    aliased = sim.PlanarScene(photo, 0.8 * photo.shape[1] / 512, antialias=False)
+    clean = sim.PlanarScene(photo, 0.8 * photo.shape[1] / 512)
+    assert clean.texels_per_pixel(cam, sim.pose((0, 0, 1.8))) == pytest.approx(1.8 / 800 / (0.8 / 512), rel=1e-9)
+    assert max(abs(r - 1) for r in _alpha_rate(aliased, cam)) > 0.3
+    assert max(abs(r - 1) for r in _alpha_rate(clean, cam)) < 0.08
+
+
+def test_antialiasing_is_continuous_and_off_when_magnified():
+    cam = pm.Camera.default()
+    tex = (np.random.default_rng(3).random((256, 256)) * 255).astype(np.float32)
+    scene = sim.PlanarScene(tex, 0.256)  # 1 mm texture pixels: s = Z / 0.8 m
+    z = 0.8 * 2 ** 0.25  # s crosses from level 0 + 1 to level 1 + 2 here
+    below = scene.render(cam, sim.pose((0, 0, z * (1 - 1e-7))))
+    above = scene.render(cam, sim.pose((0, 0, z * (1 + 1e-7))))
+    assert np.abs(above - below).max() < 1e-2  # 0-255 scale: no jump between levels
+    near = sim.pose((0, 0, 0.5))  # magnified: bilinear sampling only, as without antialiasing
+    assert np.array_equal(scene.render(cam, near), sim.PlanarScene(tex, 0.256, antialias=False).render(cam, near))
+    far = sim.pose((0, 0, 0.8 * 50.0))  # beyond the coarsest level: still finite and bounded
+    img = scene.render(cam, far)
+    assert np.isfinite(img).all() and img.max() <= 255
+
 def test_bundled_photograph_is_a_deterministic_grey_image():
     from photomoments import scenes
 
