@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -62,6 +63,26 @@ def test_v_a_reproduces_the_paper(tmp_path):
     assert runs["WPM"]["final_rotation_error_deg"] < 1e-3
     assert not runs["UWPM"]["converged"] and runs["UWPM"]["final_translation_error_m"] > 0.1
     assert not runs["luminance"]["converged"]
+
+
+@pytest.mark.parametrize(
+    "ok,feat,ssd,t,r,has_features,outcome",
+    [
+        (True, True, 0.5, 1e-4, 0.01, True, "converged"),
+        (True, False, 0.5, 1e-4, 0.01, True, "above-threshold"),  # at the pose, ‖e‖ not below 1e-10
+        (True, True, 0.5, 5e-3, 0.01, True, "wrong-equilibrium"),  # features agree, 5 mm off
+        (True, True, 3.0, 1e-4, 0.01, True, "wrong-equilibrium"),  # features agree, images do not
+        (True, False, 0.5, 1e-4, 2.0, True, "wrong-equilibrium"),  # images agree, 2 deg off
+        (True, False, 50.0, 0.1, 10.0, True, "failed"),
+        (False, False, math.inf, 1e-4, 0.01, True, "failed"),  # left the scene
+        (True, False, 0.5, 1e-4, 0.01, False, "converged"),  # luminance: SSD and pose decide
+        (True, False, 0.5, 0.1, 10.0, False, "wrong-equilibrium"),
+    ],
+)
+def test_study_outcomes(ok, feat, ssd, t, r, has_features, outcome):
+    from photomoments.experiments import classify
+
+    assert classify(StudyConfig(), ok, feat, ssd, t, r, has_features=has_features) == outcome
 
 
 def _rows(out):

@@ -292,15 +292,10 @@ def study_run(cfg: StudyConfig, method: str, start_xyz) -> dict:
     tr = sim.simulate(servo, scene, cMo, cdMo, iterations=cfg.iterations, dt=cfg.dt, threshold=threshold, true_depth=False)
     ok_status = tr.statuses[-1] not in ("left-scene", "lost") if tr.statuses else False
     final_ssd = ssd(scene.render(cam, tr.poses[-1]), desired) if ok_status else math.inf
-    feature_ok = method == "luminance" or bool(tr.converged)
     t_err, r_err = tr.final_translation_error, tr.final_rotation_error_deg
-    converged = feature_ok and final_ssd < cfg.ssd_max and t_err < cfg.t_max_m and r_err < cfg.r_max_deg
-    if converged:
-        outcome = "converged"
-    elif ok_status and ((method != "luminance" and tr.converged) or final_ssd < cfg.ssd_max):
-        outcome = "wrong-equilibrium"  # the features (or the images) agree, the pose does not
-    else:
-        outcome = "failed"
+    outcome = classify(cfg, ok_status, method != "luminance" and bool(tr.converged), final_ssd, t_err, r_err,
+                       has_features=method != "luminance")
+    converged = outcome == "converged"
     return dict(
         method=method,
         x=x,
@@ -315,6 +310,24 @@ def study_run(cfg: StudyConfig, method: str, start_xyz) -> dict:
         translation_error_m=_num(t_err),
         rotation_error_deg=_num(r_err),
     )
+
+
+def classify(cfg: StudyConfig, ok_status: bool, features_converged: bool, final_ssd: float, t_err: float,
+             r_err: float, has_features: bool = True) -> str:
+    """The outcome of one run: "converged" (the paper's criterion: ‖e‖ below the threshold,
+    SSD below ssd_max, and, as the paper reports for its converged runs, the pose within
+    t_max_m and r_max_deg); "above-threshold" (at the pose by SSD and pose error, but ‖e‖
+    stayed above the threshold); "wrong-equilibrium" (the features, or for luminance the
+    images, agree but the pose does not); "failed" (anything else: diverged, left the scene,
+    still on its way). Luminance has no feature threshold: the SSD and pose decide."""
+    at_pose = ok_status and final_ssd < cfg.ssd_max and t_err < cfg.t_max_m and r_err < cfg.r_max_deg
+    if at_pose and (features_converged or not has_features):
+        return "converged"
+    if at_pose:
+        return "above-threshold"
+    if ok_status and (features_converged or final_ssd < cfg.ssd_max):
+        return "wrong-equilibrium"
+    return "failed"
 
 
 def _study_task(args):
@@ -452,12 +465,14 @@ def study_summary(rows, cfg: StudyConfig | None = None) -> dict:
         rs = [r for r in rows if r["method"] == m]
         conv = sum(1 for r in rs if r["converged"])
         wrong = sum(1 for r in rs if r["outcome"] == "wrong-equilibrium")
+        above = sum(1 for r in rs if r["outcome"] == "above-threshold")
         ok = [r for r in rs if r["converged"]]
         out[m] = dict(
             runs=len(rs),
             converged=conv,
             rate=conv / len(rs) if rs else 0.0,
             wrong_equilibrium=wrong,
+            above_threshold=above,
             max_translation_error_m=max((r["translation_error_m"] for r in ok), default=None),
             max_rotation_error_deg=max((r["rotation_error_deg"] for r in ok), default=None),
         )
@@ -465,9 +480,10 @@ def study_summary(rows, cfg: StudyConfig | None = None) -> dict:
 
 
 def format_rates(summary: dict) -> str:
-    lines = [f"{'method':<12} {'runs':>5} {'converged':>10} {'rate':>8} {'wrong eq.':>10}"]
+    lines = [f"{'method':<12} {'runs':>5} {'converged':>10} {'rate':>8} {'at pose, ‖e‖ > thr.':>20} {'wrong eq.':>10}"]
     for m, s in summary.items():
-        lines.append(f"{m:<12} {s['runs']:>5} {s['converged']:>10} {100 * s['rate']:>7.1f}% {s['wrong_equilibrium']:>10}")
+        lines.append(f"{m:<12} {s['runs']:>5} {s['converged']:>10} {100 * s['rate']:>7.1f}% "
+                     f"{s['above_threshold']:>20} {s['wrong_equilibrium']:>10}")
     return "\n".join(lines)
 
 

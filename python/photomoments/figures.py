@@ -87,7 +87,8 @@ def experiment_figures(out: Path, setup, trajs: dict, cdMo, initial, desired) ->
     return [Path(f).name for f in files]
 
 
-COLOURS = {"converged": (0.2, 0.65, 0.3), "wrong-equilibrium": (0.95, 0.6, 0.1), "failed": (0.8, 0.15, 0.15)}
+COLOURS = {"converged": (0.2, 0.65, 0.3), "above-threshold": (0.6, 0.85, 0.55),
+           "wrong-equilibrium": (0.95, 0.6, 0.1), "failed": (0.8, 0.15, 0.15)}
 
 
 def convergence_map(path: Path, rows, cfg) -> str:
@@ -112,7 +113,7 @@ def convergence_map(path: Path, rows, cfg) -> str:
             ax.set_xlabel("x (m)")
             ax.set_ylabel("y (m)")
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in COLOURS.values()]
-    fig.legend(handles, list(COLOURS), loc="lower center", ncol=3, fontsize=8)
+    fig.legend(handles, list(COLOURS), loc="lower center", ncol=4, fontsize=8)
     fig.suptitle(f"convergence from {cfg.rotation_deg:g} deg about the optical axis, desired at {cfg.desired_depth:g} m")
     fig.tight_layout(rect=(0, 0.05, 1, 0.95))
     return _save(fig, Path(path))
