@@ -89,8 +89,8 @@ def _alpha_rate(scene, cam):
 
 
 def test_antialiased_render_turns_the_image_rigidly():
-    # A photograph minified 1.44x (0.8 m plane at 1.8 m): bilinear sampling alone aliases and
-    # α moves 0.5 to 3 times as fast as the plane turns; the mip-mapped render keeps it near 1.
+    # A photograph minified 1.44x (0.8 m plane at 1.8 m): bilinear sampling alone aliases, and
+    # α moves between -0.06 and 2.9 times as fast as the plane turns; mip-mapped, near 1.
     from photomoments import scenes
 
     cam = pm.Camera.default()

@@ -86,12 +86,12 @@ class PlanarScene:
 
     Where one image pixel spans more than one texture pixel (the plane seen from afar),
     bilinear sampling alone aliases: the image then changes non-rigidly under sub-pixel motion,
-    and so do its moments (on a photograph minified 1.4x, the orientation α of eq. (33) moved
-    1.3 to 2.9 times as fast as the camera turned). With `antialias` (the default) the texture
-    is low-passed first, like a mip-map: for s texture pixels per image pixel (the median over
-    the image's corners and centre), a Gaussian of 1.2·sqrt(s² − 1) texture pixels, blended
-    between levels a quarter octave apart so that the image stays a continuous function of
-    the pose. A texture seen at or above its resolution (s <= 1) is only bilinearly sampled."""
+    and so do its moments (on a photograph minified 1.44x, the orientation α of eq. (33) moved
+    between −0.06 and 2.9 times as fast as the plane turned, for turns of ±0.1° and 1°).
+    With `antialias` (the default) the texture is low-passed first, like a mip-map: for s
+    texture pixels per image pixel (the median over the image's corners and centre), a
+    Gaussian of 1.2·sqrt(s² − 1) texture pixels, blended between levels a quarter octave apart
+    so that the image stays a continuous function of the pose. A texture seen at or above its resolution (s <= 1) is only bilinearly sampled."""
 
     def __init__(self, texture, width_m: float, background: float = 0.0, blur: float = 0.0,
                  antialias: bool = True):
