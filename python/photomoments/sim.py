@@ -91,7 +91,8 @@ class PlanarScene:
     With `antialias` (the default) the texture is low-passed first, like a mip-map: for s
     texture pixels per image pixel (the median over the image's corners and centre), a
     Gaussian of 1.2·sqrt(s² − 1) texture pixels, blended between levels a quarter octave apart
-    so that the image stays a continuous function of the pose. A texture seen at or above its resolution (s <= 1) is only bilinearly sampled."""
+    so that the image stays a continuous function of the pose. A texture seen at or above its
+    resolution (s <= 1) is only bilinearly sampled."""
 
     def __init__(self, texture, width_m: float, background: float = 0.0, blur: float = 0.0,
                  antialias: bool = True):
