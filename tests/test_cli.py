@@ -115,6 +115,7 @@ def test_study_on_the_photograph_with_blur(tmp_path):
     assert len(_rows(out)) == 3
 
 
+@pytest.mark.filterwarnings("ignore::photomoments.BorderLeakWarning")  # a = 650 leaks; on threads
 def test_study_on_a_local_dask_cluster(tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:

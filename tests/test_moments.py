@@ -139,7 +139,8 @@ def test_uint8_and_float64_of_same_values_agree_exactly():
 def test_known_closed_form_of_constant_image():
     """m00 of a constant image is the weight integral; m10 of a symmetric grid vanishes."""
     cam = pm.Camera(201, 101, 100.0, 100.0, 100.0, 50.0)
-    m = pm.MomentEngine(cam, 2).moments(np.full(cam.shape, 2.0))
+    with pytest.warns(pm.BorderLeakWarning):  # a uniform weight on a full image: expected
+        m = pm.MomentEngine(cam, 2).moments(np.full(cam.shape, 2.0))
     assert m[0, 0] == pytest.approx(2.0 * 201 * 101 / 100.0**2, rel=1e-14)
     assert abs(m[1, 0]) < 1e-14 and abs(m[0, 1]) < 1e-14
     # Σ x² over a symmetric grid: 2 Σ_{k=1}^{100} (k/100)², times rows and dA.
