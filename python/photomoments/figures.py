@@ -43,6 +43,7 @@ def experiment_figures(out: Path, setup, trajs: dict, cdMo, initial, desired) ->
             ax.plot(tr.velocities[:, k], lw=1, label=VEL_LABELS[k])
         ax.set_title(f"{label}: camera velocity")
         ax.set_xlabel("iteration")
+        ax.set_ylabel("m/s, rad/s")
         ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     files.append(_save(fig, out / "velocities.png"))
