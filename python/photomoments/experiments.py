@@ -346,7 +346,8 @@ def check_study_scene(cfg: StudyConfig) -> None:
                 if img.min() < 0.5:
                     raise ValueError(
                         f"the plane ({scene.width_m:g} m wide) does not fill the view from "
-                        f"(x, y, depth) = ({x:g}, {y:g}, {z:g}) m: use a larger --plane-width, or --surround to let its black surround in"
+                        f"(x, y, depth) = ({x:g}, {y:g}, {z:g}) m: use a larger --plane-width, "
+                        "or --surround to let its black surround in"
                     )
 
 
@@ -365,8 +366,8 @@ def run_study(cfg: StudyConfig, out, workers: int | None = None, scheduler: str 
         raise ValueError(f"--grid must be >= 1, got {cfg.grid}")
     if cfg.iterations < 1:
         raise ValueError(f"--iterations must be >= 1, got {cfg.iterations}")
-    for name, value, low in (("gain", cfg.gain, 0.0), ("dt", cfg.dt, 0.0)):
-        if not (math.isfinite(value) and value > low):
+    for name, value in (("gain", cfg.gain), ("dt", cfg.dt)):
+        if not (math.isfinite(value) and value > 0):
             raise ValueError(f"--{name} must be finite and > 0, got {value}")
     for name, value in (("a", cfg.a), ("blur", cfg.blur), ("threshold", cfg.threshold)):
         if not (math.isfinite(value) and value >= 0):
