@@ -186,9 +186,9 @@ class PlanarScene:
         else:
             pos = min(4 * math.log2(scale), MAX_LEVEL)  # level, fractional
             k = math.floor(pos)
-            t = np.float32(pos - k)
+            t = pos - k
             lo = self._warp(*(self._level(k) if k else (self.texture, 0)), H, camera)
-            img = lo + t * (self._warp(*self._level(k + 1), H, camera) - lo)
+            img = cv2.addWeighted(lo, 1.0 - t, self._warp(*self._level(k + 1), H, camera), t, 0.0)  # one pass
         if self.blur > 0:
             # The image edge replicates (as a lens would see more of the scene), not reflects.
             img = cv2.GaussianBlur(img, (0, 0), self.blur, borderType=cv2.BORDER_REPLICATE)
