@@ -44,25 +44,34 @@ def test_each_experiment_runs(tmp_path, name, capsys):
 
 
 def test_iv_a_reproduces_the_paper(tmp_path):
+    # UWPM converges; pure luminance (Levenberg-Marquardt) does not: it stays in the scene but
+    # stalls far away (measured 0.752 m and 29.4 deg after 300 iterations, SSD 28).
     from photomoments.experiments import run_experiment
 
     s = run_experiment("iv-a", tmp_path, figures=False)
     uwpm, lum = s["runs"]
-    assert uwpm["converged"] and uwpm["final_translation_error_m"] < 1e-3 and uwpm["final_rotation_error_deg"] < 0.1
-    assert not lum["converged"] and lum["final_translation_error_m"] > 0.1
+    assert uwpm["converged"] and uwpm["iterations"] == 243
+    assert uwpm["final_translation_error_m"] < 5e-7 and uwpm["final_rotation_error_deg"] < 7e-5  # 5.5e-8 m, 7.0e-6 deg
+    assert not lum["converged"] and lum["status"] == "ok" and lum["iterations"] == 300
+    assert lum["final_translation_error_m"] == pytest.approx(0.752, rel=1e-3)
+    assert lum["final_rotation_error_deg"] == pytest.approx(29.4, rel=1e-3)
 
 
 def test_v_a_reproduces_the_paper(tmp_path):
-    # The demo's task: WPM converges; UWPM does not (the paper: it diverges after about 25
-    # iterations); pure luminance does not converge either.
+    # The demo's task: WPM converges; UWPM leaves the scene (the paper: it diverges after about
+    # 25 iterations; here after 163, 2.16 m away); pure luminance is still on its way after 200
+    # iterations (4.0 mm and 0.22 deg away; the paper: it diverges).
     from photomoments.experiments import run_experiment
 
     s = run_experiment("v-a", tmp_path, figures=False)
     runs = {r["method"]: r for r in s["runs"]}
-    assert runs["WPM"]["converged"] and runs["WPM"]["final_translation_error_m"] < 1e-6
-    assert runs["WPM"]["final_rotation_error_deg"] < 1e-3
-    assert not runs["UWPM"]["converged"] and runs["UWPM"]["final_translation_error_m"] > 0.1
-    assert not runs["luminance"]["converged"]
+    wpm, uwpm, lum = runs["WPM"], runs["UWPM"], runs["luminance"]
+    assert wpm["converged"] and wpm["iterations"] == 197
+    assert wpm["final_translation_error_m"] < 2e-9 and wpm["final_rotation_error_deg"] < 5e-5  # 1.7e-10 m, 4.7e-6 deg
+    assert uwpm["status"] == "left-scene" and uwpm["iterations"] == 163
+    assert lum["status"] == "ok" and lum["iterations"] == 200 and not lum["converged"]
+    assert lum["final_translation_error_m"] == pytest.approx(3.97e-3, rel=1e-2)
+    assert lum["final_ssd"] == pytest.approx(0.744, rel=1e-2)
 
 
 @pytest.mark.parametrize(
@@ -126,24 +135,27 @@ def test_study_on_a_local_dask_cluster(tmp_path):
 
 
 def test_interrupted_study_keeps_its_rows(tmp_path):
-    class Interrupt:
-        calls = 0
+    def progress(done, total):
+        assert total == 4
+        if done == 2:
+            raise KeyboardInterrupt
 
-        def write(self, s):
-            if s.startswith("\r"):
-                Interrupt.calls += 1
-                if Interrupt.calls == 2:
-                    raise KeyboardInterrupt
-
-        def flush(self):
-            pass
-
-    cfg = StudyConfig(methods=("wpm",), grid=2, iterations=10)
+    cfg = StudyConfig(methods=("wpm",), grid=2, depths=(1.8,), iterations=10)
     with pytest.raises(KeyboardInterrupt):
-        run_study(cfg, tmp_path, workers=1, progress=Interrupt())
+        run_study(cfg, tmp_path, workers=1, progress=progress)
     rows = _rows(tmp_path)
     assert len(rows) == 2 and all(r["method"] == "wpm" for r in rows)
     assert (tmp_path / "rows.csv").read_text().count("\n") == 3
+
+
+def test_progress_bar_writes_one_line_per_tenth_in_a_log():
+    import io
+
+    stream = io.StringIO()
+    bar = cli.ProgressBar(stream)
+    for done in range(1, 21):
+        bar(done, 20)
+    assert stream.getvalue().count("\r") == 10 and "20/20 runs" in stream.getvalue()
 
 
 @pytest.mark.parametrize(
@@ -154,10 +166,12 @@ def test_interrupted_study_keeps_its_rows(tmp_path):
         (["study", "--texture", "/no/such/file.png", "--plane-width", "2"], "not found"),
         (["study", "--texture", __file__, "--plane-width", "2"], "not a readable image"),
         (["study", "--texture", __file__], "--plane-width"),
-        (["demo", "--out", "/proc/forbidden"], "cannot write"),
+        (["demo", "--out", __file__ + "/inside-a-file"], "cannot write"),
         (["study", "--iterations", "0"], "--iterations"),
         (["study", "--blur", "-1"], "--blur"),
         (["study", "--gain", "0"], "--gain"),
+        (["study", "--plane-width", "2"], "--plane-width goes with a texture file"),
+        (["study", "--a", "nan"], "--a must be finite"),
     ],
 )
 def test_bad_input_is_one_line_and_nonzero(argv, message, capsys):
@@ -178,3 +192,25 @@ def test_plane_too_small_is_reported(tmp_path, capsys):
             "--method", "uwpm", "--workers", "1", "--out", str(tmp_path / "o")]
     assert cli.main(args) == 0
     assert json.loads((tmp_path / "o" / "config.json").read_text())["surround"] is True
+
+
+@pytest.mark.parametrize(
+    "kw,option",
+    [
+        (dict(gain=0.0), "gain"),
+        (dict(iterations=0), "iterations"),
+        (dict(grid=2.5), "grid"),
+        (dict(methods=("sift",)), "methods"),
+        (dict(scene="moon"), "scene"),
+        (dict(texture_path="x.png"), "plane_width"),
+        (dict(depths=()), "depths"),
+        (dict(dof=5), "dof"),
+        (dict(threshold=-1.0), "threshold"),
+    ],
+)
+def test_study_config_is_checked_in_library_words(kw, option):
+    from photomoments.experiments import StudyConfigError
+
+    with pytest.raises(StudyConfigError) as info:
+        StudyConfig(**kw)
+    assert info.value.option == option and str(info.value).startswith(option) and "--" not in str(info.value)

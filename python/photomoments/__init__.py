@@ -4,23 +4,39 @@ Implements Bakthavatchalam, Tahri & Chaumette, "A Direct Dense Visual Servoing A
 Photometric Moments", IEEE T-RO 2018. Conventions are ViSP's: camera frame x right, y down,
 z forward; v = (vx, vy, vz, ωx, ωy, ωz); intrinsics (px, py, u0, v0).
 
-Pipeline, one module per step:
-    camera       Camera: size, intrinsics, pixel <-> normalized coordinates
-    image        input validation, image files, bundled images
-    weights      UniformWeight (UWPM), RadialWeight (WPM), PolynomialWeight, WeightMap
-    moments      MomentEngine: all moments up to an order in one pass (Rust, SIMD)
-    interaction  interaction_matrix: eqs. (23) and (28), assembled in Rust
-    features     SCARA (eq. 33) and 6-dof (eq. 44) features with exact Jacobians
-    control      Servo: the control law of eq. (31)
-    sim          the planar homography simulator of the robot camera
+The pipeline, one module or package per step:
+    camera        Camera: size, intrinsics, pixel <-> normalized coordinates
+    image         images in: validation, files, bundled images
+    weights       UniformWeight (UWPM), RadialWeight (WPM), PolynomialWeight, WeightMap
+    moments       MomentEngine: all moments up to an order in one pass (Rust, SIMD)
+    interaction   interaction_matrix: eqs. (23) and (28), assembled in Rust
+    features/     VisualFeature; MomentFeatures (eqs. 33, 44), LuminanceFeature (eqs. 10-11)
+    servo         Servo: the control law of eq. (31), Step, Status
+    sim/          SE(3), the planar scene renderer, the closed loop (simulate)
+    scenes        the bundled scenes and their plane widths
+    experiments/  the paper's experiments (IV-A, V-A, V-B) and the V-C study
+    figures, cli  plots, and the photomoments command
 """
 
-from . import _core, sim
+from importlib.metadata import PackageNotFoundError, version
+
+from . import _core, features, sim
 from .camera import Camera
-from .control import Servo, Step
+from .features import (
+    DenseFeature,
+    LuminanceFeature,
+    Measurement,
+    MomentFeatures,
+    TargetLost,
+    VisualFeature,
+    feature_interaction,
+    scara_features,
+    six_dof_features,
+)
 from .image import bundled_image, load_image
 from .interaction import interaction_matrix
 from .moments import MomentEngine, moment_indices
+from .servo import Servo, Status, Step
 from .weights import (
     BORDER_LEAK_TOLERANCE,
     BorderLeakWarning,
@@ -32,7 +48,10 @@ from .weights import (
     WeightMap,
 )
 
-__version__ = "0.1.0"
+try:
+    __version__ = version("photomoments")
+except PackageNotFoundError:  # pragma: no cover - run from a source tree that is not installed
+    __version__ = "unknown"
 
 
 def simd_level() -> str:
@@ -45,18 +64,29 @@ __all__ = [
     "BorderLeakWarning",
     "Camera",
     "ClosedFormError",
+    "DenseFeature",
+    "LuminanceFeature",
+    "Measurement",
     "MomentEngine",
-    "Servo",
-    "Step",
+    "MomentFeatures",
     "PolynomialWeight",
     "RadialWeight",
+    "Servo",
+    "Status",
+    "Step",
+    "TargetLost",
     "UniformWeight",
+    "VisualFeature",
     "Weight",
     "WeightMap",
     "bundled_image",
+    "feature_interaction",
+    "features",
     "interaction_matrix",
     "load_image",
     "moment_indices",
+    "scara_features",
     "sim",
     "simd_level",
+    "six_dof_features",
 ]

@@ -7,30 +7,11 @@ pixel covers dA = 1 / (px * py).
 
 from __future__ import annotations
 
-import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
-
-def _positive_int(name: str, value) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise TypeError(f"{name} must be an integer, got {value!r}")
-    if value <= 0:
-        raise ValueError(f"{name} must be positive, got {value}")
-    return int(value)
-
-
-def _finite_float(name: str, value, *, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name} must be a real number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value}")
-    if positive and value <= 0:
-        raise ValueError(f"{name} must be > 0, got {value}")
-    return value
+from . import checks
 
 
 @dataclass(frozen=True)
@@ -50,12 +31,12 @@ class Camera:
     v0: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "width", _positive_int("width", self.width))
-        object.__setattr__(self, "height", _positive_int("height", self.height))
-        object.__setattr__(self, "px", _finite_float("px", self.px, positive=True))
-        object.__setattr__(self, "py", _finite_float("py", self.py, positive=True))
-        object.__setattr__(self, "u0", _finite_float("u0", self.u0))
-        object.__setattr__(self, "v0", _finite_float("v0", self.v0))
+        object.__setattr__(self, "width", checks.integer("width", self.width, minimum=1))
+        object.__setattr__(self, "height", checks.integer("height", self.height, minimum=1))
+        object.__setattr__(self, "px", checks.real("px", self.px, positive=True))
+        object.__setattr__(self, "py", checks.real("py", self.py, positive=True))
+        object.__setattr__(self, "u0", checks.real("u0", self.u0))
+        object.__setattr__(self, "v0", checks.real("v0", self.v0))
 
     @classmethod
     def default(cls) -> "Camera":

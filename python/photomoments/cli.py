@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 import warnings
-
+from typing import TextIO
 
 from .camera import Camera
 from .image import bundled_image, load_image
@@ -66,36 +67,62 @@ def _experiment_command(name: str, out: str, iterations: int | None) -> int:
     return 0
 
 
+#: StudyConfig fields -> the flags that set them.
+STUDY_FLAGS = {"methods": "--method", "texture_path": "--texture", "plane_width": "--plane-width"}
+
+
+def _flag(option: str) -> str:
+    return STUDY_FLAGS.get(option, "--" + option.replace("_", "-"))
+
+
+class ProgressBar:
+    """A progress line on `stream`: redrawn in place on a terminal, one line per tenth in a log."""
+
+    def __init__(self, stream: TextIO = sys.stderr) -> None:
+        self.stream = stream
+        self.t0 = time.perf_counter()
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.stream.isatty() and done % max(1, total // 10) and done != total:
+            return
+        width = 30
+        fill = int(width * done / total)
+        rate = done / max(time.perf_counter() - self.t0, 1e-9)
+        eta = (total - done) / rate if rate > 0 else 0
+        self.stream.write(f"\r[{'#' * fill}{'.' * (width - fill)}] {done}/{total} runs, {eta:5.0f} s left")
+        self.stream.flush()
+
+
 def _study_command(args: argparse.Namespace) -> int:
-    from .experiments import StudyConfig, format_rates, run_study
+    from .experiments import StudyConfig, StudyConfigError, format_rates, run_study
 
-    if args.texture and args.plane_width is None:
-        raise ValueError("--texture needs --plane-width METRES")
-    if args.plane_width is not None and not args.texture:
-        raise ValueError("--plane-width goes with --texture FILE")
-    if args.texture:
-        from .image import load_image
-
-        load_image(args.texture)  # a clear error now rather than in every worker
-    cfg = StudyConfig(
-        methods=tuple(args.method),
-        scene=args.scene,
-        texture_path=args.texture,
-        plane_width=args.plane_width,
-        dof=args.dof,
-        gain=args.gain,
-        a=args.a,
-        grid=args.grid,
-        iterations=args.iterations,
-        threshold=args.threshold,
-        blur=args.blur,
-        surround=args.surround,
-    )
     try:
-        summary = run_study(cfg, args.out, workers=args.workers, scheduler=args.scheduler)
+        cfg = StudyConfig(
+            methods=tuple(args.method),
+            scene=args.scene,
+            texture_path=args.texture,
+            plane_width=args.plane_width,
+            dof=args.dof,
+            gain=args.gain,
+            a=args.a,
+            grid=args.grid,
+            iterations=args.iterations,
+            threshold=args.threshold,
+            blur=args.blur,
+            surround=args.surround,
+        )
+    except StudyConfigError as e:
+        raise ValueError(f"{_flag(e.option)} {e.reason}") from None
+    if args.texture:
+        load_image(args.texture)  # a clear error now rather than in every worker
+    bar = ProgressBar()
+    try:
+        summary = run_study(cfg, args.out, workers=args.workers, scheduler=args.scheduler, progress=bar)
     except KeyboardInterrupt:
-        print(f"photomoments: interrupted; the rows already run are in {args.out}/rows.jsonl and rows.csv", file=sys.stderr)
+        print(f"\nphotomoments: interrupted; the rows already run are in {args.out}/rows.jsonl and rows.csv",
+              file=sys.stderr)  # fmt: skip
         return 130
+    print(file=sys.stderr)
     print(format_rates(summary))
     print(f"rows, summary.json and convergence_map.png in {args.out}")
     return 0
@@ -103,6 +130,7 @@ def _study_command(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     from .experiments import EXPERIMENTS, METHODS
+    from .scenes import SCENES
 
     parser = argparse.ArgumentParser(prog="photomoments", description="Direct dense visual servoing with photometric moments.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -119,8 +147,8 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--iterations", type=int, default=None)
     s = sub.add_parser("study", help="the V-C convergence study (243 starts by default)")
     s.add_argument("--method", nargs="+", default=["wpm", "uwpm", "luminance"], help="methods: " + ", ".join(METHODS))
-    s.add_argument("--scene", default="blocks", choices=["blocks", "texture", "photo"],
-                   help="bundled scene: blocks (default, Fig. 10), texture (procedural), photo (a photograph, Fig. 11)")
+    s.add_argument("--scene", default="blocks", choices=list(SCENES),
+                   help="bundled scene: " + "; ".join(f"{k}: {v.description}" for k, v in SCENES.items()))
     s.add_argument("--texture", default=None, help="an image file to use as the scene plane")
     s.add_argument("--plane-width", type=float, default=None, help="width of the --texture plane in metres")
     s.add_argument("--surround", action="store_true",
@@ -146,9 +174,6 @@ def main(argv: list[str] | None = None) -> int:
                 raise ValueError(f"unknown experiment {args.name!r}: choose one of {', '.join(EXPERIMENTS)}")
             return _experiment_command(args.name, args.out or f"photomoments-{args.name}", args.iterations)
         if args.command == "study":
-            for m in args.method:
-                if m not in METHODS:
-                    raise ValueError(f"unknown method {m!r}: choose among {', '.join(METHODS)}")
             return _study_command(args)
     except BrokenPipeError:
         return 0

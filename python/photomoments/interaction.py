@@ -8,23 +8,10 @@ eq. (23) for the uniform weight (needs moments to order + 1), eq. (28) for the r
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from . import _core
-from .moments import _order
+from . import _core, checks
 from .weights import Weight
-
-
-def _plane(plane) -> tuple[float, float, float]:
-    try:
-        a, b, c = (float(v) for v in plane)
-    except (TypeError, ValueError):
-        raise TypeError(f"plane must be three numbers (A, B, C) with 1/Z = A x + B y + C, got {plane!r}") from None
-    if not all(math.isfinite(v) for v in (a, b, c)):
-        raise ValueError(f"plane (A, B, C) must be finite, got {(a, b, c)}")
-    return a, b, c
 
 
 def interaction_matrix(m, order: int, plane, weight: Weight) -> np.ndarray:
@@ -43,6 +30,6 @@ def interaction_matrix(m, order: int, plane, weight: Weight) -> np.ndarray:
     m = np.asarray(m, dtype=np.float64)
     if m.ndim != 2 or m.shape[0] != m.shape[1] or m.shape[0] == 0:
         raise ValueError(f"moments must be a square (k+1, k+1) array as MomentEngine returns, got shape {m.shape}")
-    order = _order("order", order)
+    order = checks.order("order", order)
     terms = weight.polynomial_terms()
-    return _core.interaction_matrix(m, order, _plane(plane), terms)
+    return _core.interaction_matrix(m, order, checks.plane(plane), terms)

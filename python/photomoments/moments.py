@@ -7,11 +7,9 @@ makes one SIMD pass over the pixels, with the GIL released.
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
-from . import _core
+from . import _core, checks
 from .camera import Camera
 from .image import as_image, as_stack, describe_non_finite
 from .weights import UniformWeight, Weight
@@ -20,15 +18,7 @@ from .weights import UniformWeight, Weight
 def moment_indices(order: int) -> list[tuple[int, int]]:
     """(p, q) with p + q <= order, by total order then p descending:
     [(0,0), (1,0), (0,1), (2,0), (1,1), (0,2), ...]: the rows of `interaction_matrix`."""
-    return [tuple(t) for t in _core.moment_indices(_order("order", order))]
-
-
-def _order(name: str, order) -> int:
-    if isinstance(order, bool) or not isinstance(order, numbers.Integral):
-        raise TypeError(f"{name} must be an integer, got {order!r}")
-    if not 0 <= order <= _core.MAX_ORDER:
-        raise ValueError(f"{name} must be between 0 and {_core.MAX_ORDER}, got {order}")
-    return int(order)
+    return [tuple(t) for t in _core.moment_indices(checks.order("order", order))]
 
 
 class MomentEngine:
@@ -53,7 +43,7 @@ class MomentEngine:
         if not isinstance(weight, Weight):
             raise TypeError(f"weight must be a photomoments weight (UniformWeight, RadialWeight, ...), got {weight!r}")
         self.camera = camera
-        self.order = _order("order", order)
+        self.order = checks.order("order", order)
         self.weight = weight
         wmap = weight.weight_map(camera)
         #: Largest weight on the image border (see Weight.border_max).

@@ -9,12 +9,17 @@
 * `target_on_black`: a textured target fading to a black surround, for UWPM (Section IV-A).
 * `photograph`: a real photograph that an installed dependency ships (matplotlib's sample
   image of Grace Hopper, a public-domain U.S. Navy portrait), as grey levels.
-* `SCENES` maps the names the command line knows to (texture, plane width in metres).
+* `SCENES` maps the names the command line knows to a `SceneSpec` (texture and plane width).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import numpy as np
+
+from .sim import PlanarScene
 
 
 def dense_texture(width: int = 640, height: int = 480, seed: int = 7) -> np.ndarray:
@@ -87,13 +92,39 @@ def bundled_texture() -> np.ndarray:
     return bundled_image().astype(np.float32) / 255.0
 
 
-#: name -> (texture factory, plane width in metres)
-SCENES = {
-    "blocks": (lambda: polygon_blocks(), 3.0),
-    "texture": (bundled_texture, 1.6),
-    "photo": (photograph, 1.6),
-    "target": (lambda: target_on_black(), 0.8),
+@dataclass(frozen=True)
+class SceneSpec:
+    """A bundled scene: its texture (a factory, intensities in [0, 1]) and the width of its
+    plane in metres, chosen so that the plane fills the view from every start of the V-C
+    study (2.2 m away, turned by 25 degrees), except `target`, a target on black."""
+
+    name: str
+    texture: Callable[[], np.ndarray]
+    width_m: float
+    description: str
+
+    def build(self, *, width_m: float | None = None, blur: float = 0.0) -> PlanarScene:
+        """The scene as a PlanarScene (`width_m` overrides the bundled width)."""
+        return PlanarScene(self.texture(), self.width_m if width_m is None else width_m, blur=blur)
+
+
+#: The bundled scenes by the names the command line knows: the one source of their widths.
+SCENES: dict[str, SceneSpec] = {
+    s.name: s
+    for s in (
+        SceneSpec("blocks", polygon_blocks, 3.0, "60 grey polygons on a black plane (the paper's Fig. 10)"),
+        SceneSpec("photo", photograph, 3.2, "matplotlib's sample photograph (Grace Hopper)"),
+        SceneSpec("texture", bundled_texture, 3.2, "the bundled procedural texture (smooth random blobs)"),
+        SceneSpec("target", target_on_black, 0.8, "a textured target on a black surround (Section IV-A)"),
+    )
 }
+
+
+def scene(name: str, *, width_m: float | None = None, blur: float = 0.0) -> PlanarScene:
+    """The bundled scene `name` (a key of SCENES) as a PlanarScene."""
+    if name not in SCENES:
+        raise ValueError(f"unknown scene {name!r}: choose one of {', '.join(SCENES)}")
+    return SCENES[name].build(width_m=width_m, blur=blur)
 
 
 if __name__ == "__main__":  # pragma: no cover - regenerates the bundled image

@@ -25,6 +25,7 @@ from math import comb
 
 import numpy as np
 
+from . import checks
 from .camera import Camera
 
 #: Largest border weight, as a fraction of the peak weight, that does not warn. With the
@@ -40,15 +41,6 @@ class BorderLeakWarning(UserWarning):
 
 class ClosedFormError(ValueError):
     """No closed-form interaction matrix exists for this weight."""
-
-
-def _real(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name} must be a real number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value}")
-    return value
 
 
 class Weight(ABC):
@@ -180,12 +172,12 @@ class PolynomialWeight(Weight):
                 or min(key) < 0
             ):
                 raise ValueError(f"exponents must be pairs of non-negative integers, got {key!r}")
-            c = _real(f"coefficient of x^{key[0]} y^{key[1]}", c)
+            c = checks.real(f"coefficient of x^{key[0]} y^{key[1]}", c)
             if c != 0.0:
                 ij = (int(key[0]), int(key[1]))
                 clean[ij] = clean.get(ij, 0.0) + c
         self.terms = clean
-        self.k = _real("k", k)
+        self.k = checks.real("k", k)
         if self.k <= 0:
             raise ValueError(f"k (the peak weight factor) must be > 0, got {self.k}")
 
@@ -195,7 +187,7 @@ class PolynomialWeight(Weight):
         which leaves the ωz column of the interaction matrix unchanged."""
         terms: dict[tuple[int, int], float] = {}
         for n, c in enumerate(coefficients, start=1):
-            c = _real(f"coefficient of r^{2 * n}", c)
+            c = checks.real(f"coefficient of r^{2 * n}", c)
             for j in range(n + 1):
                 key = (2 * (n - j), 2 * j)
                 terms[key] = terms.get(key, 0.0) + c * comb(n, j)
@@ -216,6 +208,13 @@ class PolynomialWeight(Weight):
     def __repr__(self) -> str:
         return f"PolynomialWeight({self.terms!r}, k={self.k!r})"
 
+    def __eq__(self, other: object) -> bool:
+        """Equal weights: the same function w (whatever the class that built it)."""
+        return isinstance(other, PolynomialWeight) and (self.terms, self.k) == (other.terms, other.k)
+
+    def __hash__(self) -> int:
+        return hash((frozenset(self.terms.items()), self.k))
+
 
 class RadialWeight(PolynomialWeight):
     """w = k exp(-a (x² + y²)²), eq. (25): the paper's weighted moments (WPM), eq. (28).
@@ -226,7 +225,7 @@ class RadialWeight(PolynomialWeight):
     """
 
     def __init__(self, a: float = 650.0, k: float = 1.0):
-        a = _real("a", a)
+        a = checks.real("a", a)
         if a < 0:
             raise ValueError(f"a must be >= 0 (a = 0 is the uniform weight), got {a}")
         super().__init__({(4, 0): a, (2, 2): 2.0 * a, (0, 4): a}, k)
@@ -235,7 +234,7 @@ class RadialWeight(PolynomialWeight):
     @classmethod
     def vanishing_on(cls, camera: Camera, leak: float = 1e-6, k: float = 1.0) -> "RadialWeight":
         """The RadialWeight whose largest value on the border of `camera` is `leak` times k."""
-        leak = _real("leak", leak)
+        leak = checks.real("leak", leak)
         if not 0.0 < leak < 1.0:
             raise ValueError(f"leak must be in (0, 1), got {leak}")
         bx, by = camera.border()

@@ -1,0 +1,60 @@
+"""Argument checks shared by every entry point: clear TypeError / ValueError messages that
+name the argument, before anything reaches the Rust core."""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+from . import _core
+
+Plane = tuple[float, float, float]
+
+
+def real(name: str, value: object, *, positive: bool = False, non_negative: bool = False) -> float:
+    """`value` as a finite float (Python or NumPy real, not a bool), or an error naming `name`."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {v}")
+    if positive and v <= 0:
+        raise ValueError(f"{name} must be > 0, got {v}")
+    if non_negative and v < 0:
+        raise ValueError(f"{name} must be >= 0, got {v}")
+    return v
+
+
+def integer(name: str, value: object, *, minimum: int | None = None) -> int:
+    """`value` as an int (Python or NumPy integer, not a bool), or an error naming `name`."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer, got {value!r}")
+    v = int(value)
+    if minimum is not None and v < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {v}")
+    return v
+
+
+def order(name: str, value: object) -> int:
+    """A moment order between 0 and the core's MAX_ORDER."""
+    v = integer(name, value)
+    if not 0 <= v <= _core.MAX_ORDER:
+        raise ValueError(f"{name} must be between 0 and {_core.MAX_ORDER}, got {v}")
+    return v
+
+
+def plane(value: object, name: str = "plane") -> Plane:
+    """(A, B, C) of a scene plane, 1/Z = A x + B y + C, as three finite floats."""
+    try:
+        a, b, c = (float(v) for v in value)  # type: ignore[attr-defined]
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be three numbers (A, B, C) with 1/Z = A x + B y + C, got {value!r}") from None
+    if not all(math.isfinite(v) for v in (a, b, c)):
+        raise ValueError(f"{name} (A, B, C) must be finite, got {(a, b, c)}")
+    return a, b, c
+
+
+def one_of(name: str, value: object, choices: tuple[object, ...]) -> None:
+    """A ValueError unless `value` is one of `choices`."""
+    if value not in choices:
+        raise ValueError(f"unknown {name} {value!r}: choose one of {', '.join(map(str, choices))}")

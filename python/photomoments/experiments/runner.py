@@ -1,0 +1,129 @@
+"""Running one of the paper's experiments: every servo of its Setup from the same start, with
+figures and a JSON summary."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import sim
+from ..camera import Camera
+from ..scenes import scene as bundled_scene
+from ..servo import Servo
+from ..weights import BorderLeakWarning
+from .paper import EXPERIMENTS, Run, Setup
+
+
+def ssd(image: np.ndarray, desired: np.ndarray) -> float:
+    """Σ (I - I*)² / N_pix on the 0-255 scale (images in [0, 1])."""
+    d = (np.asarray(image, np.float64) - np.asarray(desired, np.float64)) * 255.0
+    return float(np.mean(d * d))
+
+
+def number(v: float) -> float | None:
+    """A float for JSON: None for NaN or infinity."""
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def output_dir(out: Path | str) -> Path:
+    """`out`, created and checked writable (an OSError that names it otherwise)."""
+    path = Path(out)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as e:
+        raise OSError(f"cannot write to the output folder {path}: {e.strerror or e}") from None
+    return path
+
+
+def quiet_servo(camera: Camera, desired: np.ndarray, depth: float, run: Run) -> Servo:
+    """The Servo of `run`, without the BorderLeakWarning of the paper's a = 650 (known)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", BorderLeakWarning)
+        return Servo(camera, desired, features=run.features, weight=run.weight, depth=depth,
+                     interaction=run.interaction, gain=run.gain, mu=run.mu)  # fmt: skip
+
+
+def run_experiment(name: str, out: Path | str, iterations: int | None = None, figures: bool = True) -> dict[str, Any]:
+    """Run experiment `name` (a key of EXPERIMENTS); write summary.json and the figures into
+    `out`; return the summary."""
+    if name not in EXPERIMENTS:
+        raise ValueError(f"unknown experiment {name!r}: choose one of {', '.join(EXPERIMENTS)}")
+    setup = EXPERIMENTS[name]
+    folder = output_dir(out)
+    cam = Camera.default()
+    scene = bundled_scene(setup.scene, width_m=setup.plane_width)
+    cdMo = sim.pose((0, 0, setup.depth))
+    start = np.linalg.inv(sim.pose(*setup.start)) @ cdMo
+    desired = scene.render(cam, cdMo)
+    initial = scene.render(cam, start)
+    n_iter = setup.iterations if iterations is None else int(iterations)
+    results, trajs = [], {}
+    for run in setup.runs:
+        servo = quiet_servo(cam, desired, setup.depth, run)
+        t0 = time.perf_counter()
+        tr = sim.simulate(servo, scene, start, cdMo, iterations=n_iter, dt=setup.dt, true_depth=run.true_depth)
+        final = scene.render(cam, tr.poses[-1]) if tr.status != "left-scene" else None
+        results.append(_result(run, tr, final, desired, time.perf_counter() - t0))
+        trajs[run.label] = tr
+    summary: dict[str, Any] = dict(
+        experiment=setup.name,
+        title=setup.title,
+        scene=setup.scene,
+        plane_width_m=scene.width_m,
+        desired_depth_m=setup.depth,
+        start=dict(t_m=list(setup.start[0]), r_deg=list(setup.start[1])),
+        dt=setup.dt,
+        paper=setup.paper,
+        notes=list(setup.notes),
+        runs=results,
+        figures=[],
+    )
+    if figures:
+        from .. import figures as fig
+
+        summary["figures"] = fig.experiment_figures(folder, setup.title, trajs, cdMo, initial, desired)
+    (folder / "summary.json").write_text(json.dumps(summary, indent=2))
+    return summary
+
+
+def _result(run: Run, tr: sim.Trajectory, final: np.ndarray | None, desired: np.ndarray, seconds: float) -> dict:
+    return dict(
+        method=run.label,
+        features=run.features,
+        interaction=run.interaction,
+        gain=run.gain,
+        iterations=tr.iterations,
+        converged=bool(tr.converged),
+        status=str(tr.status or "none"),
+        final_error_norm=number(tr.error_norms[-1]) if len(tr.error_norms) else None,
+        final_translation_error_m=number(tr.final_translation_error),
+        final_rotation_error_deg=number(tr.final_rotation_error_deg),
+        final_ssd=number(ssd(final, desired)) if final is not None else None,
+        seconds=round(seconds, 3),
+    )
+
+
+def format_table(summary: dict[str, Any]) -> str:
+    """The runs of an experiment summary as a text table."""
+    w = max([12] + [len(r["method"]) for r in summary["runs"]])
+    rows = [f"{'method':<{w}} {'iterations':>10} {'t error (m)':>12} {'R error (deg)':>14} {'SSD':>10}  converged  status"]
+    for r in summary["runs"]:
+        t = "-" if r["final_translation_error_m"] is None else f"{r['final_translation_error_m']:.2e}"
+        a = "-" if r["final_rotation_error_deg"] is None else f"{r['final_rotation_error_deg']:.2e}"
+        s = "-" if r["final_ssd"] is None else f"{r['final_ssd']:.3g}"
+        conv = "yes" if r["converged"] else "no"
+        rows.append(f"{r['method']:<{w}} {r['iterations']:>10} {t:>12} {a:>14} {s:>10}  {conv:<9}  {r['status']}")
+    return "\n".join(rows)
+
+
+__all__ = ["EXPERIMENTS", "Run", "Setup", "format_table", "output_dir", "run_experiment", "ssd"]

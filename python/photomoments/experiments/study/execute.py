@@ -1,0 +1,64 @@
+"""Where the study's runs execute: in this process, on a local process pool, or on a Dask
+cluster. Each back-end yields the rows as the runs finish (in no particular order)."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Iterator
+from typing import Any
+
+from .config import StudyConfig
+from .run import study_run
+
+Task = tuple[StudyConfig, str, tuple[float, float, float]]
+
+
+def run_task(task: Task) -> dict[str, Any]:
+    """One (config, method, start) task: its row."""
+    return study_run(*task)
+
+
+def execute(tasks: list[Task], *, workers: int | None = None, scheduler: str | None = None) -> Iterator[dict[str, Any]]:
+    """The rows of `tasks`: on the Dask scheduler at `scheduler` if given, else on `workers`
+    local processes (default: every core; 1 runs in this process)."""
+    if scheduler:
+        yield from _on_dask(tasks, scheduler)
+        return
+    n = workers or os.cpu_count() or 1
+    if n <= 1:
+        yield from map(run_task, tasks)
+        return
+    yield from _on_pool(tasks, n)
+
+
+def _on_pool(tasks: Iterable[Task], n: int) -> Iterator[dict[str, Any]]:
+    import multiprocessing as mp
+
+    # fork where there is one: the workers inherit the imported package and start at once.
+    ctx = mp.get_context("fork") if hasattr(os, "fork") else mp.get_context()
+    pool = ctx.Pool(n)
+    try:
+        yield from pool.imap_unordered(run_task, tasks)
+        pool.close()
+    except BaseException:
+        pool.terminate()
+        raise
+    finally:
+        pool.join()
+
+
+def _on_dask(tasks: list[Task], scheduler: str) -> Iterator[dict[str, Any]]:
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError:
+        raise ValueError("a Dask scheduler needs dask.distributed: pip install 'dask[distributed]'") from None
+    try:
+        client = Client(scheduler, timeout=10)
+    except (OSError, TimeoutError) as e:
+        raise ValueError(f"cannot reach the Dask scheduler at {scheduler}: {e}") from None
+    try:
+        futures = client.map(run_task, tasks, pure=False)
+        for fut in as_completed(futures):
+            yield fut.result()
+    finally:
+        client.close()

@@ -1,0 +1,89 @@
+"""What a visual feature is to the control law: the small protocol every feature family
+implements (ViSP's vpBasicFeature, without the state).
+
+A feature family turns an image into a `Measurement` (the feature values `s` and whatever
+its interaction matrix needs), compares two measurements (`error`, e = s - s*, with any
+wrapping the feature needs) and gives its interaction matrix at a measurement and a scene
+plane (`interaction`, L_s with ṡ = L_s v). `Servo` needs nothing else, so a new family is one
+new module; see `tests/test_servo.py` for a toy feature written in twenty lines.
+
+Frames and units: v = (vx, vy, vz, ωx, ωy, ωz) in the camera frame (m/s, rad/s); planes are
+(A, B, C) with 1/Z = A x + B y + C in normalized image coordinates (1/m).
+
+A dense feature (one value per pixel, `DenseFeature`) also provides the normal equations
+L̂ᵀL̂ and L̂ᵀe directly, so that the law never holds an (N, 6) matrix or an N-vector.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..camera import Camera
+from ..checks import Plane
+
+#: All six velocity components (vx, vy, vz, ωx, ωy, ωz), by index.
+ALL_DOF: tuple[int, ...] = (0, 1, 2, 3, 4, 5)
+#: The SCARA (4-dof) components (vx, vy, vz, ωz), by index.
+SCARA_DOF: tuple[int, ...] = (0, 1, 2, 5)
+
+
+class TargetLost(ValueError):
+    """The image holds nothing this feature can measure (for moments: m00 = 0). `Servo.step`
+    turns it into the status "lost"; measuring a desired image raises it as a ValueError."""
+
+
+class Measurement:
+    """A feature measured on one image. `s` holds the feature values, in the order of the
+    feature's `names` (for a dense feature, one value per pixel)."""
+
+    s: np.ndarray
+
+
+class VisualFeature(ABC):
+    """A visual feature family for `Servo`.
+
+    Attributes every feature sets: `camera` (the Camera its images come from), `names`
+    (labels of the entries of s; for a dense feature, a one-element summary label), `dof`
+    (indices of the velocity components it controls, ALL_DOF or SCARA_DOF), `damping` (the
+    Levenberg-Marquardt μ it asks of the law by default; 0 for Gauss-Newton) and
+    `default_plane` (the plane (A, B, C) used when the law passes None).
+    """
+
+    camera: Camera
+    names: tuple[str, ...]
+    dof: tuple[int, ...] = ALL_DOF
+    damping: float = 0.0
+    default_plane: Plane = (0.0, 0.0, 1.0)
+
+    @abstractmethod
+    def measure(self, image: np.ndarray, *, reference: Measurement | None = None) -> Measurement:
+        """Measure one image. `reference` is the desired measurement, for features
+        normalized by it (a_n of eq. 33 needs m00*); None measures a desired image. Raises
+        ValueError or TypeError for a bad image, TargetLost when nothing can be measured."""
+
+    @abstractmethod
+    def error(self, current: Measurement, desired: Measurement) -> np.ndarray:
+        """e = s - s* (k,), wrapped where the feature is periodic."""
+
+    @abstractmethod
+    def interaction(self, measurement: Measurement, plane: Plane | None = None) -> np.ndarray:
+        """L_s (k, 6) at `measurement` for the scene plane (A, B, C); None: default_plane."""
+
+
+#: One term c · L(measurement, plane) of an interaction matrix L̂ = Σ c L: what `Servo`'s
+#: interaction option ("current", "desired", "mean") means, handed to a dense feature.
+Term = tuple[float, Measurement, "Plane | None"]
+
+
+class DenseFeature(VisualFeature):
+    """A feature with one value per pixel: the law asks it for the normal equations."""
+
+    @abstractmethod
+    def normal_equations(
+        self, current: Measurement, desired: Measurement, terms: Sequence[Term]
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        """(H, g, ‖e‖) for L̂ = Σ c L(measurement, plane) over `terms`: H = L̂ᵀL̂ (6, 6),
+        g = L̂ᵀ e (6,) with e = error(current, desired), and the norm of e."""

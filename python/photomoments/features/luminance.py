@@ -1,0 +1,129 @@
+"""The pure-luminance feature (Collewet & Marchand; the paper's eqs. 10-11), the baseline the
+paper compares with: s is the image itself minus a border, one value per pixel, with
+L_I = -∇Iᵀ L_x per pixel (gradients by a five-point central difference).
+
+It is a `DenseFeature`: the law asks it for H = L̂ᵀL̂ and g = L̂ᵀ(I - I*), which the Rust core
+sums in one pass over the pixels without an (N, 6) matrix for L̂ = L_I(I*) (ViSP's photometric
+servoing example). The current and mean L̂ are built from L_I at the current image.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Literal
+
+import numpy as np
+
+from .. import _core, checks
+from ..camera import Camera
+from ..checks import Plane
+from ..image import as_image, describe_non_finite
+from .base import ALL_DOF, SCARA_DOF, DenseFeature, Measurement, Term
+
+#: Gradient stencils the core implements.
+STENCILS = ("5-point",)
+
+
+class LuminanceMeasurement(Measurement):
+    """An image measured by the luminance feature. `s` is the image as given (validated);
+    the native L_I of the image is kept per plane once asked for."""
+
+    def __init__(self, image: np.ndarray) -> None:
+        self.s = image
+        self._native: dict[Plane, _core.Luminance] = {}
+
+
+class LuminanceFeature(DenseFeature):
+    """Every pixel's intensity, minus `border` pixels on each side (at least 2, for the
+    gradient stencil). `dof` 6 or 4 (vx, vy, vz, ωz); `depth` (m) sets the default plane
+    (0, 0, 1/Z*). Asks the law for Levenberg-Marquardt with μ = 0.01 by default (`damping`),
+    as ViSP's photometric example does. `Step.error` of a luminance servo is the
+    one-element ‖I - I*‖ over the interior pixels, in the image's intensity units.
+    """
+
+    names = ("|I - I*|",)
+    damping = 0.01
+
+    def __init__(
+        self,
+        camera: Camera,
+        *,
+        border: int = 10,
+        dof: Literal[4, 6] = 6,
+        depth: float = 1.0,
+        stencil: Literal["5-point"] = "5-point",
+    ) -> None:
+        if not isinstance(camera, Camera):
+            raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
+        checks.one_of("dof", dof, (4, 6))
+        checks.one_of("stencil", stencil, STENCILS)
+        self.border = checks.integer("border", border, minimum=2)
+        if 2 * self.border >= min(camera.width, camera.height):
+            raise ValueError(f"a border of {self.border} pixels leaves nothing of a {camera.width}x{camera.height} image")
+        self.camera = camera
+        self.stencil = stencil
+        self.depth = checks.real("depth (Z*)", depth, positive=True)
+        self.dof = ALL_DOF if dof == 6 else SCARA_DOF
+        self.default_plane = (0.0, 0.0, 1.0 / self.depth)
+
+    def __repr__(self) -> str:
+        return f"LuminanceFeature(border={self.border}, dof={len(self.dof)}, depth={self.depth:g})"
+
+    def measure(self, image: np.ndarray, *, reference: Measurement | None = None) -> LuminanceMeasurement:
+        """The image, validated. A desired image (no `reference`) is checked for NaN and
+        infinite pixels everywhere; a current one where the feature reads it (the core
+        checks the interior and the gradient stencil's reach as it sums)."""
+        img = as_image(image, self.camera)
+        if reference is None and (msg := describe_non_finite(img)):
+            raise ValueError(msg)
+        return LuminanceMeasurement(img)
+
+    def _native(self, m: Measurement, plane: Plane | None) -> _core.Luminance:
+        """The core's L_I and H of the image of `m` for `plane` (cached on `m`)."""
+        if not isinstance(m, LuminanceMeasurement):
+            raise TypeError(f"measurement must be a LuminanceMeasurement, got {type(m).__name__}")
+        pl = self.default_plane if plane is None else checks.plane(plane)
+        if pl not in m._native:
+            cam = self.camera
+            m._native[pl] = _guarded(
+                lambda: _core.Luminance(cam.width, cam.height, cam.px, cam.py, cam.u0, cam.v0, m.s, pl, self.border),
+                m.s,
+            )
+        return m._native[pl]
+
+    def error(self, current: Measurement, desired: Measurement) -> np.ndarray:
+        b = self.border
+        inner = (slice(b, -b), slice(b, -b))
+        return (np.asarray(current.s, np.float64)[inner] - np.asarray(desired.s, np.float64)[inner]).ravel()
+
+    def interaction(self, measurement: Measurement, plane: Plane | None = None) -> np.ndarray:
+        """L_I (N, 6), one row per interior pixel, row by row: 14 MB at 640x480."""
+        return self._native(measurement, plane).interaction()
+
+    def normal_equations(
+        self, current: Measurement, desired: Measurement, terms: Sequence[Term]
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        if len(terms) == 1 and terms[0][0] == 1.0:
+            _, at, plane = terms[0]
+            native = self._native(at, plane)
+            if at is desired:  # L̂ = L_I(I*): one pass, g = L̂ᵀ (I - I*)
+                g, ssd = _guarded(lambda: native.project(current.s), current.s)
+                return native.hessian(), g, math.sqrt(ssd)
+            if at is current:  # L̂ = L_I(I): the pass from the other side, g = -L̂ᵀ (I* - I)
+                g, ssd = _guarded(lambda: native.project(desired.s), desired.s)
+                return native.hessian(), -g, math.sqrt(ssd)
+        L = sum(c * self.interaction(m, pl) for c, m, pl in terms)
+        e = self.error(current, desired)
+        return L.T @ L, L.T @ e, float(np.linalg.norm(e))
+
+
+def _guarded(call, image):
+    """Run a core call; on its ValueError, name the first NaN or infinite pixel if there is one."""
+    try:
+        return call()
+    except ValueError:
+        msg = describe_non_finite(np.asarray(image))
+        if msg:
+            raise ValueError(msg) from None
+        raise

@@ -1,0 +1,164 @@
+"""Photometric moment features (Section III), with their exact Jacobians ∂s/∂m.
+
+* 4 dof, eq. (33): s = (x_n, y_n, a_n, α) for (vx, vy, vz, ωz), with x_n = x_g a_n,
+  y_n = y_g a_n, a_n = Z* sqrt(m00* / m00), x_g = m10/m00, y_g = m01/m00 and
+  α = ½ atan2(2 μ11, μ20 - μ02) from the centred moments of eq. (34).
+* 6 dof, eq. (44): s = (x_n, y_n, a_n, r_P1, r_P2, α), where r = Φ1/Φ2 (eqs. 40-41),
+  Φ1 = 3 μ̃30 μ̃12 + μ̃30² + 3 μ̃03 μ̃21 + μ̃03², Φ2 = -μ̃30 μ̃12 + μ̃21² - μ̃03 μ̃21 + μ̃12², of the
+  moments shifted (eqs. 42, 46) to P1 = x_g + sqrt(m00) (cos α, sin α) and
+  P2 = x_g + sqrt(m00) (cos(α + π/2), sin(α + π/2)) (eq. 43).
+
+The Rust core computes them on dual numbers that carry the gradient with respect to the ten
+moments m_pq (p + q <= 3), so ∂s/∂m is exact to rounding and Appendix A (which has typos,
+docs/paper-notes.md) is never needed. L_s = (∂s/∂m) L_m (eq. 30).
+
+sqrt(m00) in eq. (43) carries the intensity scale: with intensities on a 0-255 scale the
+shift points sit about 16 times farther out than with intensities in [0, 1].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from .. import _core, checks
+from ..camera import Camera
+from ..checks import Plane
+from ..interaction import interaction_matrix
+from ..moments import MomentEngine, moment_indices
+from ..weights import RadialWeight, Weight
+from .base import ALL_DOF, SCARA_DOF, Measurement, TargetLost, VisualFeature
+
+#: The moments the features read, in this order (the columns of ∂s/∂m, the rows of L_m).
+FEATURE_MOMENTS = moment_indices(3)
+
+#: Below this fraction of the desired m00 the target counts as lost.
+LOST_FRACTION = 1e-12
+
+
+@dataclass(frozen=True)
+class Features:
+    """Feature values `s` (k,) and their Jacobian `ds_dm` (k, 10) with respect to the moments
+    in FEATURE_MOMENTS; `names` labels the entries."""
+
+    s: np.ndarray
+    ds_dm: np.ndarray
+    names: tuple[str, ...]
+
+
+SCARA_NAMES = ("xn", "yn", "an", "alpha")
+SIX_DOF_NAMES = ("xn", "yn", "an", "rP1", "rP2", "alpha")
+
+
+def _moments(m: object) -> np.ndarray:
+    a = np.asarray(m, dtype=np.float64)
+    if a.ndim != 2 or a.shape[0] != a.shape[1]:
+        raise ValueError(f"features need moments up to order 3, a square (>=4, >=4) array; got shape {a.shape}")
+    return a
+
+
+def scara_features(m: object, m00_star: float, z_star: float) -> Features:
+    """s = (x_n, y_n, a_n, α) of eq. (33) for moments `m` (to order >= 3), the desired area
+    moment m00* and the desired depth Z* (m)."""
+    s, jac = _core.features(_moments(m), False, float(m00_star), float(z_star))
+    return Features(s, jac, SCARA_NAMES)
+
+
+def six_dof_features(m: object, m00_star: float, z_star: float) -> Features:
+    """s = (x_n, y_n, a_n, r_P1, r_P2, α) of eq. (44)."""
+    s, jac = _core.features(_moments(m), True, float(m00_star), float(z_star))
+    return Features(s, jac, SIX_DOF_NAMES)
+
+
+def feature_interaction(f: Features, m: object, plane: object, weight: Weight) -> np.ndarray:
+    """L_s = (∂s/∂m) L_m (eq. 30): the (k, 6) interaction matrix of the features `f` of the
+    moments `m`, for the scene plane (A, B, C) and the weight the moments were computed with."""
+    return f.ds_dm @ interaction_matrix(m, 3, plane, weight)
+
+
+def wrap_alpha(e: float) -> float:
+    """An α error wrapped into (-π/2, π/2]: α is defined modulo π (eq. 33 halves an angle)."""
+    w = (e + math.pi / 2) % math.pi - math.pi / 2
+    return math.pi / 2 if w == -math.pi / 2 else w
+
+
+@dataclass(frozen=True)
+class MomentMeasurement(Measurement):
+    """Moment features of one image: `s`, their Jacobian `ds_dm` (k, 10), the moments `m`
+    (up to the order the interaction matrix reads) and the desired m00* used for a_n."""
+
+    s: np.ndarray
+    ds_dm: np.ndarray
+    m: np.ndarray
+    m00_star: float
+
+    @property
+    def m00(self) -> float:
+        """The (weighted) area moment of this image."""
+        return float(self.m[0, 0])
+
+
+class MomentFeatures(VisualFeature):
+    """The paper's photometric moment features: eq. (44) for 6 dof, eq. (33) for 4 dof
+    (vx, vy, vz, ωz), of moments weighted by `weight`.
+
+    `weight`: RadialWeight(a) gives WPM (eq. 28; default a = 650, the paper's), UniformWeight
+    UWPM (eq. 23), any PolynomialWeight its own closed form. `depth` is Ẑ* (m), the desired
+    depth that scales a_n, and also the default plane (0, 0, 1/Ẑ*) of `interaction`.
+
+    >>> feat = MomentFeatures(Camera.default(), dof=4, weight=RadialWeight(a=2500.0), depth=1.0)
+    >>> feat.names
+    ('xn', 'yn', 'an', 'alpha')
+    """
+
+    def __init__(
+        self, camera: Camera, *, dof: Literal[4, 6] = 6, weight: Weight | None = None, depth: float = 1.0
+    ) -> None:
+        if not isinstance(camera, Camera):
+            raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
+        checks.one_of("dof", dof, (4, 6))
+        weight = RadialWeight(a=650.0) if weight is None else weight
+        if not isinstance(weight, Weight):
+            raise TypeError(f"weight must be a photomoments weight, got {weight!r}")
+        self.camera = camera
+        self.weight = weight
+        self.depth = checks.real("depth (Z*)", depth, positive=True)
+        self.six_dof = dof == 6
+        self.dof = ALL_DOF if self.six_dof else SCARA_DOF
+        self.names = SIX_DOF_NAMES if self.six_dof else SCARA_NAMES
+        self.default_plane = (0.0, 0.0, 1.0 / self.depth)
+        self._terms = weight.polynomial_terms()  # raises ClosedFormError for a WeightMap
+        # Moments up to the order that L_m of the order-3 moments reads (4 for UWPM, 8 for WPM).
+        self.engine = MomentEngine(camera, _core.required_order(3, self._terms), weight)
+
+    def __repr__(self) -> str:
+        return f"MomentFeatures(dof={6 if self.six_dof else 4}, weight={self.weight!r}, depth={self.depth:g})"
+
+    def measure(self, image: np.ndarray, *, reference: Measurement | None = None) -> MomentMeasurement:
+        m = self.engine.moments(image)  # ValueError / TypeError on a bad image
+        if reference is None:
+            if not m[0, 0] > 0:
+                raise TargetLost("the desired image has nothing in view (m00 <= 0)")
+            m00_star = float(m[0, 0])
+        else:
+            if not isinstance(reference, MomentMeasurement):
+                raise TypeError(f"reference must be a MomentMeasurement, got {type(reference).__name__}")
+            m00_star = reference.m00_star
+            if not m[0, 0] > LOST_FRACTION * m00_star:
+                raise TargetLost(f"nothing in view: m00 = {m[0, 0]:.3g}, the desired image has {m00_star:.3g}")
+        s, jac = _core.features(m, self.six_dof, m00_star, self.depth)
+        return MomentMeasurement(s, jac, m, m00_star)
+
+    def error(self, current: Measurement, desired: Measurement) -> np.ndarray:
+        e = current.s - desired.s
+        e[-1] = wrap_alpha(e[-1])
+        return e
+
+    def interaction(self, measurement: Measurement, plane: Plane | None = None) -> np.ndarray:
+        if not isinstance(measurement, MomentMeasurement):
+            raise TypeError(f"measurement must be a MomentMeasurement, got {type(measurement).__name__}")
+        pl = self.default_plane if plane is None else checks.plane(plane)
+        return measurement.ds_dm @ _core.interaction_matrix(measurement.m, 3, pl, self._terms)  # eq. (30)

@@ -1,0 +1,99 @@
+"""The closed loop of a simulated robot camera: render, step the servo, move the camera."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .. import checks
+from ..servo import Servo, Status
+from .planar import PlanarScene
+from .se3 import move, pose_error
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+
+@dataclass
+class Trajectory:
+    """What `simulate` returns: per-iteration poses cMo (N+1, 4, 4), velocities (N, 6),
+    feature errors (N, k) and their norms (N,), statuses (N,); whether it converged, the
+    number of iterations and the final pose error (m, degrees) from the desired pose."""
+
+    poses: np.ndarray
+    velocities: np.ndarray
+    errors: np.ndarray
+    error_norms: np.ndarray
+    statuses: list[Status] = field(default_factory=list)
+    converged: bool = False
+    iterations: int = 0
+    final_translation_error: float = math.nan
+    final_rotation_error_deg: float = math.nan
+
+    @property
+    def status(self) -> Status | None:
+        """The status of the last step (None for a run of no step)."""
+        return self.statuses[-1] if self.statuses else None
+
+    def plot(self, title: str = "") -> Figure:
+        """A figure of the run: ‖e‖, the velocities and the camera path (matplotlib Figure)."""
+        from ..figures import trajectory_figure
+
+        return trajectory_figure(self, title=title)
+
+
+def simulate(
+    servo: Servo,
+    scene: PlanarScene,
+    cMo_start: np.ndarray,
+    cMo_desired: np.ndarray,
+    iterations: int = 200,
+    dt: float = 1.0,
+    threshold: float = 1e-10,
+    true_depth: bool = True,
+) -> Trajectory:
+    """Close the loop: render, step the servo (with the true plane when `true_depth`), move
+    the camera by the velocity for dt (s); stop when the error norm falls below `threshold`,
+    the servo reports a status other than "ok", or the camera passes behind the plane
+    (status "left-scene")."""
+    iterations = checks.integer("iterations", iterations, minimum=0)
+    dt = checks.real("dt", dt, positive=True)
+    cMo = np.array(cMo_start, dtype=np.float64)
+    poses, vels, errs, norms = [cMo.copy()], [], [], []
+    statuses: list[Status] = []
+    converged = False
+    for _ in range(iterations):
+        try:
+            plane = scene.plane(cMo)
+        except ValueError:  # the camera went behind the plane: nothing to servo on
+            statuses.append(Status.LEFT_SCENE)
+            break
+        img = scene.render(servo.camera, cMo)
+        step = servo.step(img, plane=plane if true_depth else None)
+        statuses.append(step.status)
+        errs.append(step.error)
+        norms.append(step.error_norm)
+        vels.append(step.velocity)
+        if step.status != Status.OK:
+            break
+        if step.error_norm < threshold:
+            converged = True
+            break
+        cMo = move(cMo, step.velocity, dt)
+        poses.append(cMo.copy())
+    t_err, r_err = pose_error(cMo, np.asarray(cMo_desired, dtype=np.float64))
+    k = len(errs[0]) if errs else 0
+    return Trajectory(
+        poses=np.array(poses),
+        velocities=np.array(vels).reshape(-1, 6),
+        errors=np.array(errs).reshape(len(errs), k),
+        error_norms=np.array(norms),
+        statuses=statuses,
+        converged=converged,
+        iterations=len(norms),
+        final_translation_error=t_err,
+        final_rotation_error_deg=r_err,
+    )

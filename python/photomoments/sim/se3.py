@@ -1,0 +1,65 @@
+"""Rigid motions in ViSP's conventions: poses cMo (the object frame in the camera frame, 4x4)
+and the SE(3) exponential of a camera-frame twist v = (vx, vy, vz, ωx, ωy, ωz)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def skew(w) -> np.ndarray:
+    wx, wy, wz = w
+    return np.array([[0.0, -wz, wy], [wz, 0.0, -wx], [-wy, wx, 0.0]])
+
+
+def exp_se3(v, dt: float = 1.0) -> np.ndarray:
+    """The 4x4 displacement cMc' produced by the twist v = (vx, vy, vz, ωx, ωy, ωz), expressed
+    in the camera frame, held for dt (ViSP's vpExponentialMap::direct)."""
+    v = np.asarray(v, dtype=np.float64) * dt
+    u, w = v[:3], v[3:]
+    th = float(np.linalg.norm(w))
+    W = skew(w)
+    if th < 1e-8:
+        R = np.eye(3) + W + W @ W / 2
+        V = np.eye(3) + W / 2 + W @ W / 6
+    else:
+        a, b = math.sin(th) / th, (1 - math.cos(th)) / th**2
+        R = np.eye(3) + a * W + b * W @ W
+        V = np.eye(3) + b * W + (th - math.sin(th)) / th**3 * W @ W
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = V @ u
+    return T
+
+
+def rotation_xyz(rx: float, ry: float, rz: float) -> np.ndarray:
+    """R = Rx(rx) Ry(ry) Rz(rz), angles in radians (ViSP's vpRxyzVector)."""
+    cx, sx, cy, sy, cz, sz = math.cos(rx), math.sin(rx), math.cos(ry), math.sin(ry), math.cos(rz), math.sin(rz)
+    Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return Rx @ Ry @ Rz
+
+
+def pose(t=(0.0, 0.0, 1.0), r_deg=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """A 4x4 homogeneous transform from a translation (m) and Rxyz angles (degrees)."""
+    T = np.eye(4)
+    T[:3, :3] = rotation_xyz(*(math.radians(a) for a in r_deg))
+    T[:3, 3] = t
+    return T
+
+
+def move(cMo: np.ndarray, v, dt: float) -> np.ndarray:
+    """The pose of the object after the camera moved with twist v (camera frame) for dt:
+    c'Mo = (cMc')⁻¹ cMo."""
+    return np.linalg.inv(exp_se3(v, dt)) @ cMo
+
+
+def pose_error(cMo: np.ndarray, cdMo: np.ndarray) -> tuple[float, float]:
+    """(translation in m, rotation in degrees) of the camera displacement between the current
+    pose and the desired one."""
+    cdMc = cdMo @ np.linalg.inv(cMo)
+    t = float(np.linalg.norm(cdMc[:3, 3]))
+    c = (np.trace(cdMc[:3, :3]) - 1) / 2
+    return t, math.degrees(math.acos(min(1.0, max(-1.0, c))))

@@ -1,0 +1,151 @@
+"""The simulator: SE(3) motions, plane parameters, and the planar renderer (blur, mip-map)."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import photomoments as pm
+from photomoments import scenes, sim
+
+
+def series_exp(v):
+    """exp of the 4x4 twist matrix by its power series."""
+    T = np.zeros((4, 4))
+    T[:3, :3] = sim.skew(v[3:])
+    T[:3, 3] = v[:3]
+    out, term = np.eye(4), np.eye(4)
+    for k in range(1, 30):
+        term = term @ T / k
+        out = out + term
+    return out
+
+
+@pytest.mark.parametrize(
+    "v", [[0.1, -0.2, 0.3, 0.4, -0.5, 0.6], [0.1, 0, 0, 0, 0, 0], [0, 0, 0, 1e-10, 0, 0], [0.2, 0.1, -0.3, 0, 0, 2.5]]
+)
+def test_exp_se3_is_the_matrix_exponential(v):
+    # measured: at most 2.2e-16 (one ulp of the entries near 1)
+    np.testing.assert_allclose(sim.exp_se3(v), series_exp(np.array(v, float)), rtol=0, atol=2e-15)
+
+
+def test_move_and_pose_error_agree_on_a_turn():
+    turned = sim.move(sim.pose((0, 0, 1)), [0, 0, 0, 0, 0, 0.1], 1.0)
+    t, r = sim.pose_error(sim.pose((0, 0, 1)), turned)
+    assert t == pytest.approx(0.0, abs=1e-15)  # a pure rotation about the camera centre
+    assert r == pytest.approx(math.degrees(0.1), rel=0, abs=3e-13)  # measured 3.1e-14 deg
+
+
+def test_plane_parameters_match_back_projected_depth():
+    scene = sim.PlanarScene(np.ones((10, 20)), 2.0)
+    cMo = sim.pose((0.1, -0.05, 1.5), (12, -20, 30))
+    A, B, C = scene.plane(cMo)
+    R, t = cMo[:3, :3], cMo[:3, 3]
+    for xo, yo in [(0.3, 0.2), (-0.5, 0.1), (0.0, -0.4)]:
+        Xc = R @ [xo, yo, 0.0] + t
+        x, y = Xc[0] / Xc[2], Xc[1] / Xc[2]
+        assert 1 / Xc[2] == pytest.approx(A * x + B * y + C, rel=2e-15)  # measured 1.8e-16
+    with pytest.raises(ValueError, match="behind"):
+        scene.plane(sim.pose((0, 0, -1.0)))
+
+
+def point_texture():
+    tex = np.zeros((101, 101), np.float32)
+    tex[50, 50] = 255.0
+    return tex
+
+
+def test_render_fronto_parallel_maps_texture_centre_to_principal_point():
+    cam = pm.Camera.default()
+    img = sim.PlanarScene(point_texture(), 0.101).render(cam, sim.pose((0, 0, 0.8)))  # 1 mm = 1 px at 0.8 m
+    assert np.unravel_index(np.argmax(img), img.shape) == (240, 320)
+    assert img.max() == 255.0
+    # The rest is 0 but for cv2's rounding of the homography: measured 1.3e-11 on two neighbours.
+    assert img.sum() - 255.0 < 1e-10
+
+
+def test_render_blur_is_a_gaussian_of_the_image():
+    # A bright point seen through blur = 2 px spreads into a Gaussian of that width.
+    cam = pm.Camera.default()
+    sharp = sim.PlanarScene(point_texture(), 0.101).render(cam, sim.pose((0, 0, 0.8)))
+    blurred = sim.PlanarScene(point_texture(), 0.101, blur=2.0).render(cam, sim.pose((0, 0, 0.8)))
+    assert blurred.sum() == pytest.approx(sharp.sum(), rel=1e-6)  # energy kept; measured 6.0e-8 (float32)
+    cols = np.arange(640)[None, :]
+    var = (blurred * ((cols - 320.0) ** 2)).sum() / blurred.sum()
+    assert var == pytest.approx(4.0, rel=2e-3)  # measured 3.9986 (OpenCV truncates the kernel)
+    assert np.array_equal(sim.PlanarScene(point_texture(), 0.101, blur=0.0).render(cam, sim.pose((0, 0, 0.8))), sharp)
+    for bad in (-1.0, math.nan, math.inf):
+        with pytest.raises(ValueError, match="blur"):
+            sim.PlanarScene(point_texture(), 0.101, blur=bad)
+
+
+@pytest.mark.parametrize(
+    "kw,exc,match",
+    [
+        (dict(texture=np.ones((3, 3, 3)), width_m=1.0), ValueError, "2-D"),
+        (dict(texture=np.ones((3, 3), bool), width_m=1.0), TypeError, "real numbers"),
+        (dict(texture=np.full((3, 3), np.nan), width_m=1.0), ValueError, "finite"),
+        (dict(texture=np.ones((3, 3)), width_m=0.0), ValueError, "width_m"),
+        (dict(texture=np.ones((3, 3)), width_m="1"), TypeError, "width_m"),
+    ],
+)
+def test_bad_scenes_are_refused(kw, exc, match):
+    with pytest.raises(exc, match=match):
+        sim.PlanarScene(**kw)
+
+
+def _alpha_rate(scene, cam):
+    """dα/dθ of the UWPM orientation (eq. 33) for turns of the plane about the optical axis."""
+    feat = pm.MomentFeatures(cam, dof=4, weight=pm.UniformWeight(), depth=1.8)
+    des = feat.measure(scene.render(cam, sim.pose((0, 0, 1.8))))
+    rates = []
+    for th in (0.1, -0.1, 1.0):
+        cur = feat.measure(scene.render(cam, sim.pose((0, 0, 1.8), (0, 0, th))), reference=des)
+        rates.append(feat.error(cur, des)[3] / math.radians(th))
+    return rates
+
+
+def test_antialiased_render_turns_the_image_rigidly():
+    # A photograph minified 1.44x (0.8 m plane at 1.8 m): bilinear sampling alone aliases, and
+    # α moves between -0.06 and 2.9 times as fast as the plane turns; mip-mapped, near 1.
+    cam = pm.Camera.default()
+    photo = np.pad(scenes.photograph(), 8)  # a black margin: the target stays inside the view
+    aliased = sim.PlanarScene(photo, 0.8 * photo.shape[1] / 512, antialias=False)
+    clean = sim.PlanarScene(photo, 0.8 * photo.shape[1] / 512)
+    s = clean.texels_per_pixel(cam, sim.pose((0, 0, 1.8)))
+    assert s == pytest.approx(1.8 / 800 / (0.8 / 512), rel=1e-15)  # measured 1.1e-16
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", pm.BorderLeakWarning)
+        assert max(abs(r - 1) for r in _alpha_rate(aliased, cam)) > 0.3  # measured 1.92
+        assert max(abs(r - 1) for r in _alpha_rate(clean, cam)) < 0.08  # measured 0.041
+
+
+def test_antialiasing_is_continuous_and_off_when_magnified():
+    cam = pm.Camera.default()
+    tex = (np.random.default_rng(3).random((256, 256)) * 255).astype(np.float32)
+    scene = sim.PlanarScene(tex, 0.256)  # 1 mm texture pixels: s = Z / 0.8 m
+    z = 0.8 * 2**0.25  # s crosses from level 0 + 1 to level 1 + 2 here
+    below = scene.render(cam, sim.pose((0, 0, z * (1 - 1e-7))))
+    above = scene.render(cam, sim.pose((0, 0, z * (1 + 1e-7))))
+    assert np.abs(above - below).max() < 1e-2  # 0-255 scale: no jump between levels; measured 0.0029
+    near = sim.pose((0, 0, 0.5))  # magnified: bilinear sampling only, as without antialiasing
+    assert np.array_equal(scene.render(cam, near), sim.PlanarScene(tex, 0.256, antialias=False).render(cam, near))
+    far = sim.pose((0, 0, 0.8 * 50.0))  # beyond the coarsest level: still finite and bounded
+    img = scene.render(cam, far)
+    assert np.isfinite(img).all() and 0 <= img.min() and img.max() <= 255
+
+
+def test_bundled_photograph_is_a_deterministic_grey_image():
+    a, b = scenes.photograph(), scenes.photograph()
+    assert a.shape == (600, 512) and a.dtype == np.float32 and np.array_equal(a, b)
+    assert 0.0 <= a.min() and a.max() <= 1.0 and a.std() > 0.1  # a real, contrasted photograph
+
+
+def test_scene_registry_is_the_one_source_of_widths():
+    assert {k: v.width_m for k, v in scenes.SCENES.items()} == {"blocks": 3.0, "photo": 3.2, "texture": 3.2, "target": 0.8}
+    assert scenes.scene("photo").width_m == 3.2 and scenes.scene("photo", width_m=1.6).width_m == 1.6
+    with pytest.raises(ValueError, match="unknown scene"):
+        scenes.scene("moon")
