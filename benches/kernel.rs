@@ -1,11 +1,18 @@
 //! Criterion benchmarks of the Rust kernel alone (no Python): `cargo bench`.
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use photomoments::{interaction_matrix, GradientTerm, Geometry, ImageView, MomentEngine};
+use photomoments::{interaction_matrix, Geometry, GradientTerm, ImageView, MomentEngine};
 use std::hint::black_box;
 
 fn geometry(width: usize, height: usize) -> Geometry {
     let f = 800.0 * width as f64 / 640.0;
-    Geometry { width, height, px: f, py: f, u0: width as f64 / 2.0, v0: height as f64 / 2.0 }
+    Geometry {
+        width,
+        height,
+        px: f,
+        py: f,
+        u0: width as f64 / 2.0,
+        v0: height as f64 / 2.0,
+    }
 }
 
 fn radial_map(g: &Geometry, a: f64) -> Vec<f64> {
@@ -36,10 +43,16 @@ fn moments(c: &mut Criterion) {
                 let e = MomentEngine::new(g, order, weight).unwrap();
                 let id = format!("{w}x{h}/order{order}/{wname}");
                 group.bench_function(BenchmarkId::new("u8", &id), |b| {
-                    b.iter(|| e.moments(ImageView::from_slice(black_box(&img), h, w).unwrap()).unwrap())
+                    b.iter(|| {
+                        e.moments(ImageView::from_slice(black_box(&img), h, w).unwrap())
+                            .unwrap()
+                    })
                 });
                 group.bench_function(BenchmarkId::new("f32", &id), |b| {
-                    b.iter(|| e.moments(ImageView::from_slice(black_box(&imgf), h, w).unwrap()).unwrap())
+                    b.iter(|| {
+                        e.moments(ImageView::from_slice(black_box(&imgf), h, w).unwrap())
+                            .unwrap()
+                    })
                 });
             }
         }
@@ -50,7 +63,9 @@ fn moments(c: &mut Criterion) {
 fn interaction(c: &mut Criterion) {
     let g = geometry(640, 480);
     let e = MomentEngine::new(g, 8, Some(radial_map(&g, 650.0))).unwrap();
-    let m = e.moments(ImageView::from_slice(&image_u8(&g), 480, 640).unwrap()).unwrap();
+    let m = e
+        .moments(ImageView::from_slice(&image_u8(&g), 480, 640).unwrap())
+        .unwrap();
     let a = 650.0;
     let radial = [
         GradientTerm { i: 4, j: 0, c: a },

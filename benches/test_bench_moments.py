@@ -11,9 +11,8 @@ import warnings
 
 import cv2
 import numpy as np
-import pytest
-
 import photomoments as pm
+import pytest
 
 CAM = pm.Camera.default()
 ORDER = 8

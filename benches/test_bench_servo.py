@@ -5,9 +5,8 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-import pytest
-
 import photomoments as pm
+import pytest
 from photomoments import sim
 from photomoments.features import feature_interaction, six_dof_features
 
@@ -30,7 +29,9 @@ def servo(desired, **kw):
 
 
 @pytest.mark.benchmark(group=GROUP)
-@pytest.mark.parametrize("features,interaction", [("wpm6", "desired"), ("wpm6", "current"), ("wpm4", "mean"), ("uwpm6", "current")])
+@pytest.mark.parametrize(
+    "features,interaction", [("wpm6", "desired"), ("wpm6", "current"), ("wpm4", "mean"), ("uwpm6", "current")]
+)
 def test_step_moments(benchmark, images, features, interaction):
     desired, current = images
     s = servo(desired, features=features, interaction=interaction)

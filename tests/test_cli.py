@@ -7,7 +7,6 @@ import math
 
 import numpy as np
 import pytest
-
 from photomoments import cli
 from photomoments.experiments import EXPERIMENTS, StudyConfig, run_study
 
@@ -100,7 +99,20 @@ def _rows(out):
 
 def test_study_small_grid(tmp_path, capsys):
     out = tmp_path / "study"
-    args = ["study", "--grid", "1", "--iterations", "30", "--method", "wpm", "luminance", "--workers", "2", "--out", str(out)]
+    args = [
+        "study",
+        "--grid",
+        "1",
+        "--iterations",
+        "30",
+        "--method",
+        "wpm",
+        "luminance",
+        "--workers",
+        "2",
+        "--out",
+        str(out),
+    ]
     assert cli.main(args) == 0
     assert "rate" in capsys.readouterr().out
     rows = _rows(out)
@@ -108,7 +120,11 @@ def test_study_small_grid(tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary) == {"wpm", "luminance"}
     for m, s in summary.items():
-        assert s["runs"] == 3 and 0 <= s["rate"] <= 1 and s["converged"] == sum(r["converged"] for r in rows if r["method"] == m)
+        assert (
+            s["runs"] == 3
+            and 0 <= s["rate"] <= 1
+            and s["converged"] == sum(r["converged"] for r in rows if r["method"] == m)
+        )
     assert (out / "rows.csv").read_text().count("\n") == 7
     _check_figures(out, ["convergence_map.png"])
     assert json.loads((out / "config.json").read_text())["grid"] == 1
@@ -116,8 +132,23 @@ def test_study_small_grid(tmp_path, capsys):
 
 def test_study_on_the_photograph_with_blur(tmp_path):
     out = tmp_path / "photo"
-    args = ["study", "--scene", "photo", "--blur", "1.5", "--grid", "1", "--iterations", "5", "--method", "wpm",
-            "--workers", "1", "--out", str(out)]
+    args = [
+        "study",
+        "--scene",
+        "photo",
+        "--blur",
+        "1.5",
+        "--grid",
+        "1",
+        "--iterations",
+        "5",
+        "--method",
+        "wpm",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+    ]
     assert cli.main(args) == 0
     config = json.loads((out / "config.json").read_text())
     assert config["scene"] == "photo" and config["blur"] == 1.5
@@ -127,7 +158,9 @@ def test_study_on_the_photograph_with_blur(tmp_path):
 @pytest.mark.filterwarnings("ignore::photomoments.BorderLeakWarning")  # a = 650 leaks; on threads
 def test_study_on_a_local_dask_cluster(tmp_path):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
         cfg = StudyConfig(methods=("wpm",), grid=1, iterations=20)
         summary = run_study(cfg, tmp_path, scheduler=cluster.scheduler_address, progress=None)
     assert summary["wpm"]["runs"] == 3
@@ -188,8 +221,24 @@ def test_plane_too_small_is_reported(tmp_path, capsys):
     assert cli.main(["study", "--texture", str(img), "--plane-width", "0.5", "--out", str(tmp_path / "o")]) == 2
     assert "does not fill the view" in capsys.readouterr().err
     # ... unless the surround is asked for: then the black around the plane enters the view.
-    args = ["study", "--texture", str(img), "--plane-width", "0.5", "--surround", "--grid", "1", "--iterations", "3",
-            "--method", "uwpm", "--workers", "1", "--out", str(tmp_path / "o")]
+    args = [
+        "study",
+        "--texture",
+        str(img),
+        "--plane-width",
+        "0.5",
+        "--surround",
+        "--grid",
+        "1",
+        "--iterations",
+        "3",
+        "--method",
+        "uwpm",
+        "--workers",
+        "1",
+        "--out",
+        str(tmp_path / "o"),
+    ]
     assert cli.main(args) == 0
     assert json.loads((tmp_path / "o" / "config.json").read_text())["surround"] is True
 

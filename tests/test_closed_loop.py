@@ -7,9 +7,8 @@ import math
 import warnings
 
 import numpy as np
-import pytest
-
 import photomoments as pm
+import pytest
 from photomoments import sim
 from photomoments.scenes import target_on_black
 

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
-
 import photomoments as pm
+import pytest
 from photomoments import sim
 
 CAM = pm.Camera(96, 72, 120.0, 118.0, 47.3, 36.1)
@@ -15,9 +14,9 @@ BORDER = 5
 
 def numpy_luminance_rows(img, cam, plane, border):
     """Eq. (11) transcribed: L_I rows for the interior pixels, 5-point gradients."""
-    I = img.astype(np.float64)
-    du = (I[:, :-4] - 8 * I[:, 1:-3] + 8 * I[:, 3:-1] - I[:, 4:]) / 12  # at columns 2..w-3
-    dv = (I[:-4, :] - 8 * I[1:-3, :] + 8 * I[3:-1, :] - I[4:, :]) / 12
+    im = img.astype(np.float64)
+    du = (im[:, :-4] - 8 * im[:, 1:-3] + 8 * im[:, 3:-1] - im[:, 4:]) / 12  # at columns 2..w-3
+    dv = (im[:-4, :] - 8 * im[1:-3, :] + 8 * im[3:-1, :] - im[4:, :]) / 12
     b = border
     ix = cam.px * du[b:-b, b - 2 : cam.width - b - 2]
     iy = cam.py * dv[b - 2 : cam.height - b - 2, b:-b]
@@ -25,8 +24,14 @@ def numpy_luminance_rows(img, cam, plane, border):
     x, y = x[b:-b, b:-b], y[b:-b, b:-b]
     A, B, C = plane
     iz = A * x + B * y + C
-    cols = [ix * iz, iy * iz, -(x * ix + y * iy) * iz, -x * y * ix - (1 + y**2) * iy, (1 + x**2) * ix + x * y * iy,
-            -y * ix + x * iy]  # fmt: skip
+    cols = [
+        ix * iz,
+        iy * iz,
+        -(x * ix + y * iy) * iz,
+        -x * y * ix - (1 + y**2) * iy,
+        (1 + x**2) * ix + x * y * iy,
+        -y * ix + x * iy,
+    ]
     return np.stack([c.ravel() for c in cols], axis=1)
 
 
@@ -55,8 +60,11 @@ def test_normal_equations_match_numpy(images, interaction):
     Lc = numpy_luminance_rows(current, CAM, PLANE, BORDER)
     L = {"desired": Ld, "current": Lc, "mean": 0.5 * (Lc + Ld)}[interaction]
     e = (current.astype(np.float64) - desired.astype(np.float64))[BORDER:-BORDER, BORDER:-BORDER].ravel()
-    at = {"desired": [(1.0, des, PLANE)], "current": [(1.0, cur, PLANE)],
-          "mean": [(0.5, cur, PLANE), (0.5, des, PLANE)]}[interaction]  # fmt: skip
+    at = {
+        "desired": [(1.0, des, PLANE)],
+        "current": [(1.0, cur, PLANE)],
+        "mean": [(0.5, cur, PLANE), (0.5, des, PLANE)],
+    }[interaction]
     H, g, norm = feat.normal_equations(cur, des, at)
     np.testing.assert_allclose(H, L.T @ L, rtol=1e-13)  # measured 1.3e-14
     np.testing.assert_allclose(g, L.T @ e, rtol=0, atol=5e-14 * np.abs(L.T @ e).max())  # measured 6.1e-15
@@ -85,7 +93,8 @@ def full_texture_scene():
 # slows the direction where vx and ωy nearly cancel). The mean L̂ has its own algebra test
 # above: its closed loop takes 0.2 s per step (two (N, 6) matrices in NumPy).
 @pytest.mark.parametrize(
-    "mu,interaction,t_max,r_max", [(0.0, "desired", 2.5e-7, 2e-5), (0.0, "current", 1.5e-7, 2e-5), (0.01, "desired", 3.6e-6, 2.2e-4)]
+    "mu,interaction,t_max,r_max",
+    [(0.0, "desired", 2.5e-7, 2e-5), (0.0, "current", 1.5e-7, 2e-5), (0.01, "desired", 3.6e-6, 2.2e-4)],
 )
 def test_luminance_converges_from_a_small_displacement(mu, interaction, t_max, r_max):
     cam = pm.Camera.default()
@@ -115,9 +124,14 @@ def test_luminance_bad_input():
         pm.Servo(cam, bad_desired, features="luminance")
     with pytest.raises(ValueError, match="shape"):
         servo.step(desired[:, :10])
-    for kw, exc in ((dict(border=300), ValueError), (dict(border=1), ValueError), (dict(border=2.5), TypeError),
-                    (dict(dof=5), ValueError), (dict(stencil="sobel"), ValueError)):  # fmt: skip
-        with pytest.raises(exc, match="border|dof|stencil"):
+    for kw, exc in (
+        (dict(border=300), ValueError),
+        (dict(border=1), ValueError),
+        (dict(border=2.5), TypeError),
+        (dict(dof=5), ValueError),
+        (dict(stencil="sobel"), ValueError),
+    ):
+        with pytest.raises(exc, match=r"border|dof|stencil"):
             pm.LuminanceFeature(cam, **kw)
     # A black image is a valid (if distant) luminance measurement, not a lost target.
     step = servo.step(np.zeros(cam.shape, np.uint8))

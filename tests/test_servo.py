@@ -7,9 +7,8 @@ import math
 import warnings
 
 import numpy as np
-import pytest
-
 import photomoments as pm
+import pytest
 from photomoments import sim
 from photomoments.features import SCARA_DOF, LuminanceFeature, MomentFeatures
 
@@ -122,8 +121,10 @@ def test_levenberg_marquardt_damps_the_normal_equations():
     cur = RNG.normal(size=(1, 9))
     H = M.T @ M
     want = -2.0 * np.linalg.solve(H + 0.1 * np.diag(np.diag(H)), M.T @ cur.ravel())
-    for servo in (pm.Servo(Linear(M), np.zeros((1, 9)), gain=2.0, mu=0.1),
-                  pm.Servo(Linear(M, damping=0.1), np.zeros((1, 9)), gain=2.0)):  # fmt: skip
+    for servo in (
+        pm.Servo(Linear(M), np.zeros((1, 9)), gain=2.0, mu=0.1),
+        pm.Servo(Linear(M, damping=0.1), np.zeros((1, 9)), gain=2.0),
+    ):
         np.testing.assert_allclose(servo.step(cur).velocity, want, rtol=5e-15)  # measured 4.9e-16
 
 
@@ -194,9 +195,9 @@ def test_the_shortcut_builds_the_named_feature():
         (dict(desired_plane=(0, 0)), TypeError, "desired_plane"),
     ],
 )
+@pytest.mark.filterwarnings("ignore::photomoments.BorderLeakWarning")
 def test_bad_options(kw, exc, match):
-    with warnings.catch_warnings(), pytest.raises(exc, match=match):
-        warnings.simplefilter("ignore", pm.BorderLeakWarning)
+    with pytest.raises(exc, match=match):
         pm.Servo(pm.Camera.default(), pm.bundled_image(), **kw)
 
 

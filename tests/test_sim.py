@@ -6,9 +6,8 @@ import math
 import warnings
 
 import numpy as np
-import pytest
-
 import photomoments as pm
+import pytest
 from photomoments import scenes, sim
 
 
@@ -135,17 +134,22 @@ def test_antialiasing_is_continuous_and_off_when_magnified():
     assert np.array_equal(scene.render(cam, near), sim.PlanarScene(tex, 0.256, antialias=False).render(cam, near))
     far = sim.pose((0, 0, 0.8 * 50.0))  # beyond the coarsest level: still finite and bounded
     img = scene.render(cam, far)
-    assert np.isfinite(img).all() and 0 <= img.min() and img.max() <= 255
+    assert np.isfinite(img).all() and img.min() >= 0 and img.max() <= 255
 
 
 def test_bundled_photograph_is_a_deterministic_grey_image():
     a, b = scenes.photograph(), scenes.photograph()
     assert a.shape == (600, 512) and a.dtype == np.float32 and np.array_equal(a, b)
-    assert 0.0 <= a.min() and a.max() <= 1.0 and a.std() > 0.1  # a real, contrasted photograph
+    assert a.min() >= 0.0 and a.max() <= 1.0 and a.std() > 0.1  # a real, contrasted photograph
 
 
 def test_scene_registry_is_the_one_source_of_widths():
-    assert {k: v.width_m for k, v in scenes.SCENES.items()} == {"blocks": 3.0, "photo": 3.2, "texture": 3.2, "target": 0.8}
+    assert {k: v.width_m for k, v in scenes.SCENES.items()} == {
+        "blocks": 3.0,
+        "photo": 3.2,
+        "texture": 3.2,
+        "target": 0.8,
+    }
     assert scenes.scene("photo").width_m == 3.2 and scenes.scene("photo", width_m=1.6).width_m == 1.6
     with pytest.raises(ValueError, match="unknown scene"):
         scenes.scene("moon")

@@ -16,8 +16,19 @@ import subprocess
 import sys
 from pathlib import Path
 
-NAMES = ["grace_hopper", "camera", "astronaut", "coffee", "chelsea", "rocket", "moon", "coins",
-         "brick", "grass", "gravel"]
+NAMES = [
+    "grace_hopper",
+    "camera",
+    "astronaut",
+    "coffee",
+    "chelsea",
+    "rocket",
+    "moon",
+    "coins",
+    "brick",
+    "grass",
+    "gravel",
+]
 
 
 def save_grey(name: str, path: Path) -> tuple[int, int]:
@@ -53,8 +64,18 @@ def main() -> int:
         h, w = save_grey(name, img)
         width = round(3.2 * max(1.0, w / h), 2)
         run = out / name
-        cmd = ["photomoments", "study", "--texture", str(img), "--plane-width", str(width),
-               "--method", *args.method, "--out", str(run)]
+        cmd = [
+            "photomoments",
+            "study",
+            "--texture",
+            str(img),
+            "--plane-width",
+            str(width),
+            "--method",
+            *args.method,
+            "--out",
+            str(run),
+        ]
         print(" ".join(cmd), file=sys.stderr)
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         summary = json.loads((run / "summary.json").read_text())

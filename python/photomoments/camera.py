@@ -39,7 +39,7 @@ class Camera:
         object.__setattr__(self, "v0", checks.real("v0", self.v0))
 
     @classmethod
-    def default(cls) -> "Camera":
+    def default(cls) -> Camera:
         """640x480, px = py = 800, principal point (320, 240): the paper's normalized extent
         of about ±0.4 x ±0.3 (Fig. 1b)."""
         return cls(640, 480, 800.0, 800.0, 320.0, 240.0)

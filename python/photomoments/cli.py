@@ -1,9 +1,9 @@
 """Command line.
 
-    photomoments demo [--out DIR]          the paper's V-A task for WPM, UWPM and luminance
-    photomoments experiment NAME           iv-a, v-a or v-b, with figures and JSON
-    photomoments study [options]           the V-C convergence study
-    photomoments moments [IMAGE]           the moments and border leak of an image
+photomoments demo [--out DIR]          the paper's V-A task for WPM, UWPM and luminance
+photomoments experiment NAME           iv-a, v-a or v-b, with figures and JSON
+photomoments study [options]           the V-C convergence study
+photomoments moments [IMAGE]           the moments and border leak of an image
 """
 
 from __future__ import annotations
@@ -28,17 +28,21 @@ def _moments_command(args: argparse.Namespace) -> int:
     from . import simd_level
 
     print(f"image: {args.image or 'bundled texture.png'}  {w}x{h} {img.dtype}")
-    print(f"camera: px={cam.px:g} py={cam.py:g} u0={cam.u0:g} v0={cam.v0:g}  "
-          f"normalized extent x [{cam.extent()[0]:.3f}, {cam.extent()[1]:.3f}] "
-          f"y [{cam.extent()[2]:.3f}, {cam.extent()[3]:.3f}]  kernel: {simd_level()}")
+    print(
+        f"camera: px={cam.px:g} py={cam.py:g} u0={cam.u0:g} v0={cam.v0:g}  "
+        f"normalized extent x [{cam.extent()[0]:.3f}, {cam.extent()[1]:.3f}] "
+        f"y [{cam.extent()[2]:.3f}, {cam.extent()[3]:.3f}]  kernel: {simd_level()}"
+    )
     print()
     print(f"{'weight':<30} {'border max':>11} {'w>0.5':>7} {'w>0.01':>7}")
     for wt in weights:
-        print(f"{wt!r:<30} {wt.border_max(cam, warn=False):>11.3g} "
-              f"{100 * wt.coverage(cam, 0.5):>6.1f}% {100 * wt.coverage(cam, 0.01):>6.1f}%")
+        print(
+            f"{wt!r:<30} {wt.border_max(cam, warn=False):>11.3g} "
+            f"{100 * wt.coverage(cam, 0.5):>6.1f}% {100 * wt.coverage(cam, 0.01):>6.1f}%"
+        )
     print()
     idx = moment_indices(args.order)
-    header = f"{'m_pq':<6}" + "".join(f"{repr(wt):>30}" for wt in weights)
+    header = f"{'m_pq':<6}" + "".join(f"{wt!r:>30}" for wt in weights)
     print(header)
     cols = []
     with warnings.catch_warnings():
@@ -49,8 +53,10 @@ def _moments_command(args: argparse.Namespace) -> int:
         print(f"m{p}{q:<4}" + "".join(f"{m[p, q]:>30.10g}" for m in cols))
     leak = weights[1].border_leak(cam)
     print()
-    print(f"{weights[1]!r} leaves {leak:.2g} of its peak on the border: its closed-form "
-          f"interaction matrix (eq. 28) assumes 0 there. {weights[2]!r} leaves 1e-06.")
+    print(
+        f"{weights[1]!r} leaves {leak:.2g} of its peak on the border: its closed-form "
+        f"interaction matrix (eq. 28) assumes 0 there. {weights[2]!r} leaves 1e-06."
+    )
     return 0
 
 
@@ -119,8 +125,10 @@ def _study_command(args: argparse.Namespace) -> int:
     try:
         summary = run_study(cfg, args.out, workers=args.workers, scheduler=args.scheduler, progress=bar)
     except KeyboardInterrupt:
-        print(f"\nphotomoments: interrupted; the rows already run are in {args.out}/rows.jsonl and rows.csv",
-              file=sys.stderr)  # fmt: skip
+        print(
+            f"\nphotomoments: interrupted; the rows already run are in {args.out}/rows.jsonl and rows.csv",
+            file=sys.stderr,
+        )
         return 130
     print(file=sys.stderr)
     print(format_rates(summary))
@@ -132,7 +140,9 @@ def main(argv: list[str] | None = None) -> int:
     from .experiments import EXPERIMENTS, METHODS
     from .scenes import SCENES
 
-    parser = argparse.ArgumentParser(prog="photomoments", description="Direct dense visual servoing with photometric moments.")
+    parser = argparse.ArgumentParser(
+        prog="photomoments", description="Direct dense visual servoing with photometric moments."
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("moments", help="print the weighted photometric moments of an image")
     p.add_argument("image", nargs="?", help="image file (default: the bundled texture)")
@@ -147,15 +157,24 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--iterations", type=int, default=None)
     s = sub.add_parser("study", help="the V-C convergence study (243 starts by default)")
     s.add_argument("--method", nargs="+", default=["wpm", "uwpm", "luminance"], help="methods: " + ", ".join(METHODS))
-    s.add_argument("--scene", default="blocks", choices=list(SCENES),
-                   help="bundled scene: " + "; ".join(f"{k}: {v.description}" for k, v in SCENES.items()))
+    s.add_argument(
+        "--scene",
+        default="blocks",
+        choices=list(SCENES),
+        help="bundled scene: " + "; ".join(f"{k}: {v.description}" for k, v in SCENES.items()),
+    )
     s.add_argument("--texture", default=None, help="an image file to use as the scene plane")
     s.add_argument("--plane-width", type=float, default=None, help="width of the --texture plane in metres")
-    s.add_argument("--surround", action="store_true",
-                   help="allow a plane that does not fill the view: its black surround enters the image")
+    s.add_argument(
+        "--surround",
+        action="store_true",
+        help="allow a plane that does not fill the view: its black surround enters the image",
+    )
     s.add_argument("--dof", type=int, default=4, choices=[4, 6])
     s.add_argument("--gain", type=float, default=1.0)
-    s.add_argument("--blur", type=float, default=0.0, help="Gaussian blur of every image, in pixels (camera optics; default 0)")
+    s.add_argument(
+        "--blur", type=float, default=0.0, help="Gaussian blur of every image, in pixels (camera optics; default 0)"
+    )
     s.add_argument("--a", type=float, default=650.0, help="radial weight parameter of wpm (default 650, the paper's)")
     s.add_argument("--grid", type=int, default=9, help="N x N starts per depth (default 9)")
     s.add_argument("--iterations", type=int, default=300)

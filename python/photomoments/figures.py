@@ -63,7 +63,9 @@ def camera_centres(tr: Trajectory) -> np.ndarray:
     return np.array([np.linalg.inv(p)[:3, 3] for p in tr.poses])
 
 
-def plot_paths(ax: Any, centres: Mapping[str, np.ndarray], goal: np.ndarray, box: tuple[np.ndarray, float] | None = None) -> None:
+def plot_paths(
+    ax: Any, centres: Mapping[str, np.ndarray], goal: np.ndarray, box: tuple[np.ndarray, float] | None = None
+) -> None:
     """Camera paths on a 3-D axes; `box` = (centre, half width) clips to a close-up."""
     start = next(iter(centres.values()))[0]
     for label, c in centres.items():
@@ -97,14 +99,15 @@ def trajectory_figure(tr: Trajectory, title: str = "") -> Figure:
     return fig
 
 
-def experiment_figures(out: Path, title: str, trajs: Mapping[str, Trajectory], cdMo: np.ndarray,
-                       initial: np.ndarray, desired: np.ndarray) -> list[str]:  # fmt: skip
+def experiment_figures(
+    out: Path, title: str, trajs: Mapping[str, Trajectory], cdMo: np.ndarray, initial: np.ndarray, desired: np.ndarray
+) -> list[str]:
     """errors.png, velocities.png, trajectory.png and images.png of an experiment in `out`."""
     files = []
     n = len(trajs)
     for name, plot in (("errors.png", plot_errors), ("velocities.png", plot_velocities)):
         fig = Figure(figsize=(5 * n, 3.6))
-        for ax, (label, tr) in zip(fig.subplots(1, n, squeeze=False)[0], trajs.items()):
+        for ax, (label, tr) in zip(fig.subplots(1, n, squeeze=False)[0], trajs.items(), strict=True):
             plot(ax, tr, label)
         if name == "errors.png":
             fig.suptitle(title)
@@ -127,8 +130,8 @@ def experiment_figures(out: Path, title: str, trajs: Mapping[str, Trajectory], c
     files.append(_save(fig, out / "trajectory.png"))
     fig = Figure(figsize=(13, 3.4))
     diff = np.abs(initial - desired)
-    for ax, img, sub in zip(fig.subplots(1, 3), (initial, desired, diff),
-                            ("initial", "desired", "|initial - desired| (own scale)")):  # fmt: skip
+    titles = ("initial", "desired", "|initial - desired| (own scale)")
+    for ax, img, sub in zip(fig.subplots(1, 3), (initial, desired, diff), titles, strict=True):
         top = float(img.max()) if img is diff else float(desired.max())
         ax.imshow(img, cmap="gray", vmin=0, vmax=max(top, 1e-9))
         ax.set_title(sub)
@@ -159,7 +162,9 @@ def convergence_map(path: Path, rows: Sequence[Mapping[str, Any]], cfg: StudyCon
             ax.set_ylabel("y (m)")
     handles = [Rectangle((0, 0), 1, 1, color=c) for c in COLOURS.values()]
     fig.legend(handles, list(COLOURS), loc="lower center", ncol=4, fontsize=8)
-    fig.suptitle(f"convergence from {cfg.rotation_deg:g} deg about the optical axis, desired at {cfg.desired_depth:g} m")
+    fig.suptitle(
+        f"convergence from {cfg.rotation_deg:g} deg about the optical axis, desired at {cfg.desired_depth:g} m"
+    )
     fig.tight_layout(rect=(0, 0.05, 1, 0.95))
     return _save(fig, Path(path))
 

@@ -46,10 +46,7 @@ def as_image(image, camera: Camera, name: str = "image") -> np.ndarray:
     if image.size == 0:
         raise ValueError(f"{name} is empty: shape {image.shape}")
     if image.shape != camera.shape:
-        raise ValueError(
-            f"{name} has shape {image.shape} (height, width) but the camera takes "
-            f"{camera.shape} images"
-        )
+        raise ValueError(f"{name} has shape {image.shape} (height, width) but the camera takes {camera.shape} images")
     return _dtype_ok(image)
 
 
@@ -63,8 +60,7 @@ def as_stack(stack, camera: Camera) -> np.ndarray:
         raise ValueError("stack holds no images")
     if stack.shape[1:] != camera.shape:
         raise ValueError(
-            f"stack images have shape {stack.shape[1:]} (height, width) but the camera takes "
-            f"{camera.shape} images"
+            f"stack images have shape {stack.shape[1:]} (height, width) but the camera takes {camera.shape} images"
         )
     if stack.shape[1] == 0 or stack.shape[2] == 0:
         raise ValueError(f"stack images are empty: shape {stack.shape}")
@@ -85,9 +81,9 @@ def describe_non_finite(image: np.ndarray) -> str | None:
 
 def load_image(path) -> np.ndarray:
     """Read an image file as a 2-D grayscale uint8 (or uint16) array, with clear errors."""
-    import cv2
-
     from pathlib import Path
+
+    import cv2
 
     path = Path(path)
     if not path.is_file():

@@ -18,7 +18,7 @@ from .weights import UniformWeight, Weight
 def moment_indices(order: int) -> list[tuple[int, int]]:
     """(p, q) with p + q <= order, by total order then p descending:
     [(0,0), (1,0), (0,1), (2,0), (1,1), (0,2), ...]: the rows of `interaction_matrix`."""
-    return [tuple(t) for t in _core.moment_indices(checks.order("order", order))]
+    return [(int(p), int(q)) for p, q in _core.moment_indices(checks.order("order", order))]
 
 
 class MomentEngine:

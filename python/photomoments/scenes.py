@@ -62,7 +62,7 @@ def target_on_black(size: int = 400) -> np.ndarray:
     square), with a bright off-centre spot so that the orientation and the r invariants are
     well defined, and exactly 0 outside the window (Section IV-A's black surround)."""
     yy, xx = np.mgrid[0:size, 0:size] / size - 0.5
-    win = np.exp(-((xx / 0.42) ** 2 + (yy / 0.3) ** 2) ** 2)
+    win = np.exp(-(((xx / 0.42) ** 2 + (yy / 0.3) ** 2) ** 2))
     tex = bundled_texture()[:size, :size] * win
     tex += (150 / 255) * np.exp(-(((xx - 0.15) / 0.06) ** 2 + ((yy + 0.1) / 0.08) ** 2))
     tex[win < 1e-6] = 0.0

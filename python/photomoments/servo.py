@@ -46,8 +46,11 @@ class Status(str, Enum):
     NON_FINITE = "non-finite"  # a NaN or infinite value on the way
     LEFT_SCENE = "left-scene"  # simulator: the camera went behind the scene plane
 
-    __str__ = str.__str__
-    __format__ = str.__format__
+    def __str__(self) -> str:
+        return str(self.value)
+
+    def __format__(self, spec: str) -> str:
+        return format(str(self.value), spec)
 
 
 @dataclass(frozen=True)
@@ -94,14 +97,21 @@ class Servo:
         checks.one_of("interaction", interaction, INTERACTIONS)
         if isinstance(feature, Camera):
             feature = from_name(
-                "wpm6" if features is None else features, feature,
-                weight=weight, depth=1.0 if depth is None else depth, dof=dof, border=border,
-            )  # fmt: skip
+                "wpm6" if features is None else features,
+                feature,
+                weight=weight,
+                depth=1.0 if depth is None else depth,
+                dof=dof,
+                border=border,
+            )
         elif not isinstance(feature, VisualFeature):
             raise TypeError(f"feature must be a VisualFeature or a Camera, got {type(feature).__name__}")
         else:
-            given = [k for k, v in dict(features=features, weight=weight, depth=depth, dof=dof, border=border).items()
-                     if v is not None]  # fmt: skip
+            given = [
+                k
+                for k, v in dict(features=features, weight=weight, depth=depth, dof=dof, border=border).items()
+                if v is not None
+            ]
             if given:
                 raise TypeError(f"{', '.join(given)}: options of the feature object, not of Servo, when given one")
         self.feature = feature

@@ -182,7 +182,7 @@ class PolynomialWeight(Weight):
             raise ValueError(f"k (the peak weight factor) must be > 0, got {self.k}")
 
     @classmethod
-    def radial(cls, coefficients, k: float = 1.0) -> "PolynomialWeight":
+    def radial(cls, coefficients, k: float = 1.0) -> PolynomialWeight:
         """P = Σ_n coefficients[n-1] (x² + y²)^n, n = 1, 2, ...: a rotation-symmetric weight,
         which leaves the ωz column of the interaction matrix unchanged."""
         terms: dict[tuple[int, int], float] = {}
@@ -232,7 +232,7 @@ class RadialWeight(PolynomialWeight):
         self.a = a
 
     @classmethod
-    def vanishing_on(cls, camera: Camera, leak: float = 1e-6, k: float = 1.0) -> "RadialWeight":
+    def vanishing_on(cls, camera: Camera, leak: float = 1e-6, k: float = 1.0) -> RadialWeight:
         """The RadialWeight whose largest value on the border of `camera` is `leak` times k."""
         leak = checks.real("leak", leak)
         if not 0.0 < leak < 1.0:
@@ -280,8 +280,7 @@ class WeightMap(Weight):
     def _check(self, camera: Camera) -> None:
         if self.weights.shape != camera.shape:
             raise ValueError(
-                f"weight map has shape {self.weights.shape}, the camera takes "
-                f"{camera.shape} (height, width) images"
+                f"weight map has shape {self.weights.shape}, the camera takes {camera.shape} (height, width) images"
             )
 
     def evaluate(self, x, y) -> np.ndarray:

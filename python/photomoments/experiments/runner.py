@@ -49,8 +49,16 @@ def quiet_servo(camera: Camera, desired: np.ndarray, depth: float, run: Run) -> 
     """The Servo of `run`, without the BorderLeakWarning of the paper's a = 650 (known)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", BorderLeakWarning)
-        return Servo(camera, desired, features=run.features, weight=run.weight, depth=depth,
-                     interaction=run.interaction, gain=run.gain, mu=run.mu)  # fmt: skip
+        return Servo(
+            camera,
+            desired,
+            features=run.features,
+            weight=run.weight,
+            depth=depth,
+            interaction=run.interaction,
+            gain=run.gain,
+            mu=run.mu,
+        )
 
 
 def run_experiment(name: str, out: Path | str, iterations: int | None = None, figures: bool = True) -> dict[str, Any]:
@@ -116,7 +124,9 @@ def _result(run: Run, tr: sim.Trajectory, final: np.ndarray | None, desired: np.
 def format_table(summary: dict[str, Any]) -> str:
     """The runs of an experiment summary as a text table."""
     w = max([12] + [len(r["method"]) for r in summary["runs"]])
-    rows = [f"{'method':<{w}} {'iterations':>10} {'t error (m)':>12} {'R error (deg)':>14} {'SSD':>10}  converged  status"]
+    rows = [
+        f"{'method':<{w}} {'iterations':>10} {'t error (m)':>12} {'R error (deg)':>14} {'SSD':>10}  converged  status"
+    ]
     for r in summary["runs"]:
         t = "-" if r["final_translation_error_m"] is None else f"{r['final_translation_error_m']:.2e}"
         a = "-" if r["final_rotation_error_deg"] is None else f"{r['final_rotation_error_deg']:.2e}"

@@ -49,7 +49,7 @@ def from_name(
     if name == "luminance":
         if weight is not None:
             raise ValueError("the luminance feature takes no weight")
-        return LuminanceFeature(camera, border=10 if border is None else border, dof=dof or 6, depth=depth)
+        return LuminanceFeature(camera, border=10 if border is None else border, dof=4 if dof == 4 else 6, depth=depth)
     if border is not None:
         raise ValueError(f"border is an option of the luminance feature, not of {name!r}")
     n = int(name[-1])

@@ -60,7 +60,9 @@ class LuminanceFeature(DenseFeature):
         checks.one_of("stencil", stencil, STENCILS)
         self.border = checks.integer("border", border, minimum=2)
         if 2 * self.border >= min(camera.width, camera.height):
-            raise ValueError(f"a border of {self.border} pixels leaves nothing of a {camera.width}x{camera.height} image")
+            raise ValueError(
+                f"a border of {self.border} pixels leaves nothing of a {camera.width}x{camera.height} image"
+            )
         self.camera = camera
         self.stencil = stencil
         self.depth = checks.real("depth (Z*)", depth, positive=True)
@@ -113,8 +115,10 @@ class LuminanceFeature(DenseFeature):
             if at is current:  # L̂ = L_I(I): the pass from the other side, g = -L̂ᵀ (I* - I)
                 g, ssd = _guarded(lambda: native.project(desired.s), desired.s)
                 return native.hessian(), -g, math.sqrt(ssd)
-        L = sum(c * self.interaction(m, pl) for c, m, pl in terms)
         e = self.error(current, desired)
+        L = np.zeros((len(e), 6))
+        for c, m, pl in terms:
+            L += c * self.interaction(m, pl)
         return L.T @ L, L.T @ e, float(np.linalg.norm(e))
 
 

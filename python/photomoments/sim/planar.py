@@ -15,7 +15,6 @@ import numpy as np
 from .. import checks
 from ..camera import Camera
 
-
 #: The coarsest anti-aliasing level, 2^(MAX_LEVEL/4) = 32 texture pixels per image pixel (a
 #: camera that far away sees a few blurred texture pixels anyway).
 MAX_LEVEL = 20
@@ -37,9 +36,14 @@ class PlanarScene:
     resolution (s <= 1) is only bilinearly sampled."""
 
     def __init__(
-        self, texture: np.ndarray, width_m: float, *, background: float = 0.0, blur: float = 0.0,
+        self,
+        texture: np.ndarray,
+        width_m: float,
+        *,
+        background: float = 0.0,
+        blur: float = 0.0,
         antialias: bool = True,
-    ) -> None:  # fmt: skip
+    ) -> None:
         tex = np.asarray(texture)
         if tex.ndim != 2 or tex.size == 0:
             raise ValueError(f"texture must be a non-empty 2-D grayscale array, got shape {tex.shape}")
@@ -97,7 +101,7 @@ class PlanarScene:
 
         if k not in self._levels:
             sigma = 1.2 * math.sqrt(2.0 ** (k / 2) - 1)
-            pad = int(math.ceil(3 * sigma)) + 1
+            pad = math.ceil(3 * sigma) + 1
             padded = cv2.copyMakeBorder(self.texture, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=self.background)
             if len(self._levels) >= 32:
                 self._levels.clear()
@@ -131,8 +135,10 @@ class PlanarScene:
             pos = min(4 * math.log2(scale), MAX_LEVEL)  # level, fractional
             k = math.floor(pos)
             t = pos - k
-            lo = self._warp(*(self._level(k) if k else (self.texture, 0)), H, camera)
-            img = cv2.addWeighted(lo, 1.0 - t, self._warp(*self._level(k + 1), H, camera), t, 0.0)  # one pass
+            tex_lo, pad_lo = self._level(k) if k else (self.texture, 0)
+            tex_hi, pad_hi = self._level(k + 1)
+            lo, hi = self._warp(tex_lo, pad_lo, H, camera), self._warp(tex_hi, pad_hi, H, camera)
+            img = cv2.addWeighted(lo, 1.0 - t, hi, t, 0.0)  # one pass
         if self.blur > 0:
             # The image edge replicates (as a lens would see more of the scene), not reflects.
             img = cv2.GaussianBlur(img, (0, 0), self.blur, borderType=cv2.BORDER_REPLICATE)

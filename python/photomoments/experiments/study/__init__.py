@@ -1,9 +1,9 @@
 """The V-C convergence study: many starts, every method, in parallel.
 
-    config    StudyConfig: what to run, validated (StudyConfigError names the option)
-    run       one run (study_run) and its outcome (classify)
-    execute   where runs execute: this process, a process pool, a Dask cluster
-    report    rows written as they arrive, the summary and its table
+config    StudyConfig: what to run, validated (StudyConfigError names the option)
+run       one run (study_run) and its outcome (classify)
+execute   where runs execute: this process, a process pool, a Dask cluster
+report    rows written as they arrive, the summary and its table
 """
 
 from __future__ import annotations

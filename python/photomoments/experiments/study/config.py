@@ -103,5 +103,10 @@ class StudyConfig:
 
 
 def _check(name: str, value: float, *, positive: bool) -> None:
-    if not (isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value) and (value > 0 if positive else value >= 0)):
+    if not (
+        isinstance(value, numbers.Real)
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+        and (value > 0 if positive else value >= 0)
+    ):
         raise StudyConfigError(name, f"must be finite and {'>' if positive else '>='} 0, got {value}")

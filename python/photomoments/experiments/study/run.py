@@ -20,8 +20,20 @@ from ..runner import number, ssd
 from .config import StudyConfig
 
 #: The keys of one row of the study (rows.jsonl, rows.csv).
-ROW_FIELDS = ("method", "x", "y", "depth", "iterations", "converged", "outcome", "status",
-              "final_error_norm", "final_ssd", "translation_error_m", "rotation_error_deg")  # fmt: skip
+ROW_FIELDS = (
+    "method",
+    "x",
+    "y",
+    "depth",
+    "iterations",
+    "converged",
+    "outcome",
+    "status",
+    "final_error_norm",
+    "final_ssd",
+    "translation_error_m",
+    "rotation_error_deg",
+)
 
 
 @functools.lru_cache(maxsize=4)
@@ -53,13 +65,13 @@ def desired_image(cfg: StudyConfig) -> np.ndarray:
 
 def method_feature(cfg: StudyConfig, method: str, camera: Camera) -> VisualFeature:
     """The feature a study method servos on, at the study's dof and desired depth."""
-    z, dof = cfg.desired_depth, 4 if cfg.dof == 4 else 6
+    z = cfg.desired_depth
     if method == "luminance":
-        return LuminanceFeature(camera, dof=dof, depth=z)
+        return LuminanceFeature(camera, dof=4 if cfg.dof == 4 else 6, depth=z)
     weight = RadialWeight(cfg.a) if method == "wpm" else UniformWeight()
     with warnings.catch_warnings():  # a = 650 leaks on the border, and UWPM always does: known
         warnings.simplefilter("ignore", BorderLeakWarning)
-        return MomentFeatures(camera, dof=dof, weight=weight, depth=z)
+        return MomentFeatures(camera, dof=4 if cfg.dof == 4 else 6, weight=weight, depth=z)
 
 
 def study_run(cfg: StudyConfig, method: str, start_xyz: tuple[float, float, float]) -> dict[str, Any]:
@@ -74,12 +86,15 @@ def study_run(cfg: StudyConfig, method: str, start_xyz: tuple[float, float, floa
     servo = Servo(method_feature(cfg, method, cam), desired, interaction="desired", gain=cfg.gain)
     has_features = method != "luminance"
     threshold = cfg.threshold if has_features else 0.0  # luminance: the SSD and pose criteria decide
-    tr = sim.simulate(servo, scene, cMo, cdMo, iterations=cfg.iterations, dt=cfg.dt, threshold=threshold,
-                      true_depth=False)  # fmt: skip
+    tr = sim.simulate(
+        servo, scene, cMo, cdMo, iterations=cfg.iterations, dt=cfg.dt, threshold=threshold, true_depth=False
+    )
     ok_status = tr.status not in (Status.LEFT_SCENE, Status.LOST, None)
     final_ssd = ssd(scene.render(cam, tr.poses[-1]), desired) if ok_status else math.inf
     t_err, r_err = tr.final_translation_error, tr.final_rotation_error_deg
-    outcome = classify(cfg, ok_status, has_features and tr.converged, final_ssd, t_err, r_err, has_features=has_features)
+    outcome = classify(
+        cfg, ok_status, has_features and tr.converged, final_ssd, t_err, r_err, has_features=has_features
+    )
     return dict(
         method=method,
         x=x,
@@ -96,8 +111,15 @@ def study_run(cfg: StudyConfig, method: str, start_xyz: tuple[float, float, floa
     )
 
 
-def classify(cfg: StudyConfig, ok_status: bool, features_converged: bool, final_ssd: float, t_err: float,
-             r_err: float, has_features: bool = True) -> str:  # fmt: skip
+def classify(
+    cfg: StudyConfig,
+    ok_status: bool,
+    features_converged: bool,
+    final_ssd: float,
+    t_err: float,
+    r_err: float,
+    has_features: bool = True,
+) -> str:
     """The outcome of one run: "converged" (the paper's criterion: ‖e‖ below the threshold,
     SSD below ssd_max, and, as the paper reports for its converged runs, the pose within
     t_max_m and r_max_deg); "above-threshold" (at the pose by SSD and pose error, but ‖e‖
