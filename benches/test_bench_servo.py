@@ -54,27 +54,33 @@ PARTS = "parts of the wpm6 step (current L̂)"
 def wpm6(images):
     desired, current = images
     s = servo(desired, features="wpm6", interaction="current")
-    m = s.engine.moments(current)
-    f = six_dof_features(m, s.m00_star, 1.0)
+    m = s.feature.engine.moments(current)
+    f = six_dof_features(m, s.desired.m00_star, 1.0)
     return s, current, m, f
 
 
 @pytest.mark.benchmark(group=PARTS)
 def test_part_moments_order8_radial_float32(benchmark, wpm6):
     s, current, _, _ = wpm6
-    benchmark(s.engine.moments, current)
+    benchmark(s.feature.engine.moments, current)
+
+
+@pytest.mark.benchmark(group=PARTS)
+def test_part_measure(benchmark, wpm6):
+    s, current, _, _ = wpm6
+    benchmark(s.feature.measure, current, reference=s.desired)
 
 
 @pytest.mark.benchmark(group=PARTS)
 def test_part_features_and_jacobian(benchmark, wpm6):
     s, _, m, _ = wpm6
-    benchmark(six_dof_features, m, s.m00_star, 1.0)
+    benchmark(six_dof_features, m, s.desired.m00_star, 1.0)
 
 
 @pytest.mark.benchmark(group=PARTS)
 def test_part_feature_interaction(benchmark, wpm6):
     s, _, m, f = wpm6
-    benchmark(feature_interaction, f, m, (0.0, 0.0, 1.0), s.weight)
+    benchmark(feature_interaction, f, m, (0.0, 0.0, 1.0), s.feature.weight)
 
 
 @pytest.mark.benchmark(group=PARTS)
