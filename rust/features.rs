@@ -29,7 +29,10 @@ impl Dual {
     }
 
     fn map(self, v: f64, dv: f64) -> Dual {
-        Dual { v, g: self.g.map(|g| g * dv) }
+        Dual {
+            v,
+            g: self.g.map(|g| g * dv),
+        }
     }
 
     pub fn sqrt(self) -> Dual {
@@ -49,8 +52,8 @@ impl Dual {
     pub fn atan2(y: Dual, x: Dual) -> Dual {
         let d = x.v * x.v + y.v * y.v;
         let mut g = [0.0; NM];
-        for k in 0..NM {
-            g[k] = (x.v * y.g[k] - y.v * x.g[k]) / d;
+        for ((gk, &yk), &xk) in g.iter_mut().zip(&y.g).zip(&x.g) {
+            *gk = (x.v * yk - y.v * xk) / d;
         }
         Dual { v: y.v.atan2(x.v), g }
     }
@@ -89,8 +92,8 @@ impl Mul for Dual {
     type Output = Dual;
     fn mul(self, o: Dual) -> Dual {
         let mut g = [0.0; NM];
-        for k in 0..NM {
-            g[k] = self.g[k] * o.v + o.g[k] * self.v;
+        for ((gk, &a), &b) in g.iter_mut().zip(&self.g).zip(&o.g) {
+            *gk = a * o.v + b * self.v;
         }
         Dual { v: self.v * o.v, g }
     }
@@ -108,8 +111,8 @@ impl Div for Dual {
     fn div(self, o: Dual) -> Dual {
         let mut g = [0.0; NM];
         let d = o.v * o.v;
-        for k in 0..NM {
-            g[k] = (self.g[k] * o.v - o.g[k] * self.v) / d;
+        for ((gk, &a), &b) in g.iter_mut().zip(&self.g).zip(&o.g) {
+            *gk = (a * o.v - b * self.v) / d;
         }
         Dual { v: self.v / o.v, g }
     }
@@ -159,10 +162,10 @@ fn centred(d: &[[Dual; 4]; 4]) -> [[Dual; 4]; 4] {
     let mut mu = [[Dual::constant(0.0); 4]; 4];
     for (p, q) in moment_indices(3) {
         let mut acc = Dual::constant(0.0);
-        for k in 0..=p {
-            for l in 0..=q {
+        for (k, dk) in d[..=p].iter().enumerate() {
+            for (l, &dkl) in dk[..=q].iter().enumerate() {
                 let c = binom(p, k) * binom(q, l);
-                acc = acc + d[k][l] * powi(nx, p - k) * powi(ny, q - l) * c;
+                acc = acc + dkl * powi(nx, p - k) * powi(ny, q - l) * c;
             }
         }
         mu[p][q] = acc;
@@ -198,15 +201,25 @@ pub fn features(m: &[f64], dim: usize, set: FeatureSet, m00_star: f64, z_star: f
     }
     let m00 = m[0];
     if !(m00.is_finite() && m00 > 0.0) {
-        return Err(Error::BadParameter(format!("m00 = {m00}: nothing in view (the features need m00 > 0)")));
+        return Err(Error::BadParameter(format!(
+            "m00 = {m00}: nothing in view (the features need m00 > 0)"
+        )));
     }
     if !(m00_star.is_finite() && m00_star > 0.0) {
-        return Err(Error::BadParameter(format!("the desired m00* must be finite and > 0, got {m00_star}")));
+        return Err(Error::BadParameter(format!(
+            "the desired m00* must be finite and > 0, got {m00_star}"
+        )));
     }
     if !(z_star.is_finite() && z_star > 0.0) {
-        return Err(Error::BadParameter(format!("the desired depth Z* must be finite and > 0, got {z_star}")));
+        return Err(Error::BadParameter(format!(
+            "the desired depth Z* must be finite and > 0, got {z_star}"
+        )));
     }
-    if let Some(v) = moment_indices(3).into_iter().map(|(p, q)| m[p * dim + q]).find(|v| !v.is_finite()) {
+    if let Some(v) = moment_indices(3)
+        .into_iter()
+        .map(|(p, q)| m[p * dim + q])
+        .find(|v| !v.is_finite())
+    {
         return Err(Error::BadParameter(format!("moments must be finite, found {v}")));
     }
     let d = seeded(m, dim);
@@ -266,11 +279,18 @@ mod tests {
                 let (mut mp, mut mm) = (m.clone(), m.clone());
                 mp[p * 5 + q] += h;
                 mm[p * 5 + q] -= h;
-                let (fp, fm) = (features(&mp, 5, set, 1.7, 1.3).unwrap(), features(&mm, 5, set, 1.7, 1.3).unwrap());
+                let (fp, fm) = (
+                    features(&mp, 5, set, 1.7, 1.3).unwrap(),
+                    features(&mm, 5, set, 1.7, 1.3).unwrap(),
+                );
                 for i in 0..f.s.len() {
                     let fd = (fp.s[i] - fm.s[i]) / (2.0 * h);
                     let scale = f.ds_dm[i].iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                    assert!((fd - f.ds_dm[i][k]).abs() <= 1e-5 * scale, "{set:?} s{i} m{p}{q}: {fd} vs {}", f.ds_dm[i][k]);
+                    assert!(
+                        (fd - f.ds_dm[i][k]).abs() <= 1e-5 * scale,
+                        "{set:?} s{i} m{p}{q}: {fd} vs {}",
+                        f.ds_dm[i][k]
+                    );
                 }
             }
         }

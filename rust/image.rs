@@ -69,13 +69,7 @@ impl<'a, T: Pixel> ImageView<'a, T> {
     /// # Safety
     /// For every `r < rows`, `c < cols`, `ptr.offset(r * row_stride + c * col_stride)` must
     /// point to a valid `T` that stays alive and unmodified for `'a`.
-    pub unsafe fn from_raw(
-        ptr: *const T,
-        rows: usize,
-        cols: usize,
-        row_stride: isize,
-        col_stride: isize,
-    ) -> Self {
+    pub unsafe fn from_raw(ptr: *const T, rows: usize, cols: usize, row_stride: isize, col_stride: isize) -> Self {
         ImageView {
             ptr,
             rows,
@@ -100,9 +94,7 @@ impl<'a, T: Pixel> ImageView<'a, T> {
         if self.col_stride == 1 || self.cols <= 1 {
             assert!(r < self.rows);
             // SAFETY: guaranteed by the constructor's contract.
-            Some(unsafe {
-                std::slice::from_raw_parts(self.ptr.offset(r as isize * self.row_stride), self.cols)
-            })
+            Some(unsafe { std::slice::from_raw_parts(self.ptr.offset(r as isize * self.row_stride), self.cols) })
         } else {
             None
         }

@@ -63,7 +63,9 @@ fn eq15(
     [
         a * mx(p + 1, q) + b * mx(p, q + 1) + c * mx(p, q),
         a * my(p + 1, q) + b * my(p, q + 1) + c * my(p, q),
-        -a * mx(p + 2, q) - b * mx(p + 1, q + 1) - c * mx(p + 1, q)
+        -a * mx(p + 2, q)
+            - b * mx(p + 1, q + 1)
+            - c * mx(p + 1, q)
             - a * my(p + 1, q + 1)
             - b * my(p, q + 2)
             - c * my(p, q + 1),
@@ -95,7 +97,9 @@ pub fn interaction_matrix(
         return Err(Error::BadParameter(format!("moments must be finite, found {v}")));
     }
     if let Some(v) = plane.iter().find(|v| !v.is_finite()) {
-        return Err(Error::BadParameter(format!("plane (A, B, C) must be finite, found {v}")));
+        return Err(Error::BadParameter(format!(
+            "plane (A, B, C) must be finite, found {v}"
+        )));
     }
     if let Some(t) = terms.iter().find(|t| !t.c.is_finite()) {
         return Err(Error::BadParameter(format!(
@@ -105,10 +109,7 @@ pub fn interaction_matrix(
     }
     let needed = required_order(order, terms);
     if needed > dim - 1 {
-        return Err(Error::OrderTooLow {
-            needed,
-            got: dim - 1,
-        });
+        return Err(Error::OrderTooLow { needed, got: dim - 1 });
     }
     let mut terms: Vec<GradientTerm> = terms
         .iter()
@@ -169,10 +170,7 @@ mod tests {
 
     #[test]
     fn indices_order() {
-        assert_eq!(
-            moment_indices(2),
-            vec![(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)]
-        );
+        assert_eq!(moment_indices(2), vec![(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)]);
         assert_eq!(moment_indices(8).len(), 45);
     }
 
@@ -180,7 +178,13 @@ mod tests {
     fn uniform_matches_eq23() {
         let dim = 6;
         let m = random_moments(dim, 1);
-        let mm = |p: i64, q: i64| if p < 0 || q < 0 { 0.0 } else { m[p as usize * dim + q as usize] };
+        let mm = |p: i64, q: i64| {
+            if p < 0 || q < 0 {
+                0.0
+            } else {
+                m[p as usize * dim + q as usize]
+            }
+        };
         let (a, b, c) = (0.1, -0.2, 0.7);
         let l = interaction_matrix(&m, dim, 4, [a, b, c], &[]).unwrap();
         for (row, &(p, q)) in l.iter().zip(moment_indices(4).iter()) {
@@ -197,7 +201,12 @@ mod tests {
                 pf * mm(p - 1, q + 1) - qf * mm(p + 1, q - 1),
             ];
             for k in 0..6 {
-                assert!((row[k] - want[k]).abs() < 1e-12, "({p},{q}) col {k}: {} vs {}", row[k], want[k]);
+                assert!(
+                    (row[k] - want[k]).abs() < 1e-12,
+                    "({p},{q}) col {k}: {} vs {}",
+                    row[k],
+                    want[k]
+                );
             }
         }
     }

@@ -59,10 +59,22 @@ pub(crate) const MIN_FOLD_WIDTH: usize = 8;
 impl Fold {
     pub fn new(width: usize, u0: f64) -> Fold {
         if width < MIN_FOLD_WIDTH {
-            return Fold { width, right0: 0, left0: -1, half: width, both: 0, c2: 0, folded: false };
+            return Fold {
+                width,
+                right0: 0,
+                left0: -1,
+                half: width,
+                both: 0,
+                c2: 0,
+                folded: false,
+            };
         }
         let c2 = ((2.0 * u0).round().clamp(-1.0, 2.0 * width as f64 - 1.0)) as i64;
-        let (right0, left0) = if c2 % 2 == 0 { (c2 / 2, c2 / 2) } else { ((c2 + 1) / 2, (c2 - 1) / 2) };
+        let (right0, left0) = if c2 % 2 == 0 {
+            (c2 / 2, c2 / 2)
+        } else {
+            ((c2 + 1) / 2, (c2 - 1) / 2)
+        };
         let (right0, left0) = (right0 as usize, left0 as isize);
         let right_len = width - right0;
         let left_len = (left0 + 1) as usize;
@@ -219,7 +231,15 @@ impl<T: Pixel> WithSimd for MomentsOp<'_, '_, T> {
                     let (sb, db) = bufs[j * 2 * tile_len..(j + 1) * 2 * tile_len].split_at_mut(tile_len);
                     if j < rb {
                         let r = r0 + j;
-                        load_folded(&self.img, r, (t.weight_row)(r), &t.fold, k0, &mut sb[..k1 - k0], &mut db[..k1 - k0]);
+                        load_folded(
+                            &self.img,
+                            r,
+                            (t.weight_row)(r),
+                            &t.fold,
+                            k0,
+                            &mut sb[..k1 - k0],
+                            &mut db[..k1 - k0],
+                        );
                         sb[k1 - k0..len].iter_mut().for_each(|v| *v = 0.0);
                         db[k1 - k0..len].iter_mut().for_each(|v| *v = 0.0);
                     } else {
@@ -295,7 +315,8 @@ fn load_folded<T: Pixel>(
     if let Some(row) = img.row_slice(r).filter(|_| blocks > 0) {
         let n8 = blocks * PAD;
         let r0 = fold.right0 + k0;
-        let l_hi = (fold.left0 - k0 as isize) as usize + 1; // one past left(k0)
+        // One past left(k0).
+        let l_hi = (fold.left0 - k0 as isize) as usize + 1;
         // Fixed-size blocks of 8 so that the conversion, the weighting and the reversal of
         // the left block vectorize; rchunks_exact walks the left side outwards.
         let right = row[r0..r0 + n8].chunks_exact(PAD);
@@ -387,12 +408,13 @@ fn block_dispatch<S: Simd>(
         };
     }
     // Every R in 1..=MAX_ROWS and G in 1..=MAX_G: whatever the plan picks is covered.
-    arms!(
+    // (Braces, so that rustfmt leaves the 4 x 9 table as it is.)
+    arms! {
         (1, 1) (1, 2) (1, 3) (1, 4) (1, 5) (1, 6) (1, 7) (1, 8) (1, 9)
         (2, 1) (2, 2) (2, 3) (2, 4) (2, 5) (2, 6) (2, 7) (2, 8) (2, 9)
         (3, 1) (3, 2) (3, 3) (3, 4) (3, 5) (3, 6) (3, 7) (3, 8) (3, 9)
         (4, 1) (4, 2) (4, 3) (4, 4) (4, 5) (4, 6) (4, 7) (4, 8) (4, 9)
-    );
+    }
 }
 
 /// The micro-kernel: `part[j][k] = Σ_k' ξ_k'^(p0 + k) (s or d)_jk'` over the folded chunks of
@@ -421,7 +443,8 @@ fn block<S: Simd, const R: usize, const G: usize>(
     );
     let per_chunk = PAD / S::F64_LANES; // vectors per chunk: 1 (AVX-512), 2 (AVX2), 8 (scalar)
     let (xv, _) = S::as_simd_f64s(xt);
-    let sv: [&[S::f64s]; R] = core::array::from_fn(|j| S::as_simd_f64s(&bufs[2 * j * tile_len..2 * j * tile_len + len]).0);
+    let sv: [&[S::f64s]; R] =
+        core::array::from_fn(|j| S::as_simd_f64s(&bufs[2 * j * tile_len..2 * j * tile_len + len]).0);
     let dv: [&[S::f64s]; R] =
         core::array::from_fn(|j| S::as_simd_f64s(&bufs[(2 * j + 1) * tile_len..(2 * j + 1) * tile_len + len]).0);
     let stride = n * per_chunk;
@@ -437,8 +460,8 @@ fn block<S: Simd, const R: usize, const G: usize>(
             for k in 0..G {
                 let x = unsafe { *xv.get_unchecked(base + k * per_chunk) };
                 let b = if k % 2 == 0 { &s } else { &d };
-                for j in 0..R {
-                    acc[j][k] = simd.mul_add_f64s(x, b[j], acc[j][k]);
+                for (acc_j, &b_j) in acc.iter_mut().zip(b) {
+                    acc_j[k] = simd.mul_add_f64s(x, b_j, acc_j[k]);
                 }
             }
         }

@@ -27,6 +27,6 @@ mod python;
 pub use error::Error;
 pub use features::{features, FeatureSet, Features};
 pub use image::{ImageView, Pixel};
-pub use luminance::Luminance;
 pub use interaction::{interaction_matrix, moment_indices, required_order, GradientTerm};
+pub use luminance::Luminance;
 pub use moments::{Geometry, MomentEngine, MAX_ORDER};

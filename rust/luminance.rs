@@ -48,7 +48,12 @@ fn d5(m2: f64, m1: f64, p1: f64, p2: f64) -> f64 {
 
 impl Luminance {
     /// `border`: pixels left out on each side (at least 2, for the gradient stencil).
-    pub fn new<T: Pixel>(geom: Geometry, desired: ImageView<'_, T>, plane: [f64; 3], border: usize) -> Result<Self, Error> {
+    pub fn new<T: Pixel>(
+        geom: Geometry,
+        desired: ImageView<'_, T>,
+        plane: [f64; 3],
+        border: usize,
+    ) -> Result<Self, Error> {
         geom.validate()?;
         if desired.rows() != geom.height || desired.cols() != geom.width {
             return Err(Error::ShapeMismatch {
@@ -57,7 +62,9 @@ impl Luminance {
             });
         }
         if border < 2 {
-            return Err(Error::BadParameter(format!("border must be at least 2 pixels (the gradient stencil), got {border}")));
+            return Err(Error::BadParameter(format!(
+                "border must be at least 2 pixels (the gradient stencil), got {border}"
+            )));
         }
         if 2 * border >= geom.width || 2 * border >= geom.height {
             return Err(Error::BadParameter(format!(
@@ -66,7 +73,9 @@ impl Luminance {
             )));
         }
         if let Some(v) = plane.iter().find(|v| !v.is_finite()) {
-            return Err(Error::BadParameter(format!("plane (A, B, C) must be finite, found {v}")));
+            return Err(Error::BadParameter(format!(
+                "plane (A, B, C) must be finite, found {v}"
+            )));
         }
         let (w, h) = (geom.width, geom.height);
         let n = (w - 2 * border) * (h - 2 * border);
@@ -114,7 +123,18 @@ impl Luminance {
         }
         let xs: Vec<f64> = (border..w - border).map(|c| (c as f64 - geom.u0) / geom.px).collect();
         let xs2 = xs.iter().map(|x| x * x).collect();
-        Ok(Luminance { geom, border, i_star, ix: gx, iy: gy, xs, xs2, plane, l, h: hh })
+        Ok(Luminance {
+            geom,
+            border,
+            i_star,
+            ix: gx,
+            iy: gy,
+            xs,
+            xs2,
+            plane,
+            l,
+            h: hh,
+        })
     }
 
     /// H = L_Iᵀ L_I at the desired image, row-major 6 x 6.
@@ -204,7 +224,9 @@ impl Luminance {
 
     /// L_I as rows (N x 6), for tests and inspection.
     pub fn interaction_rows(&self) -> Vec<[f64; 6]> {
-        (0..self.l.nrows()).map(|k| core::array::from_fn(|j| self.l[(k, j)])).collect()
+        (0..self.l.nrows())
+            .map(|k| core::array::from_fn(|j| self.l[(k, j)]))
+            .collect()
     }
 }
 
@@ -215,8 +237,17 @@ mod tests {
     #[test]
     fn rows_follow_eq11_for_a_linear_ramp() {
         // I = 3u + 2v: Ix = 3 px, Iy = 2 py exactly (the stencil is exact on polynomials).
-        let g = Geometry { width: 12, height: 9, px: 100.0, py: 80.0, u0: 6.0, v0: 4.0 };
-        let img: Vec<f64> = (0..9).flat_map(|r| (0..12).map(move |c| 3.0 * c as f64 + 2.0 * r as f64)).collect();
+        let g = Geometry {
+            width: 12,
+            height: 9,
+            px: 100.0,
+            py: 80.0,
+            u0: 6.0,
+            v0: 4.0,
+        };
+        let img: Vec<f64> = (0..9)
+            .flat_map(|r| (0..12).map(move |c| 3.0 * c as f64 + 2.0 * r as f64))
+            .collect();
         let lum = Luminance::new(g, ImageView::from_slice(&img, 9, 12).unwrap(), [0.1, -0.2, 1.5], 2).unwrap();
         let rows = lum.interaction_rows();
         assert_eq!(rows.len(), 8 * 5);
@@ -224,9 +255,21 @@ mod tests {
         let k = (r - 2) * 8 + (c - 2);
         let (x, y) = ((c as f64 - 6.0) / 100.0, (r as f64 - 4.0) / 80.0);
         let (ix, iy, iz) = (300.0, 160.0, 0.1 * x - 0.2 * y + 1.5);
-        let want = [ix * iz, iy * iz, -(x * ix + y * iy) * iz, -x * y * ix - (1.0 + y * y) * iy, (1.0 + x * x) * ix + x * y * iy, -y * ix + x * iy];
+        let want = [
+            ix * iz,
+            iy * iz,
+            -(x * ix + y * iy) * iz,
+            -x * y * ix - (1.0 + y * y) * iy,
+            (1.0 + x * x) * ix + x * y * iy,
+            -y * ix + x * iy,
+        ];
         for j in 0..6 {
-            assert!((rows[k][j] - want[j]).abs() < 1e-9 * want[j].abs().max(1.0), "col {j}: {} vs {}", rows[k][j], want[j]);
+            assert!(
+                (rows[k][j] - want[j]).abs() < 1e-9 * want[j].abs().max(1.0),
+                "col {j}: {} vs {}",
+                rows[k][j],
+                want[j]
+            );
         }
         // L_Iᵀ e against a plain sum, and the SSD.
         let cur: Vec<f64> = img.iter().enumerate().map(|(i, v)| v + (i % 7) as f64).collect();
@@ -252,7 +295,14 @@ mod tests {
 
     #[test]
     fn bad_input_is_an_error() {
-        let g = Geometry { width: 12, height: 9, px: 100.0, py: 80.0, u0: 6.0, v0: 4.0 };
+        let g = Geometry {
+            width: 12,
+            height: 9,
+            px: 100.0,
+            py: 80.0,
+            u0: 6.0,
+            v0: 4.0,
+        };
         let img = vec![1.0; 108];
         let v = ImageView::from_slice(&img, 9, 12).unwrap();
         assert!(Luminance::new(g, v, [0.0, 0.0, 1.0], 1).is_err());
@@ -261,7 +311,10 @@ mod tests {
         let lum = Luminance::new(g, v, [0.0, 0.0, 1.0], 2).unwrap();
         let mut bad = img.clone();
         bad[50] = f64::NAN;
-        assert_eq!(lum.project(ImageView::from_slice(&bad, 9, 12).unwrap()).unwrap_err(), Error::NonFinite);
+        assert_eq!(
+            lum.project(ImageView::from_slice(&bad, 9, 12).unwrap()).unwrap_err(),
+            Error::NonFinite
+        );
         assert!(lum.project(ImageView::from_slice(&img[..96], 8, 12).unwrap()).is_err());
     }
 }

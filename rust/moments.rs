@@ -76,9 +76,9 @@ struct FoldedWeight {
 impl FoldedWeight {
     fn new(map: &[f64], fold: &Fold) -> Self {
         let width = fold.width;
-        let symmetric = map.chunks_exact(width).all(|row| {
-            (0..fold.both).all(|k| row[fold.right(k).unwrap()] == row[fold.left(k).unwrap()])
-        });
+        let symmetric = map
+            .chunks_exact(width)
+            .all(|row| (0..fold.both).all(|k| row[fold.right(k).unwrap()] == row[fold.left(k).unwrap()]));
         let mut seen: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
         let mut rows = Vec::new();
         let index = map
@@ -155,7 +155,11 @@ impl MomentEngine {
                 xp *= xi;
             }
         }
-        let x_shift = if fold.folded { (fold.c2 as f64 / 2.0 - geom.u0) / geom.px } else { 0.0 };
+        let x_shift = if fold.folded {
+            (fold.c2 as f64 / 2.0 - geom.u0) / geom.px
+        } else {
+            0.0
+        };
         let mut ypow = vec![0.0; geom.height * n];
         for r in 0..geom.height {
             let y = (r as f64 - geom.v0) / geom.py;
@@ -188,7 +192,11 @@ impl MomentEngine {
     /// Number of distinct weight-map rows stored (None for the uniform weight).
     pub fn distinct_weight_rows(&self) -> Option<usize> {
         self.weight.as_ref().map(|w| {
-            let per_row = if w.symmetric { self.fold.half } else { 2 * self.fold.half };
+            let per_row = if w.symmetric {
+                self.fold.half
+            } else {
+                2 * self.fold.half
+            };
             w.rows.len() / per_row
         })
     }
@@ -330,7 +338,10 @@ mod tests {
     fn assert_close(a: &[f64], b: &[f64], tol: f64) {
         let scale = b.iter().fold(0.0f64, |s, v| s.max(v.abs()));
         for (k, (x, y)) in a.iter().zip(b).enumerate() {
-            assert!((x - y).abs() <= tol * scale.max(f64::MIN_POSITIVE), "entry {k}: {x} vs {y}");
+            assert!(
+                (x - y).abs() <= tol * scale.max(f64::MIN_POSITIVE),
+                "entry {k}: {x} vs {y}"
+            );
         }
     }
 
@@ -355,7 +366,10 @@ mod tests {
                                 continue;
                             }
                             let absum = naive_abs(&g, p, q, &img, weight.as_deref());
-                            assert!((got - exp).abs() <= 1e-13 * absum, "{w}x{h} order {order} m{p}{q}: {got} vs {exp}");
+                            assert!(
+                                (got - exp).abs() <= 1e-13 * absum,
+                                "{w}x{h} order {order} m{p}{q}: {got} vs {exp}"
+                            );
                         }
                     }
                 }
@@ -409,15 +423,24 @@ mod tests {
         let e = MomentEngine::new(g, 2, None).unwrap();
         let mut img = vec![1.0; 12];
         img[5] = f64::NAN;
-        assert_eq!(e.moments(ImageView::from_slice(&img, 3, 4).unwrap()), Err(Error::NonFinite));
+        assert_eq!(
+            e.moments(ImageView::from_slice(&img, 3, 4).unwrap()),
+            Err(Error::NonFinite)
+        );
         img[5] = f64::INFINITY;
-        assert_eq!(e.moments(ImageView::from_slice(&img, 3, 4).unwrap()), Err(Error::NonFinite));
+        assert_eq!(
+            e.moments(ImageView::from_slice(&img, 3, 4).unwrap()),
+            Err(Error::NonFinite)
+        );
         let img = vec![1.0; 12];
         assert!(matches!(
             e.moments(ImageView::from_slice(&img, 4, 3).unwrap()),
             Err(Error::ShapeMismatch { .. })
         ));
-        assert_eq!(e.moments(ImageView::from_slice(&img[..0], 0, 4).unwrap()), Err(Error::Empty));
+        assert_eq!(
+            e.moments(ImageView::from_slice(&img[..0], 0, 4).unwrap()),
+            Err(Error::Empty)
+        );
         assert!(MomentEngine::new(Geometry { px: 0.0, ..g }, 2, None).is_err());
         assert!(MomentEngine::new(Geometry { u0: f64::NAN, ..g }, 2, None).is_err());
         assert!(MomentEngine::new(g, MAX_ORDER + 1, None).is_err());
@@ -430,21 +453,38 @@ mod tests {
         // Width 1 and 2 with u0 a quarter pixel off the half-pixel grid: folding and shifting
         // back would lose digits (3^p); narrow images are not folded.
         for (w, u0) in [(1usize, 0.25), (1, -0.25), (2, 0.75), (3, 1.25), (7, 2.75)] {
-            let g = Geometry { width: w, height: 3, px: 2.0, py: 3.0, u0, v0: 1.0 };
+            let g = Geometry {
+                width: w,
+                height: 3,
+                px: 2.0,
+                py: 3.0,
+                u0,
+                v0: 1.0,
+            };
             let img = pseudo_random(w * 3, 4);
             let e = MomentEngine::new(g, 20, None).unwrap();
             let m = e.moments(ImageView::from_slice(&img, 3, w).unwrap()).unwrap();
             let want = naive(&g, 20, &img, None);
             for p in 0..=20 {
                 let (a, b) = (m[p * 21], want[p * 21]);
-                assert!((a - b).abs() <= 1e-13 * b.abs().max(1e-300), "w={w} u0={u0} m{p}0: {a} vs {b}");
+                assert!(
+                    (a - b).abs() <= 1e-13 * b.abs().max(1e-300),
+                    "w={w} u0={u0} m{p}0: {a} vs {b}"
+                );
             }
         }
     }
 
     #[test]
     fn symmetric_weight_rows_are_stored_once() {
-        let g = Geometry { width: 16, height: 9, px: 10.0, py: 10.0, u0: 7.5, v0: 4.0 };
+        let g = Geometry {
+            width: 16,
+            height: 9,
+            px: 10.0,
+            py: 10.0,
+            u0: 7.5,
+            v0: 4.0,
+        };
         let map: Vec<f64> = (0..9)
             .flat_map(|r| (0..16).map(move |c| 1.0 / (1.0 + ((r as f64 - 4.0).powi(2) + c as f64))))
             .collect();
@@ -460,7 +500,9 @@ mod tests {
         let (w, h) = (23, 13);
         let g = geom(w, h);
         let e = MomentEngine::new(g, 4, Some(pseudo_random(w * h, 5))).unwrap();
-        let imgs: Vec<Vec<f32>> = (0..5).map(|s| pseudo_random(w * h, s).iter().map(|&v| v as f32).collect()).collect();
+        let imgs: Vec<Vec<f32>> = (0..5)
+            .map(|s| pseudo_random(w * h, s).iter().map(|&v| v as f32).collect())
+            .collect();
         let views: Vec<_> = imgs.iter().map(|i| ImageView::from_slice(i, h, w).unwrap()).collect();
         let batch = e.moments_batch(&views).unwrap();
         for (v, b) in views.iter().zip(&batch) {

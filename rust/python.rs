@@ -11,9 +11,7 @@ use crate::interaction::{self, GradientTerm};
 use crate::luminance::Luminance;
 use crate::moments::{Geometry, MomentEngine};
 use numpy::ndarray::{Array2, Array3};
-use numpy::{
-    Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3,
-};
+use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use std::sync::Arc;
@@ -76,9 +74,7 @@ impl PyMomentKernel {
         let engine = &*self.engine;
         let m = py.detach(|| engine.moments(view)).map_err(value_error)?;
         let n = engine.order() + 1;
-        Ok(Array2::from_shape_vec((n, n), m)
-            .expect("n*n moments")
-            .into_pyarray(py))
+        Ok(Array2::from_shape_vec((n, n), m).expect("n*n moments").into_pyarray(py))
     }
 
     fn batch<'py, T: Pixel + Element>(
@@ -152,20 +148,12 @@ impl PyMomentKernel {
     }
 
     /// Moments of one 2-D image: float64 array (order+1, order+1).
-    fn moments<'py>(
-        &self,
-        py: Python<'py>,
-        image: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn moments<'py>(&self, py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         with_image!(image, "image", |a| self.one(py, a))
     }
 
     /// Moments of an (N, H, W) stack on all cores: float64 array (N, order+1, order+1).
-    fn moments_batch<'py>(
-        &self,
-        py: Python<'py>,
-        stack: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    fn moments_batch<'py>(&self, py: Python<'py>, stack: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         if let Ok(a) = stack.cast::<PyArray3<u8>>() {
             return self.batch(py, a);
         }
@@ -239,7 +227,14 @@ impl PyLuminance {
         plane: (f64, f64, f64),
         border: usize,
     ) -> PyResult<Self> {
-        let geom = Geometry { width, height, px, py, u0, v0 };
+        let geom = Geometry {
+            width,
+            height,
+            px,
+            py,
+            u0,
+            v0,
+        };
         let plane = [plane.0, plane.1, plane.2];
         let inner = with_image!(desired, "desired image", |a| luminance_new(geom, a, plane, border))?;
         Ok(PyLuminance { inner })
@@ -290,17 +285,17 @@ fn py_interaction_matrix<'py>(
         )));
     }
     let flat: Vec<f64> = v.iter().copied().collect();
-    let terms: Vec<GradientTerm> = terms
-        .into_iter()
-        .map(|(i, j, c)| GradientTerm { i, j, c })
-        .collect();
-    let rows = interaction::interaction_matrix(&flat, r, order, [plane.0, plane.1, plane.2], &terms)
-        .map_err(value_error)?;
+    let terms: Vec<GradientTerm> = terms.into_iter().map(|(i, j, c)| GradientTerm { i, j, c }).collect();
+    let rows =
+        interaction::interaction_matrix(&flat, r, order, [plane.0, plane.1, plane.2], &terms).map_err(value_error)?;
     let n = rows.len();
     Ok(Array2::from_shape_vec((n, 6), rows.into_iter().flatten().collect())
         .expect("n*6 entries")
         .into_pyarray(py))
 }
+
+/// `(s, ds_dm)`, the return value of `features`: arrays (k,) and (k, 10).
+type FeaturesOut<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 
 /// Features of eq. (44) (six_dof) or eq. (33) and their Jacobian with respect to the moments
 /// m_pq, p + q <= 3: (s (k,), ds_dm (k, 10)).
@@ -312,7 +307,7 @@ fn py_features<'py>(
     six_dof: bool,
     m00_star: f64,
     z_star: f64,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<FeaturesOut<'py>> {
     let v = m.as_array();
     let (r, c) = v.dim();
     if r != c {
@@ -337,10 +332,7 @@ fn moment_indices(order: usize) -> Vec<(usize, usize)> {
 /// Highest moment order the interaction matrices up to `order` read for these weight terms.
 #[pyfunction]
 fn required_order(order: usize, terms: Vec<(usize, usize, f64)>) -> usize {
-    let terms: Vec<GradientTerm> = terms
-        .into_iter()
-        .map(|(i, j, c)| GradientTerm { i, j, c })
-        .collect();
+    let terms: Vec<GradientTerm> = terms.into_iter().map(|(i, j, c)| GradientTerm { i, j, c }).collect();
     interaction::required_order(order, &terms)
 }
 

@@ -1,16 +1,31 @@
 """Type stub of the native module photomoments._core (Rust, pyo3). Use the Python API
 (photomoments.MomentEngine, photomoments.interaction_matrix): it validates arguments first."""
 
+from collections.abc import Sequence
+from typing import final
+
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "MomentKernel",
+    "Luminance",
+    "interaction_matrix",
+    "moment_indices",
+    "features",
+    "required_order",
+    "simd_level",
+    "MAX_ORDER",
+]
+
 MAX_ORDER: int
 
+@final
 class MomentKernel:
     """Moments m[p, q] = Σ x^p y^q w I dA, p + q <= order, for one camera and weight map."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         width: int,
         height: int,
         px: float,
@@ -19,7 +34,7 @@ class MomentKernel:
         v0: float,
         order: int,
         weight: npt.NDArray[np.float64] | None = None,
-    ) -> None: ...
+    ) -> MomentKernel: ...
     @property
     def width(self) -> int: ...
     @property
@@ -33,11 +48,12 @@ class MomentKernel:
     ) -> npt.NDArray[np.float64]:
         """(N, order+1, order+1) float64 for an (N, H, W) stack, on all cores."""
 
+@final
 class Luminance:
     """Pure-luminance feature of a desired image: L_I (eq. 11) and H = L_Iᵀ L_I there."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         width: int,
         height: int,
         px: float,
@@ -47,18 +63,21 @@ class Luminance:
         desired: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64],
         plane: tuple[float, float, float],
         border: int,
-    ) -> None: ...
+    ) -> Luminance: ...
     def project(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> tuple[npt.NDArray[np.float64], float]:
         """(L_Iᵀ (I - I*) (6,), Σ (I - I*)²); releases the GIL."""
-    def hessian(self) -> npt.NDArray[np.float64]: ...
-    def interaction(self) -> npt.NDArray[np.float64]: ...
-    def __len__(self) -> int: ...
+    def hessian(self) -> npt.NDArray[np.float64]:
+        """H = L_Iᵀ L_I at the desired image, (6, 6)."""
+    def interaction(self) -> npt.NDArray[np.float64]:
+        """L_I at the desired image, (N, 6)."""
+    def __len__(self) -> int:
+        """N, the number of pixels in the feature."""
 
 def interaction_matrix(
     m: npt.NDArray[np.float64],
     order: int,
     plane: tuple[float, float, float],
-    terms: list[tuple[int, int, float]],
+    terms: Sequence[tuple[int, int, float]],
 ) -> npt.NDArray[np.float64]:
     """(n, 6) rows of eq. (15) with closed-form gradient moments for w = K exp(-Σ c x^i y^j)."""
 
@@ -67,6 +86,11 @@ def features(
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """(s, ds/dm): eq. (44) if six_dof else eq. (33); ds/dm is (k, 10), moments of moment_indices(3)."""
 
-def moment_indices(order: int) -> list[tuple[int, int]]: ...
-def required_order(order: int, terms: list[tuple[int, int, float]]) -> int: ...
-def simd_level() -> str: ...
+def moment_indices(order: int) -> list[tuple[int, int]]:
+    """(p, q) of the rows of interaction_matrix(order): by total order, then p descending."""
+
+def required_order(order: int, terms: Sequence[tuple[int, int, float]]) -> int:
+    """Highest moment order the interaction matrices up to `order` read for these terms."""
+
+def simd_level() -> str:
+    """SIMD instruction set of the moment kernel on this CPU: "avx512", "avx2+fma", "neon" or "scalar"."""
