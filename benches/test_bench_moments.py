@@ -11,8 +11,9 @@ import warnings
 
 import cv2
 import numpy as np
-import photomoments as pm
 import pytest
+
+import photomoments as pm
 
 CAM = pm.Camera.default()
 ORDER = 8

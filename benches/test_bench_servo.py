@@ -5,8 +5,9 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-import photomoments as pm
 import pytest
+
+import photomoments as pm
 from photomoments import sim
 from photomoments.features import feature_interaction, six_dof_features
 

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+
 from photomoments import cli
 from photomoments.experiments import EXPERIMENTS, StudyConfig, run_study
 

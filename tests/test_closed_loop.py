@@ -7,8 +7,9 @@ import math
 import warnings
 
 import numpy as np
-import photomoments as pm
 import pytest
+
+import photomoments as pm
 from photomoments import sim
 from photomoments.scenes import target_on_black
 

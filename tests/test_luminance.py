@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-import photomoments as pm
 import pytest
+
+import photomoments as pm
 from photomoments import sim
 
 CAM = pm.Camera(96, 72, 120.0, 118.0, 47.3, 36.1)

@@ -6,8 +6,9 @@ import math
 import warnings
 
 import numpy as np
-import photomoments as pm
 import pytest
+
+import photomoments as pm
 from photomoments import scenes, sim
 
 

@@ -35,8 +35,11 @@ def plot_errors(ax: Axes, tr: Trajectory, label: str = "") -> None:
     """The feature errors s - s* and ‖e‖ (log scale, dashed) against the iteration."""
     it = np.arange(len(tr.error_norms))
     if tr.errors.shape[1] > 1:
+        names = tr.feature_names if len(tr.feature_names) == tr.errors.shape[1] else ()
         for k in range(tr.errors.shape[1]):
-            ax.plot(it, tr.errors[:, k], lw=1)
+            ax.plot(it, tr.errors[:, k], lw=1, label=names[k] if names else None)
+        if names:
+            ax.legend(fontsize=7, ncol=2, loc="lower right")
         ax.set_ylabel("s - s*")
         ax2 = ax.twinx()
         ax2.semilogy(it, np.maximum(tr.error_norms, 1e-16), "k--", lw=1)

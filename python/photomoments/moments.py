@@ -49,7 +49,7 @@ class MomentEngine:
         #: Largest weight on the image border (see Weight.border_max).
         self.border_max = weight.border_max(camera, warn=False)
         if warn_border:
-            weight.warn_if_leaking(camera, stacklevel=3)
+            weight.warn_if_leaking(camera)
         self._kernel = _core.MomentKernel(
             camera.width, camera.height, camera.px, camera.py, camera.u0, camera.v0, self.order, wmap
         )

@@ -18,10 +18,13 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
+import sys
 import warnings
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from math import comb
+from types import FrameType
 
 import numpy as np
 
@@ -32,6 +35,17 @@ from .camera import Camera
 #: default camera, a = 650 leaks 5e-3 (enough to put some entries of eq. 28 off by ~50 %
 #: on a dense texture, NOTES.md) and warns; a = 2500 leaks 2e-9 and is exact to ~0.1 %.
 BORDER_LEAK_TOLERANCE = 1e-3
+
+
+def user_stacklevel() -> int:
+    """The stacklevel of the first caller outside this package, so that a warning points at
+    the user's line, however deep in the package it is raised."""
+    package = os.path.dirname(os.path.abspath(__file__))
+    frame: FrameType | None = sys._getframe(1)
+    level = 1
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package + os.sep):
+        frame, level = frame.f_back, level + 1
+    return level
 
 
 class BorderLeakWarning(UserWarning):
@@ -81,7 +95,7 @@ class Weight(ABC):
         """
         border = self._border_max(camera)
         if warn:
-            self.warn_if_leaking(camera, stacklevel=3)
+            self.warn_if_leaking(camera)
         return border
 
     def _border_max(self, camera: Camera) -> float:
@@ -89,13 +103,13 @@ class Weight(ABC):
         with np.errstate(over="ignore", under="ignore"):
             return float(np.max(np.abs(self.evaluate(bx, by))))
 
-    def warn_if_leaking(self, camera: Camera, stacklevel: int = 2) -> None:
+    def warn_if_leaking(self, camera: Camera) -> None:
         """Warn (BorderLeakWarning) if the weight leaves more than BORDER_LEAK_TOLERANCE of
         its peak on the border of `camera` and has a closed form that this breaks."""
         if self.closed_form:
             leak = self.border_leak(camera)
             if leak > BORDER_LEAK_TOLERANCE:
-                warnings.warn(self._leak_message(camera, leak), BorderLeakWarning, stacklevel=stacklevel)
+                warnings.warn(self._leak_message(camera, leak), BorderLeakWarning, stacklevel=user_stacklevel())
 
     def border_leak(self, camera: Camera) -> float:
         """border_max / peak: the fraction of the peak weight left on the image border."""

@@ -21,7 +21,8 @@ if TYPE_CHECKING:
 class Trajectory:
     """What `simulate` returns: per-iteration poses cMo (N+1, 4, 4), velocities (N, 6),
     feature errors (N, k) and their norms (N,), statuses (N,); whether it converged, the
-    number of iterations and the final pose error (m, degrees) from the desired pose."""
+    number of iterations, the final pose error (m, degrees) from the desired pose, and the
+    names of the error's entries."""
 
     poses: np.ndarray
     velocities: np.ndarray
@@ -32,6 +33,7 @@ class Trajectory:
     iterations: int = 0
     final_translation_error: float = math.nan
     final_rotation_error_deg: float = math.nan
+    feature_names: tuple[str, ...] = ()
 
     @property
     def status(self) -> Status | None:
@@ -96,4 +98,5 @@ def simulate(
         iterations=len(norms),
         final_translation_error=t_err,
         final_rotation_error_deg=r_err,
+        feature_names=tuple(servo.feature.names),
     )
