@@ -38,7 +38,7 @@ def engines():
 class NumpyVandermonde:
     """m = Yᵀ (w ∘ I) X with Vandermonde X (W x n), Y (H x n), float32: the weighting into a
     preallocated buffer, then two BLAS products, the large one first against the thin X.
-    The fastest of the variants we tried (see the README)."""
+    The fastest of the variants we tried (see docs/benchmarks.md)."""
 
     def __init__(self, camera, order, weight):
         x = (np.arange(camera.width) - camera.u0) / camera.px

@@ -1,10 +1,13 @@
 """Argument checks shared by every entry point: clear TypeError / ValueError messages that
-name the argument, before anything reaches the Rust core."""
+name the argument, before anything reaches the Rust core; and where a warning should point."""
 
 from __future__ import annotations
 
 import math
 import numbers
+import os
+import sys
+from types import FrameType
 
 from . import _core
 
@@ -58,3 +61,14 @@ def one_of(name: str, value: object, choices: tuple[object, ...]) -> None:
     """A ValueError unless `value` is one of `choices`."""
     if value not in choices:
         raise ValueError(f"unknown {name} {value!r}: choose one of {', '.join(map(str, choices))}")
+
+
+def user_stacklevel() -> int:
+    """The stacklevel of the first caller outside this package, so that a warning points at
+    the user's line, however deep in the package it is raised."""
+    package = os.path.dirname(os.path.abspath(__file__))
+    frame: FrameType | None = sys._getframe(1)
+    level = 1
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package + os.sep):
+        frame, level = frame.f_back, level + 1
+    return level

@@ -18,13 +18,10 @@ from __future__ import annotations
 
 import math
 import numbers
-import os
-import sys
 import warnings
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from math import comb
-from types import FrameType
 
 import numpy as np
 
@@ -33,19 +30,8 @@ from .camera import Camera
 
 #: Largest border weight, as a fraction of the peak weight, that does not warn. With the
 #: default camera, a = 650 leaks 5e-3 (enough to put some entries of eq. 28 off by ~50 %
-#: on a dense texture, NOTES.md) and warns; a = 2500 leaks 2e-9 and is exact to ~0.1 %.
+#: on a dense texture, docs/paper-notes.md) and warns; a = 2500 leaks 2e-9 and is exact to ~0.1 %.
 BORDER_LEAK_TOLERANCE = 1e-3
-
-
-def user_stacklevel() -> int:
-    """The stacklevel of the first caller outside this package, so that a warning points at
-    the user's line, however deep in the package it is raised."""
-    package = os.path.dirname(os.path.abspath(__file__))
-    frame: FrameType | None = sys._getframe(1)
-    level = 1
-    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package + os.sep):
-        frame, level = frame.f_back, level + 1
-    return level
 
 
 class BorderLeakWarning(UserWarning):
@@ -109,7 +95,7 @@ class Weight(ABC):
         if self.closed_form:
             leak = self.border_leak(camera)
             if leak > BORDER_LEAK_TOLERANCE:
-                warnings.warn(self._leak_message(camera, leak), BorderLeakWarning, stacklevel=user_stacklevel())
+                warnings.warn(self._leak_message(camera, leak), BorderLeakWarning, stacklevel=checks.user_stacklevel())
 
     def border_leak(self, camera: Camera) -> float:
         """border_max / peak: the fraction of the peak weight left on the image border."""
@@ -234,7 +220,7 @@ class RadialWeight(PolynomialWeight):
     """w = k exp(-a (x² + y²)²), eq. (25): the paper's weighted moments (WPM), eq. (28).
 
     The paper uses a = 650 at 640x480, px = 800; that leaves w = 0.005 on the middle of the
-    top and bottom edges (NOTES.md), enough to bias the interaction matrix where bright
+    top and bottom edges (docs/paper-notes.md), enough to bias the interaction matrix where bright
     content meets the border. `RadialWeight.vanishing_on(camera)` picks a from a target leak.
     """
 
