@@ -29,10 +29,7 @@ impl Dual {
     }
 
     fn map(self, v: f64, dv: f64) -> Dual {
-        Dual {
-            v,
-            g: self.g.map(|g| g * dv),
-        }
+        Dual { v, g: self.g.map(|g| g * dv) }
     }
 
     pub fn sqrt(self) -> Dual {

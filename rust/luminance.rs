@@ -155,10 +155,7 @@ impl Luminance {
     pub fn project<T: Pixel>(&self, img: ImageView<'_, T>) -> Result<([f64; 6], f64), Error> {
         let (w, h, b) = (self.geom.width, self.geom.height, self.border);
         if img.rows() != h || img.cols() != w {
-            return Err(Error::ShapeMismatch {
-                expected: (h, w),
-                got: (img.rows(), img.cols()),
-            });
+            return Err(Error::ShapeMismatch { expected: (h, w), got: (img.rows(), img.cols()) });
         }
         // Per row: S[p] = Σ_c x^p e Ix and T[p] = Σ_c x^p e Iy for p <= 2, e = I - I*;
         // then the moments Mx_pq, My_pq (p + q <= 2) with the row's y.
@@ -237,14 +234,7 @@ mod tests {
     #[test]
     fn rows_follow_eq11_for_a_linear_ramp() {
         // I = 3u + 2v: Ix = 3 px, Iy = 2 py exactly (the stencil is exact on polynomials).
-        let g = Geometry {
-            width: 12,
-            height: 9,
-            px: 100.0,
-            py: 80.0,
-            u0: 6.0,
-            v0: 4.0,
-        };
+        let g = Geometry { width: 12, height: 9, px: 100.0, py: 80.0, u0: 6.0, v0: 4.0 };
         let img: Vec<f64> = (0..9)
             .flat_map(|r| (0..12).map(move |c| 3.0 * c as f64 + 2.0 * r as f64))
             .collect();
@@ -295,14 +285,7 @@ mod tests {
 
     #[test]
     fn bad_input_is_an_error() {
-        let g = Geometry {
-            width: 12,
-            height: 9,
-            px: 100.0,
-            py: 80.0,
-            u0: 6.0,
-            v0: 4.0,
-        };
+        let g = Geometry { width: 12, height: 9, px: 100.0, py: 80.0, u0: 6.0, v0: 4.0 };
         let img = vec![1.0; 108];
         let v = ImageView::from_slice(&img, 9, 12).unwrap();
         assert!(Luminance::new(g, v, [0.0, 0.0, 1.0], 1).is_err());

@@ -453,14 +453,7 @@ mod tests {
         // Width 1 and 2 with u0 a quarter pixel off the half-pixel grid: folding and shifting
         // back would lose digits (3^p); narrow images are not folded.
         for (w, u0) in [(1usize, 0.25), (1, -0.25), (2, 0.75), (3, 1.25), (7, 2.75)] {
-            let g = Geometry {
-                width: w,
-                height: 3,
-                px: 2.0,
-                py: 3.0,
-                u0,
-                v0: 1.0,
-            };
+            let g = Geometry { width: w, height: 3, px: 2.0, py: 3.0, u0, v0: 1.0 };
             let img = pseudo_random(w * 3, 4);
             let e = MomentEngine::new(g, 20, None).unwrap();
             let m = e.moments(ImageView::from_slice(&img, 3, w).unwrap()).unwrap();
@@ -477,14 +470,7 @@ mod tests {
 
     #[test]
     fn symmetric_weight_rows_are_stored_once() {
-        let g = Geometry {
-            width: 16,
-            height: 9,
-            px: 10.0,
-            py: 10.0,
-            u0: 7.5,
-            v0: 4.0,
-        };
+        let g = Geometry { width: 16, height: 9, px: 10.0, py: 10.0, u0: 7.5, v0: 4.0 };
         let map: Vec<f64> = (0..9)
             .flat_map(|r| (0..16).map(move |c| 1.0 / (1.0 + ((r as f64 - 4.0).powi(2) + c as f64))))
             .collect();

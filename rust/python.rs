@@ -118,14 +118,7 @@ impl PyMomentKernel {
         order: usize,
         weight: Option<PyReadonlyArray2<'_, f64>>,
     ) -> PyResult<Self> {
-        let geom = Geometry {
-            width,
-            height,
-            px,
-            py,
-            u0,
-            v0,
-        };
+        let geom = Geometry { width, height, px, py, u0, v0 };
         let weight = match weight {
             None => None,
             Some(w) => {
@@ -142,9 +135,7 @@ impl PyMomentKernel {
             }
         };
         let engine = MomentEngine::new(geom, order, weight).map_err(value_error)?;
-        Ok(PyMomentKernel {
-            engine: Arc::new(engine),
-        })
+        Ok(PyMomentKernel { engine: Arc::new(engine) })
     }
 
     /// Moments of one 2-D image: float64 array (order+1, order+1).
@@ -227,14 +218,7 @@ impl PyLuminance {
         plane: (f64, f64, f64),
         border: usize,
     ) -> PyResult<Self> {
-        let geom = Geometry {
-            width,
-            height,
-            px,
-            py,
-            u0,
-            v0,
-        };
+        let geom = Geometry { width, height, px, py, u0, v0 };
         let plane = [plane.0, plane.1, plane.2];
         let inner = with_image!(desired, "desired image", |a| luminance_new(geom, a, plane, border))?;
         Ok(PyLuminance { inner })
