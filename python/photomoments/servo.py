@@ -204,11 +204,10 @@ class Servo:
         Lr = L[:, self._cols]
         if not (math.isfinite(norm) and np.isfinite(Lr).all()):
             return Step(np.zeros(6), e, norm, Status.NON_FINITE, cur.s)
-        return self._finish(self._solve(Lr, e), e, norm, cur.s)
+        return self._finish(self._solve(Lr, e, norm), e, norm, cur.s)
 
-    def _solve(self, Lr: np.ndarray, e: np.ndarray) -> np.ndarray | Status:
-        """-λ L̂⁺ e (Gauss-Newton) or the Levenberg-Marquardt step, or a status."""
-        norm = float(np.linalg.norm(e))
+    def _solve(self, Lr: np.ndarray, e: np.ndarray, norm: float) -> np.ndarray | Status:
+        """-λ(‖e‖) L̂⁺ e (Gauss-Newton) or the Levenberg-Marquardt step, or a status."""
         if self.mu:
             return self._solve_normal(Lr.T @ Lr, Lr.T @ e, norm, sliced=True)
         if Lr.shape[0] != Lr.shape[1]:
