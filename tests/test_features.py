@@ -23,8 +23,11 @@ def blob_moments(seed=0, order=4):
     return pm.MomentEngine(cam, order, pm.UniformWeight(), warn_border=False).moments(img)
 
 
-@pytest.mark.parametrize("fn", [scara_features, six_dof_features])
-def test_jacobian_matches_finite_differences(fn):
+# rtol: the worst relative error of the central difference (step 1e-6 relative), measured on
+# the AVX-512, AVX2 and scalar kernels' moments: 2.2e-10 (SCARA), 5.1e-7 (six-dof, whose ratio
+# invariants are ~2700 and cancel). The 29 structural zeros are zero on both sides.
+@pytest.mark.parametrize("fn,rtol", [(scara_features, 2e-9), (six_dof_features, 3e-6)])
+def test_jacobian_matches_finite_differences(fn, rtol):
     m = blob_moments()
     f = fn(m, m00_star=0.9 * m[0, 0], z_star=1.2)
     assert f.ds_dm.shape == (len(f.s), len(FEATURE_MOMENTS))
@@ -34,13 +37,14 @@ def test_jacobian_matches_finite_differences(fn):
         mp[p, q] += h
         mm[p, q] -= h
         fd = (fn(mp, 0.9 * m[0, 0], 1.2).s - fn(mm, 0.9 * m[0, 0], 1.2).s) / (2 * h)
-        np.testing.assert_allclose(
-            f.ds_dm[:, k], fd, rtol=1e-5, atol=1e-7 * np.abs(f.ds_dm).max(), err_msg=f"d s / d m{p}{q}"
-        )
+        np.testing.assert_allclose(f.ds_dm[:, k], fd, rtol=rtol, atol=0, err_msg=f"d s / d m{p}{q}")
 
 
-@pytest.mark.parametrize("six_dof", [False, True])
-def test_rust_features_equal_the_python_reference(six_dof):
+# Measured over the 3 seeds and the AVX-512, AVX2 and scalar kernels' moments: SCARA s equal
+# to the last bit, ds/dm 2.0e-16 relative; six-dof s 2.5e-14, ds/dm 1.6e-12 (the ratio invariants
+# cancel). Structural zeros of ds/dm are zero on both sides, hence atol = 0.
+@pytest.mark.parametrize("six_dof,rtol_s,rtol_jac", [(False, 1e-15, 1.5e-15), (True, 2e-13, 1e-11)])
+def test_rust_features_equal_the_python_reference(six_dof, rtol_s, rtol_jac):
     from reference import features_reference
 
     for seed in range(3):
@@ -48,8 +52,8 @@ def test_rust_features_equal_the_python_reference(six_dof):
         fn = six_dof_features if six_dof else scara_features
         f = fn(m, 0.8 * m[0, 0], 1.7)
         s, jac = features_reference(m, six_dof, 0.8 * m[0, 0], 1.7)
-        np.testing.assert_allclose(f.s, s, rtol=1e-12, atol=1e-15)
-        np.testing.assert_allclose(f.ds_dm, jac, rtol=1e-10, atol=1e-12 * np.abs(jac).max())
+        np.testing.assert_allclose(f.s, s, rtol=rtol_s, atol=0)
+        np.testing.assert_allclose(f.ds_dm, jac, rtol=rtol_jac, atol=0)
 
 
 def test_values_follow_definitions():
@@ -59,7 +63,8 @@ def test_values_follow_definitions():
     mu20 = m[2, 0] - m[0, 0] * xg**2
     mu02 = m[0, 2] - m[0, 0] * yg**2
     mu11 = m[1, 1] - m[0, 0] * xg * yg
-    np.testing.assert_allclose(f.s, [2 * xg, 2 * yg, 2.0, 0.5 * math.atan2(2 * mu11, mu20 - mu02)], rtol=1e-12)
+    # measured: x_n, y_n, a_n equal to the last bit (a_n = 2 sqrt(1)), α 1.1e-16
+    np.testing.assert_allclose(f.s, [2 * xg, 2 * yg, 2.0, 0.5 * math.atan2(2 * mu11, mu20 - mu02)], rtol=1e-15)
 
 
 def _L_s(fn, m, plane, weight, m00_star, z_star):
@@ -75,7 +80,8 @@ def test_scara_structure_eq35():
     f = scara_features(m, m[0, 0], z)
     xn, yn = f.s[0], f.s[1]
     want = np.array([[-1, 0, 0, yn], [0, -1, 0, -xn], [0, 0, -1, 0], [0, 0, 0, -1]])
-    np.testing.assert_allclose(L[:, [0, 1, 2, 5]], want, atol=1e-9)
+    # measured 1.5e-15 (AVX2 kernel, OpenBLAS Haswell), 9.3e-16 (AVX-512), 8.9e-16 (scalar)
+    np.testing.assert_allclose(L[:, [0, 1, 2, 5]], want, atol=1e-14)
 
 
 def test_six_dof_structure_eq45():
@@ -86,11 +92,16 @@ def test_six_dof_structure_eq45():
     L = _L_s(six_dof_features, m, (0, 0, 1 / z), pm.UniformWeight(), m[0, 0], z)
     f = six_dof_features(m, m[0, 0], z)
     xn, yn = f.s[0], f.s[1]
-    np.testing.assert_allclose(L[:3, :3], -np.eye(3), atol=1e-9)
-    np.testing.assert_allclose(L[3:, :3], 0, atol=1e-9 * np.abs(L[3:]).max())
-    np.testing.assert_allclose(L[:, 5], [yn, -xn, 0, 0, 0, -1], atol=1e-9 * np.abs(L[3:5]).max())
+    # Measured on the AVX-512, AVX2 and scalar kernels (and OpenBLAS's SkylakeX, Haswell and
+    # Nehalem kernels for the products): -I3 with its diagonal exact and 8e-18 off it, but the
+    # same entries in test_scara_structure_eq35 come out 1-2 ulp off, so 2 ulp of 1 is allowed;
+    # the zero block 2.6e-11 of max |L[3:]| = 264 (the ratio invariants cancel); ωz 2.7e-12.
+    np.testing.assert_allclose(L[:3, :3], -np.eye(3), atol=4.5e-16)
+    np.testing.assert_allclose(L[3:, :3], 0, atol=2e-10 * np.abs(L[3:]).max())
+    np.testing.assert_allclose(L[:, 5], [yn, -xn, 0, 0, 0, -1], atol=2e-11 * np.abs(L[3:5]).max())
     E = L[3:5, 3:5]
-    assert abs(np.linalg.det(E)) > 1e-6 * np.abs(E).max() ** 2, "r_P1, r_P2 must control ωx, ωy"
+    # measured |det E| = 0.27 max|E|^2
+    assert abs(np.linalg.det(E)) > 0.05 * np.abs(E).max() ** 2, "r_P1, r_P2 must control ωx, ωy"
     assert np.linalg.matrix_rank(L) == 6
 
 
@@ -101,16 +112,26 @@ def test_wpm_breaks_the_sparsity_but_keeps_wz_column():
     m = pm.MomentEngine(cam, 8, w).moments(img)
     Lw = _L_s(six_dof_features, m, (0, 0, 1.0), w, m[0, 0], 1.0)
     Lu = _L_s(six_dof_features, m, (0, 0, 1.0), pm.UniformWeight(), m[0, 0], 1.0)
-    np.testing.assert_allclose(Lw[:, 5], Lu[:, 5], rtol=1e-12, atol=1e-15)
-    assert np.abs(Lw[3:, :3]).max() > 1e-3  # no longer zero
+    # Bit for bit: the same ds/dm times ωz columns that are equal bit for bit (see
+    # test_interaction.py::test_radial_weight_leaves_wz_column_unchanged); measured equal.
+    np.testing.assert_array_equal(Lw[:, 5], Lu[:, 5])
+    # no longer zero: measured 2822 (the largest entry of those rows; 2.6e-9 with the UWPM)
+    assert np.abs(Lw[3:, :3]).max() > 500
 
 
 @pytest.mark.parametrize(
-    "e,want",
-    [(0.1, 0.1), (math.pi / 2, math.pi / 2), (-math.pi / 2, math.pi / 2), (math.pi - 0.1, -0.1), (-math.pi + 0.2, 0.2), (3 * math.pi + 0.3, 0.3)],
+    "e,want,tol",
+    [  # tol: ~7x the error measured (plain IEEE arithmetic, the same on every CPU)
+        (0.1, 0.1, 6e-16),  # measured 8.3e-17
+        (math.pi / 2, math.pi / 2, 0.0),  # exact: the boundary case returns math.pi / 2 itself
+        (-math.pi / 2, math.pi / 2, 0.0),  # exact, likewise
+        (math.pi - 0.1, -0.1, 2.5e-15),  # measured 3.6e-16
+        (-math.pi + 0.2, 0.2, 1.2e-15),  # measured 1.7e-16
+        (3 * math.pi + 0.3, 0.3, 5e-15),  # measured 7.2e-16
+    ],
 )
-def test_wrap_alpha(e, want):
-    assert wrap_alpha(e) == pytest.approx(want, abs=1e-12)
+def test_wrap_alpha(e, want, tol):
+    assert abs(wrap_alpha(e) - want) <= tol
     assert -math.pi / 2 < wrap_alpha(e) <= math.pi / 2
 
 

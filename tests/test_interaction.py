@@ -22,7 +22,7 @@ def moments_of_random_image(order, weight, seed=0):
 planes = st.tuples(st.floats(-2, 2), st.floats(-2, 2), st.floats(0.1, 5))
 
 
-def assert_rows_close(L, ref, tol=1e-12):
+def assert_rows_close(L, ref, tol):
     assert L.shape == ref.shape
     scale = np.maximum(np.abs(ref).max(axis=1, keepdims=True), 1e-300)
     err = np.abs(L - ref) / scale
@@ -34,7 +34,9 @@ def assert_rows_close(L, ref, tol=1e-12):
 def test_uniform_is_eq23(order, plane, seed):
     m = moments_of_random_image(order + 1, pm.UniformWeight(), seed)
     L = pm.interaction_matrix(m, order, plane, pm.UniformWeight())
-    assert_rows_close(L, L_uniform(m, order, *plane))
+    # measured: worst 5.3e-16 of the row's largest entry over 16000 examples (3 x 2000 with
+    # moments from the AVX-512, AVX2 and scalar kernels, then 10000 more)
+    assert_rows_close(L, L_uniform(m, order, *plane), tol=4e-15)
 
 
 @settings(max_examples=40, deadline=None)
@@ -43,6 +45,8 @@ def test_radial_is_eq28(order, plane, a, seed):
     w = pm.RadialWeight(a=a)
     m = moments_of_random_image(order + 5, w, seed)
     L = pm.interaction_matrix(m, order, plane, w)
+    # measured: worst 3.3e-12 over 16000 examples (as above); larger than eq. (23)'s
+    # because the 4a L_w terms (a up to 5000) cancel against each other and against eq. (23)
     assert_rows_close(L, L_radial(m, order, *plane, a), tol=1e-11)
 
 
@@ -61,7 +65,8 @@ def test_radial_weight_leaves_wz_column_unchanged():
     Lw = pm.interaction_matrix(m, 3, (0.1, -0.2, 0.9), w)
     Lu = pm.interaction_matrix(m, 3, (0.1, -0.2, 0.9), pm.UniformWeight())
     np.testing.assert_array_equal(Lw[:, 5], Lu[:, 5])
-    assert np.abs(Lw[:, :5] - Lu[:, :5]).max() > 1e-3  # the other columns do change
+    # the other columns do change: measured 0.098 (and >= 87 % of each row's largest entry)
+    assert np.abs(Lw[:, :5] - Lu[:, :5]).max() > 0.02
     # Any rotation-symmetric polynomial weight too.
     wp = pm.PolynomialWeight.radial([30.0, 400.0, 1000.0])
     mp = moments_of_random_image(10, wp)
@@ -88,8 +93,10 @@ def test_polynomial_weight_equals_radial_for_same_polynomial():
     wr = pm.RadialWeight(a=a)
     wp = pm.PolynomialWeight.radial([0.0, a])
     m = moments_of_random_image(8, wr)
-    np.testing.assert_allclose(
-        pm.interaction_matrix(m, 3, (0, 0, 1), wp), pm.interaction_matrix(m, 3, (0, 0, 1), wr), rtol=1e-14, atol=1e-300
+    # Bit for bit: both weights hand the core the same terms, 800 x^4 + 1600 x^2 y^2 + 800 y^4
+    # (the zero r^2 terms are dropped), so the same sums are formed (measured: equal).
+    np.testing.assert_array_equal(
+        pm.interaction_matrix(m, 3, (0, 0, 1), wp), pm.interaction_matrix(m, 3, (0, 0, 1), wr)
     )
 
 
@@ -114,7 +121,8 @@ def test_general_polynomial_matches_its_own_transcription():
         ]
         for p, q in indices(3)
     ])
-    assert_rows_close(pm.interaction_matrix(m, 3, (A, B, C), w), ref)
+    # measured 1.8e-14, with the moments of every kernel
+    assert_rows_close(pm.interaction_matrix(m, 3, (A, B, C), w), ref, tol=1.5e-13)
 
 
 @pytest.mark.parametrize(

@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, example, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 import photomoments as pm
@@ -41,7 +41,7 @@ def make_weight(kind, cam, rng):
     return pm.WeightMap(w), w
 
 
-def check_against_reference(engine, image, wref, tol=1e-10):
+def check_against_reference(engine, image, wref, tol):
     cam = engine.camera
     x, y = pixel_grid(cam.width, cam.height, cam.px, cam.py, cam.u0, cam.v0)
     m = engine.moments(image)
@@ -53,7 +53,9 @@ def check_against_reference(engine, image, wref, tol=1e-10):
                 assert m[p, q] == 0.0
                 continue
             ref, scale = moment(image, x, y, wref, p, q, cam.pixel_area)
-            assert abs(m[p, q] - ref) <= tol * max(scale, 1e-300), (
+            # tol is relative to the sum of the terms' magnitudes; the floor, 1e-310, is float64's
+            # underflow (terms below 2.2e-308 keep few digits), not a rounding tolerance.
+            assert abs(m[p, q] - ref) <= max(tol * scale, 1e-310), (
                 f"m[{p},{q}] = {m[p, q]!r}, NumPy {ref!r} (scale {scale:g}), {cam.width}x{cam.height} "
                 f"order {engine.order} dtype {image.dtype} weight {engine.weight!r}"
             )
@@ -68,6 +70,10 @@ def cameras(draw):
     aspect = draw(st.floats(0.8, 1.25))
     u0 = draw(st.floats(-0.2, 1.2)) * width
     v0 = draw(st.floats(-0.2, 1.2)) * height
+    # Not a hair off 0 (hypothesis likes v0 = 1e-38): x^p or y^q of the first column or row
+    # would underflow into the subnormals, where float64 keeps few digits, and neither side could
+    # be compared to any tolerance (y^8 = 1e-320 gave 7e-6 relative, under the old 1e-10 too).
+    assume(not (0 < abs(u0) < 1e-9 or 0 < abs(v0) < 1e-9))
     return pm.Camera(width, height, f, f * aspect, u0, v0)
 
 
@@ -84,18 +90,36 @@ def cameras(draw):
 @example(cam=pm.Camera.default(), order=8, dtype=np.uint8, kind="radial", seed=3)
 def test_moments_match_numpy(cam, order, dtype, kind, seed):
     rng = np.random.default_rng(seed)
-    weight, wref = make_weight(kind, cam, rng)
+    with np.errstate(over="ignore"):
+        weight, wref = make_weight(kind, cam, rng)
+    # With f = 100 and u0 = 1.2 width, x reaches -8 and the polynomial weight's 1.5 x^3 term
+    # can make w = 0.7 exp(-P) overflow (the engine then refuses the weight) or w I overflow
+    # the sums: errors tested in test_weights_camera.py and test_bad_input.py, not here.
+    assume(np.all(np.isfinite(wref)) and np.abs(wref).max() < 1e200)
     engine = pm.MomentEngine(cam, order, weight, warn_border=False)
-    check_against_reference(engine, random_image(rng, cam.shape, dtype), wref)
+    # Measured: worst 1.14e-13 of the scale over 9000 examples (2000 each with the AVX-512,
+    # AVX2 and scalar kernels, then 3000 more); most are <= 1e-15. The tail is the reference's,
+    # not the kernel's: its radial weight rounds the exponent a (x^2 + y^2)^2 in another order
+    # than the library's, and exp turns that ulp into a relative error of ~z eps (the two weight
+    # maps differ by up to 1.14e-13 themselves), z up to 745 before w underflows.
+    check_against_reference(engine, random_image(rng, cam.shape, dtype), wref, tol=1e-12)
 
 
-@pytest.mark.parametrize("dtype,kind", [(np.uint8, "radial"), (np.float32, "uniform"), (np.uint16, "polynomial"), (np.float64, "map")])
-def test_full_hd_every_dtype(dtype, kind):
+@pytest.mark.parametrize(
+    "dtype,kind,tol",
+    [  # tol: 5-8x the worst relative error (of the scale) measured with the AVX-512, AVX2 and scalar kernels
+        pytest.param(np.uint8, "radial", 3e-15, id="uint8-radial"),  # measured 4.3e-16
+        pytest.param(np.float32, "uniform", 2e-15, id="float32-uniform"),  # measured 2.5e-16
+        pytest.param(np.uint16, "polynomial", 1.5e-15, id="uint16-polynomial"),  # measured 2.8e-16
+        pytest.param(np.float64, "map", 1.5e-15, id="float64-map"),  # measured 1.8e-16
+    ],
+)
+def test_full_hd_every_dtype(dtype, kind, tol):
     cam = pm.Camera(1920, 1080, 2400.0, 2400.0, 959.5, 539.5)
     rng = np.random.default_rng(11)
     weight, wref = make_weight(kind, cam, rng)
     engine = pm.MomentEngine(cam, 12 if kind == "radial" else 6, weight, warn_border=False)
-    check_against_reference(engine, random_image(rng, cam.shape, dtype), wref)
+    check_against_reference(engine, random_image(rng, cam.shape, dtype), wref, tol)
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
@@ -114,7 +138,9 @@ def test_strided_views_equal_their_copies(dtype):
     for name, view in views.items():
         assert view.shape == cam.shape, name
         copy = np.ascontiguousarray(view)
-        np.testing.assert_allclose(engine.moments(view), engine.moments(copy), rtol=1e-14, atol=0, err_msg=name)
+        # Bit for bit (measured so on every kernel): a strided row is loaded one pixel at a time
+        # instead of by blocks of 8, but into the same f64 values, w I, and sums b(+ξ) ± b(-ξ).
+        np.testing.assert_array_equal(engine.moments(view), engine.moments(copy), err_msg=name)
 
 
 def test_batch_equals_one_by_one_and_accepts_views():
@@ -141,15 +167,21 @@ def test_known_closed_form_of_constant_image():
     cam = pm.Camera(201, 101, 100.0, 100.0, 100.0, 50.0)
     with pytest.warns(pm.BorderLeakWarning):  # a uniform weight on a full image: expected
         m = pm.MomentEngine(cam, 2).moments(np.full(cam.shape, 2.0))
-    assert m[0, 0] == pytest.approx(2.0 * 201 * 101 / 100.0**2, rel=1e-14)
-    assert abs(m[1, 0]) < 1e-14 and abs(m[0, 1]) < 1e-14
+    # Exact: a sum of integers (40602), then one product with dA (measured also equal to
+    # 40602 / 10^4 to the last bit).
+    assert m[0, 0] == 2.0 * 201 * 101 * cam.pixel_area
+    # Exactly 0: the kernel folds the columns about u0 = 100, and b(+ξ) - b(-ξ) = 2 - 2.
+    assert m[1, 0] == 0.0
+    # The rows are not folded: Σ y_r S_r rounds. Measured 3.0e-16 (the same on every kernel).
+    assert abs(m[0, 1]) < 2e-15
     # Σ x² over a symmetric grid: 2 Σ_{k=1}^{100} (k/100)², times rows and dA.
     sx2 = 2 * sum((k / 100.0) ** 2 for k in range(1, 101))
-    assert m[2, 0] == pytest.approx(2.0 * sx2 * 101 / 100.0**2, rel=1e-13)
+    assert m[2, 0] == pytest.approx(2.0 * sx2 * 101 / 100.0**2, rel=2e-15)  # measured 2.2e-16 (1 ulp)
 
 
 def test_4k_relative_error_against_exact_sum():
-    """Relative error <= 1e-12 against an exactly rounded sum (math.fsum) on 3840x2160."""
+    """Against an exactly rounded sum (math.fsum) on 3840x2160: error <= 1.5e-16 of the sum of
+    the magnitudes of the terms, and <= 2 ulp of the moment where it does not cancel."""
     cam = pm.Camera(3840, 2160, 4800.0, 4800.0, 1919.5, 1079.5)
     rng = np.random.default_rng(2024)
     # A smooth ramp plus noise: a positive image whose odd moments do not cancel to ~0.
@@ -162,9 +194,11 @@ def test_4k_relative_error_against_exact_sum():
             terms = (x**p * y**q * w * img.astype(np.float64)).ravel()
             exact = math.fsum(terms) * cam.pixel_area
             scale = math.fsum(np.abs(terms)) * cam.pixel_area
-            assert abs(m[p, q] - exact) <= 1e-12 * scale, (weight, p, q, m[p, q], exact)
-            if abs(exact) > 1e-3 * scale:  # not a near-cancelling moment
-                assert abs(m[p, q] - exact) <= 1e-12 * abs(exact), (weight, p, q, m[p, q], exact)
+            # measured: worst 2.0e-17 of the scale (AVX2; 1.8e-17 scalar, 1.4e-17 AVX-512)
+            assert abs(m[p, q] - exact) <= 1.5e-16 * scale, (weight, p, q, m[p, q], exact)
+            if abs(exact) > 1e-3 * scale:  # not a near-cancelling moment: 10 of the 14
+                # measured: correctly rounded (error 0) for all 10, on every kernel
+                assert abs(m[p, q] - exact) <= 4.5e-16 * abs(exact), (weight, p, q, m[p, q], exact)
 
 
 def test_weight_map_moments_and_border():
@@ -174,7 +208,8 @@ def test_weight_map_moments_and_border():
     engine = pm.MomentEngine(cam, 3, pm.WeightMap(w))
     img = np.random.default_rng(0).random(cam.shape)
     m = engine.moments(img)
-    assert m[0, 0] == pytest.approx(img[5:25, 5:35].sum() * cam.pixel_area, rel=1e-13)
+    # measured 0 (AVX-512) and 2.2e-16 (AVX2, scalar kernels), also against math.fsum
+    assert m[0, 0] == pytest.approx(img[5:25, 5:35].sum() * cam.pixel_area, rel=2e-15)
     assert pm.WeightMap(w).border_max(cam) == 0.0
 
 

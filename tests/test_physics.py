@@ -6,11 +6,13 @@ finite difference of the moments of images rendered after small camera motions:
 
     L_fd[:, j] = (m(c'Mo(+h e_j)) - m(c'Mo(-h e_j))) / (2 h),   c'Mo = inv(expSE3(xi h)) @ cMo
 
-within 2 % of the row's largest entry. Images are rendered by point sampling an analytic,
-smooth texture f(X_o, Y_o) defined on the object plane z_o = 0 (no image interpolation), so the
-only differences between the two sides are (i) the Riemann sum over pixels, (ii) the
-finite-difference truncation error and (iii) whatever the closed form neglects (the contour
-integral of Green's theorem when w I does not vanish on the image border).
+within a tolerance per test, about 5x the worst row error measured with the right formula
+(1.1e-4 to 2.2e-4 of the row's largest entry: the central difference's truncation error).
+Images are rendered by point sampling an analytic, smooth texture f(X_o, Y_o) defined on the
+object plane z_o = 0 (no image interpolation), so the only differences between the two sides
+are (i) the Riemann sum over pixels, (ii) the finite-difference truncation error and (iii)
+whatever the closed form neglects (the contour integral of Green's theorem when w I does not
+vanish on the image border).
 
 Conventions are ViSP's: x right, y down, z forward; v = (vx, vy, vz, wx, wy, wz) in the camera
 frame; cMo is the object frame expressed in the camera frame; 1/Z = A x + B y + C.
@@ -32,16 +34,19 @@ import photomoments as pm
 
 CAM = pm.Camera.default()
 ORDER = 3  # rows checked: every moment with p + q <= 3
-TOL = 0.02  # max_j |L_analytic - L_fd| <= TOL * max_j |L_fd|, row by row
+# Row check: max_j |L_analytic - L_fd| <= tol * max_j |L_fd|, row by row, with one tol per test
+# (TOL_UWPM here, the others in WEIGHTED): about 5x the worst row error measured. The errors do
+# not depend on the SIMD kernel (the same to 3 digits with the AVX-512, AVX2 and scalar ones).
+TOL_UWPM = 5e-4  # eq. (23), PATCH at POSE_PATCH: measured 1.11e-4 (row m30)
 
 # Finite-difference step (metres for vx, vy, vz; radians for wx, wy, wz). At Z ~ 1 m and
 # px = 800, h = 1e-3 moves the image by ~0.8 px. Truncation error of the central difference is
 # ~ (h / l)^2 / 6 relative, l >= 3 cm being the smallest texture scale (and the weight's
-# fall-off is no steeper): ~1e-4, 200x below the 2 % tolerance. Rounding: the moments are
-# float64 sums of 3e5 terms, relative error ~1e-13, divided by 2h: ~1e-10. Measured: the worst
-# row error falls exactly as h^2 (1.1 % at h = 1e-2, 0.011 % at 1e-3, 1e-4 % at 1e-4) down to
-# h ~ 1e-6, where rounding and the Riemann sum take over; 1e-2 (8 px) would come close to the
-# tolerance, 1e-3 leaves a wide margin on both sides.
+# fall-off is no steeper): ~1e-4, which is what the row checks measure (1.1e-4 to 2.2e-4) and
+# what sets their tolerances (~5x that). Rounding: the moments are float64 sums of 3e5 terms,
+# relative error ~1e-13, divided by 2h: ~1e-10. Measured: the worst row error falls exactly as
+# h^2 (1.1 % at h = 1e-2, 0.011 % at 1e-3, 1e-4 % at 1e-4) down to h ~ 1e-6, where rounding and
+# the Riemann sum take over; 1e-2 (8 px) would be far outside the tolerances.
 H = 1e-3
 
 COLUMNS = ("vx", "vy", "vz", "wx", "wy", "wz")
@@ -178,9 +183,9 @@ def row_errors(La, Lfd):
     return np.max(np.abs(La - Lfd), axis=1) / np.max(np.abs(Lfd), axis=1)
 
 
-def report(La, Lfd, title):
+def report(La, Lfd, title, tol):
     rel = row_errors(La, Lfd)
-    lines = [f"{title}: worst row m{ROWS[int(np.argmax(rel))]} at {100 * rel.max():.3g} % (tol {100 * TOL:g} %)"]
+    lines = [f"{title}: worst row m{ROWS[int(np.argmax(rel))]} at {100 * rel.max():.3g} % (tol {100 * tol:g} %)"]
     for k in np.argsort(rel)[::-1][:3]:
         j = int(np.argmax(np.abs(La[k] - Lfd[k])))
         lines.append(
@@ -248,8 +253,9 @@ def test_exp_se3_matches_power_series():
             E = E + term
         for _ in range(8):
             E = E @ E
-        np.testing.assert_allclose(exp_se3(xi), E, atol=1e-12)
-    np.testing.assert_allclose(exp_se3(np.zeros(6)), np.eye(4))
+        # measured 2.2e-14 (2.4e-14 with OpenBLAS's Nehalem kernels): the 8 squarings' rounding
+        np.testing.assert_allclose(exp_se3(xi), E, rtol=0, atol=2e-13)
+    np.testing.assert_array_equal(exp_se3(np.zeros(6)), np.eye(4))  # exact: W = 0, R = V = I
 
 
 def test_motion_convention_is_visps_point_interaction_matrix():
@@ -271,7 +277,7 @@ def test_motion_convention_is_visps_point_interaction_matrix():
             e = np.zeros(6)
             e[j] = 1.0
             Lfd[:, j] = (proj(moved(cMo, e, H))[0] - proj(moved(cMo, e, -H))[0]) / (2 * H)
-        np.testing.assert_allclose(Lfd, Lx, atol=1e-6)
+        np.testing.assert_allclose(Lfd, Lx, rtol=0, atol=1e-6)  # measured 3.4e-7: truncation, ~h^2
 
 
 def test_plane_parameters_match_back_projected_depth():
@@ -279,12 +285,15 @@ def test_plane_parameters_match_back_projected_depth():
     for cMo in (POSE_PATCH, POSE_FULL):
         A, B, C = plane_params(cMo)
         Z, Xo, Yo = back_project(cMo, x, y)
-        np.testing.assert_allclose(1.0 / Z, A * x + B * y + C, rtol=1e-12)
+        # measured (with numpy's AVX-512 and baseline loops, OpenBLAS's SkylakeX, Haswell and
+        # Nehalem kernels): 2.8e-16 relative; x 2.8e-16, y 2.8e-16 absolute; Z 3.6e-16 relative
+        np.testing.assert_allclose(1.0 / Z, A * x + B * y + C, rtol=2.5e-15, atol=0)
         # the back-projected points lie on the plane and re-project onto their pixels
         P = cMo @ np.stack([Xo, Yo, np.zeros_like(Xo), np.ones_like(Xo)]).reshape(4, -1)
-        np.testing.assert_allclose(P[0] / P[2], x.ravel(), atol=1e-12)
-        np.testing.assert_allclose(P[1] / P[2], y.ravel(), atol=1e-12)
-        np.testing.assert_allclose(P[2], Z.ravel(), rtol=1e-12)
+        np.testing.assert_allclose(P[0] / P[2], x.ravel(), rtol=0, atol=2.5e-15)
+        np.testing.assert_allclose(P[1] / P[2], y.ravel(), rtol=0, atol=2.5e-15)
+        np.testing.assert_allclose(P[2], Z.ravel(), rtol=3e-15, atol=0)
+        # measured |A| = 0.34, 0.28 and |B| = 0.27, 0.20 for the two poses
         assert abs(A) > 0.1 and abs(B) > 0.1, f"the pose must be tilted, got A={A:.3g} B={B:.3g}"
 
 
@@ -296,20 +305,24 @@ def test_rendered_constant_patch_has_the_exact_area():
     img = render(pose(0, 0, 0, [tx, ty, Z]), tex)
     m = engine_for(pm.UniformWeight(), 1).moments(img)
     area = math.pi * sigma**2 * math.sqrt(math.pi) / 2 / Z**2
-    assert m[0, 0] == pytest.approx(area, rel=1e-9)
-    assert m[1, 0] / m[0, 0] == pytest.approx(tx / Z, rel=1e-9)
-    assert m[0, 1] / m[0, 0] == pytest.approx(ty / Z, rel=1e-9)
+    # The Riemann sum of a smooth patch that vanishes well inside the view is exact but for
+    # rounding. Measured on every kernel: 4.4e-16, 1.1e-16 (0 with AVX-512) and 2.2e-16.
+    assert m[0, 0] == pytest.approx(area, rel=4e-15)
+    assert m[1, 0] / m[0, 0] == pytest.approx(tx / Z, rel=1e-15)
+    assert m[0, 1] / m[0, 0] == pytest.approx(ty / Z, rel=2e-15)
 
 
 def test_scenes_are_as_intended(patch_stack, full_stack):
     # the patch fades to black well inside the view in every perturbed image
     ring = np.concatenate([patch_stack[:, 0], patch_stack[:, -1], patch_stack[:, :, 0], patch_stack[:, :, -1]], axis=1)
-    assert ring.max() < 1e-9 * patch_stack.max(), f"patch reaches the border: {ring.max():.3g}"
-    # the full texture is bright on the border, where it enters and leaves the view
+    # measured 3.4e-13 of the peak
+    assert ring.max() < 2e-12 * patch_stack.max(), f"patch reaches the border: {ring.max():.3g}"
+    # the full texture is bright on the border, where it enters and leaves the view (measured
+    # >= 0.316 on the four edges)
     assert full_stack[0, 0].min() > 0.25 and full_stack[0, -1].min() > 0.25
     assert full_stack[0, :, 0].min() > 0.25 and full_stack[0, :, -1].min() > 0.25
-    # and it moves: the perturbed images differ from the central one
-    assert np.all(np.abs(full_stack[1:] - full_stack[0]).max(axis=(1, 2)) > 1e-4)
+    # and it moves: the perturbed images differ from the central one (measured >= 7.8e-3)
+    assert np.all(np.abs(full_stack[1:] - full_stack[0]).max(axis=(1, 2)) > 1e-3)
 
 
 # --------------------------------------------------------------------------- the physics
@@ -319,29 +332,35 @@ def test_uwpm_matches_finite_differences(patch_stack):
     """Eq. (23), uniform weight, textured patch on a black surround, tilted plane."""
     La, Lfd = analytic_and_fd(pm.UniformWeight(), patch_stack, POSE_PATCH, ORDER + 1)
     rel = row_errors(La, Lfd)
-    assert rel.max() <= TOL, report(La, Lfd, "UWPM, eq. (23)")
+    assert rel.max() <= TOL_UWPM, report(La, Lfd, "UWPM, eq. (23)", TOL_UWPM)
 
 
+# name: (weight, tolerance of its row check on FULL at POSE_FULL, ~5x the worst row error measured)
 WEIGHTED = {
-    "radial a=2500 (eq. 28)": pm.RadialWeight(a=2500.0),
-    "polynomial x^4, y^4": pm.PolynomialWeight({(4, 0): 1500.0, (0, 4): 4500.0}),
-    "polynomial radial r^2, r^4": pm.PolynomialWeight.radial([20.0, 2000.0]),
+    "radial a=2500 (eq. 28)": (pm.RadialWeight(a=2500.0), 6e-4),  # measured 1.24e-4
+    "polynomial x^4, y^4": (pm.PolynomialWeight({(4, 0): 1500.0, (0, 4): 4500.0}), 1e-3),  # measured 2.15e-4
+    "polynomial radial r^2, r^4": (pm.PolynomialWeight.radial([20.0, 2000.0]), 6e-4),  # measured 1.20e-4
     # not symmetric: odd and mixed terms exercise every i, j of the general closed form
-    "polynomial general": pm.PolynomialWeight(
-        {(4, 0): 1500.0, (0, 4): 4500.0, (2, 2): 800.0, (3, 0): 60.0, (1, 1): 15.0, (0, 1): -3.0, (1, 0): 4.0}
+    "polynomial general": (
+        pm.PolynomialWeight(
+            {(4, 0): 1500.0, (0, 4): 4500.0, (2, 2): 800.0, (3, 0): 60.0, (1, 1): 15.0, (0, 1): -3.0, (1, 0): 4.0}
+        ),
+        8e-4,  # measured 1.61e-4
     ),
 }
+TOL_A2500 = WEIGHTED["radial a=2500 (eq. 28)"][1]
 
 
 @pytest.mark.parametrize("name", list(WEIGHTED))
 def test_weighted_moments_match_finite_differences(name, full_stack):
     """Weights vanishing on the border, dense texture crossing the border, tilted plane."""
-    weight = WEIGHTED[name]
+    weight, tol = WEIGHTED[name]
     leak = weight.border_leak(CAM)
-    assert leak < 1e-6, f"{weight!r} leaks {leak:.2g} of its peak on the border"
+    # measured 2.2e-9, 2.7e-16, 2.0e-8 and 3.4e-15 for the four weights
+    assert leak < 1e-7, f"{weight!r} leaks {leak:.2g} of its peak on the border"
     La, Lfd = analytic_and_fd(weight, full_stack, POSE_FULL, ORDER + 5)
     rel = row_errors(La, Lfd)
-    assert rel.max() <= TOL, report(La, Lfd, name)
+    assert rel.max() <= tol, report(La, Lfd, name, tol)
 
 
 # --------------------------------------------------------------------------- sensitivity
@@ -349,14 +368,16 @@ def test_weighted_moments_match_finite_differences(name, full_stack):
 
 def test_check_fails_with_the_wrong_weight_formula(full_stack):
     """The check can fail: eq. (23) (uniform) applied to radially weighted moments is far off."""
-    weight = pm.RadialWeight(a=2500.0)
+    weight, tol = WEIGHTED["radial a=2500 (eq. 28)"]
     engine = engine_for(weight, ORDER + 5)
     m, Lfd = fd_interaction(engine, full_stack)
     La_wrong = pm.interaction_matrix(m, ORDER, plane_params(POSE_FULL), pm.UniformWeight())
     rel = row_errors(La_wrong, Lfd)
-    assert rel.max() > 10 * TOL, report(La_wrong, Lfd, "uniform formula on radial moments")
-    # and the ωz column, which the radial weight leaves unchanged, still agrees
-    assert np.max(np.abs(La_wrong[:, 5] - Lfd[:, 5])) <= TOL * np.max(np.abs(Lfd), axis=1).max()
+    # measured 32.7 (every row >= 1.08), against 1.24e-4 with eq. (28): 5e4 x its tolerance
+    assert rel.max() > 1e4 * tol, report(La_wrong, Lfd, "uniform formula on radial moments", tol)
+    # and the ωz column, which the radial weight leaves unchanged, still agrees: measured 1.2e-9
+    # of the largest entry (the same as eq. (28)'s, whose ωz column it is)
+    assert np.max(np.abs(La_wrong[:, 5] - Lfd[:, 5])) <= 6e-9 * np.max(np.abs(Lfd), axis=1).max()
 
 
 def test_check_fails_with_a_fronto_parallel_plane(patch_stack):
@@ -367,7 +388,8 @@ def test_check_fails_with_a_fronto_parallel_plane(patch_stack):
     m, Lfd = fd_interaction(engine, patch_stack)
     La_flat = pm.interaction_matrix(m, ORDER, (0.0, 0.0, C), pm.UniformWeight())
     rel = row_errors(La_flat, Lfd)
-    assert rel.max() > 2 * TOL, report(La_flat, Lfd, "plane (0, 0, C) for a tilted plane")
+    # measured 0.186, against 1.11e-4 with the tilted plane (test_uwpm_matches_finite_differences)
+    assert rel.max() > 100 * TOL_UWPM, report(La_flat, Lfd, "plane (0, 0, C) for a tilted plane", TOL_UWPM)
 
 
 def test_check_fails_for_uwpm_when_content_crosses_the_border(full_stack):
@@ -377,7 +399,8 @@ def test_check_fails_for_uwpm_when_content_crosses_the_border(full_stack):
     m, Lfd = fd_interaction(engine, full_stack)
     La = pm.interaction_matrix(m, ORDER, plane_params(POSE_FULL), pm.UniformWeight())
     rel = row_errors(La, Lfd)
-    assert rel.min() > 10 * TOL, report(La, Lfd, "UWPM on a texture crossing the border")
+    # measured: the best row 2.13, the worst 19.9, against 1.11e-4 on the patch
+    assert rel.min() > 1000 * TOL_UWPM, report(La, Lfd, "UWPM on a texture crossing the border", TOL_UWPM)
 
 
 # --------------------------------------------------------------------------- known limitation
@@ -413,27 +436,31 @@ def test_known_limitation_border_leak_of_a650(full_stack):
     a = 650 leaves w = 0.0056 on the middle of the bottom edge (0.0052 on the top one) of the
     default camera. Eq. (28) drops the contour integral of Green's theorem, so on a texture
     that crosses the border some entries are off, the vy and ωx entries of L[m01] among them.
-    This test documents it; making it pass within 2 % is not a goal (use a = 2500).
+    This test documents it; making it pass the row check is not a goal (use a = 2500).
 
     Measured here (texture FULL, POSE_FULL): L[m01] vy off by 3.1 %, ωx by 3.3 % (every other
     entry of that row < 0.02 %), worst row m03 at 14 %. NOTES.md says "about 50 %" for vy and
     ωx of L[m01]: that is not reproduced. The size depends on the brightness along the top and
     bottom edges relative to the texture's gradients: the bundled texture (scenes.dense_texture,
     rendered analytically) gives 2.7 % / 3.0 % fronto-parallel at Z = 1 m and 14 % / 13 %
-    at POSE_FULL. So the test asserts what holds robustly: those two entries exceed the 2 %
-    tolerance and are > 100x worse than with a = 2500; the a = 650 matrix fails the row check;
-    and eq. (15) with true gradient moments (no contour integral dropped) agrees with the finite
-    differences, so the error is the closed form's, not the finite differences'.
+    at POSE_FULL. So the test asserts what holds robustly: those two entries are off by more
+    than 10x the a = 2500 row tolerance (10 x 6e-4 = 0.6 %) and > 3000x more than with
+    a = 2500 (measured 1.2e4x and 3.5e4x: 2.6e-6 and 9.4e-7 there); the a = 650 matrix fails
+    the row check by more than 50x that tolerance (measured 0.139, 230x); and eq. (15) with
+    true gradient moments (no contour integral dropped) agrees with the finite differences to
+    3e-4 (measured 6.1e-5), so the error is the closed form's, not the finite differences'.
     """
     weight = pm.RadialWeight(a=650.0)
     # the bottom row of pixel centres is at y = 239/800 = 0.29875: w = exp(-650 y^4) = 0.0056
-    assert weight.border_leak(CAM) == pytest.approx(math.exp(-650 * (239 / 800) ** 4), rel=1e-9)
+    # measured 6.7e-16 relative (8.9e-16 with numpy's non-AVX-512 exp)
+    assert weight.border_leak(CAM) == pytest.approx(math.exp(-650 * (239 / 800) ** 4), rel=5e-15)
     with pytest.warns(pm.BorderLeakWarning):
         engine = pm.MomentEngine(CAM, ORDER + 5, weight)
     m, Lfd = fd_interaction(engine, full_stack)
     La = pm.interaction_matrix(m, ORDER, plane_params(POSE_FULL), weight)
     rel = row_errors(La, Lfd)
-    assert rel.max() > 5 * TOL, report(La, Lfd, "a = 650 was expected to fail the row check")
+    # measured 0.139 (row m03), against 1.24e-4 with a = 2500 on the same images
+    assert rel.max() > 50 * TOL_A2500, report(La, Lfd, "a = 650 was expected to fail the row check", TOL_A2500)
 
     La2500, Lfd2500 = analytic_and_fd(pm.RadialWeight(a=2500.0), full_stack, POSE_FULL, ORDER + 5)
     k = ROWS.index((0, 1))
@@ -441,7 +468,8 @@ def test_known_limitation_border_leak_of_a650(full_stack):
         j = COLUMNS.index(name)
         err = abs(La[k, j] - Lfd[k, j]) / abs(Lfd[k, j])
         err2500 = abs(La2500[k, j] - Lfd2500[k, j]) / abs(Lfd2500[k, j])
-        assert err > TOL and err > 100 * err2500, (
+        # measured: vy 3.08e-2 vs 2.6e-6 with a = 2500, ωx 3.33e-2 vs 9.4e-7
+        assert err > 10 * TOL_A2500 and err > 3000 * err2500, (
             f"L[m01] {name}: analytic {La[k, j]:.6g} vs finite difference {Lfd[k, j]:.6g} "
             f"({100 * err:.3g} %, {100 * err2500:.2g} % with a = 2500): the border leak of "
             f"a = 650 was expected to matter"
@@ -449,5 +477,5 @@ def test_known_limitation_border_leak_of_a650(full_stack):
 
     I, Lgrad = gradient_moment_row_matrix(POSE_FULL, FULL, weight)
     np.testing.assert_array_equal(I, full_stack[0])
-    rel_grad = row_errors(Lgrad, Lfd)
-    assert rel_grad.max() <= TOL, report(Lgrad, Lfd, "eq. (15) with gradient moments, a = 650")
+    rel_grad = row_errors(Lgrad, Lfd)  # measured 6.1e-5 (the finite differences' truncation)
+    assert rel_grad.max() <= 3e-4, report(Lgrad, Lfd, "eq. (15) with gradient moments, a = 650", 3e-4)

@@ -15,7 +15,8 @@ def test_default_camera_is_the_papers():
     cam = pm.Camera.default()
     assert (cam.width, cam.height, cam.px, cam.py, cam.u0, cam.v0) == (640, 480, 800, 800, 320, 240)
     x0, x1, y0, y1 = cam.extent()
-    assert (x0, y0) == (-0.4, -0.3) and x1 == pytest.approx(0.4, abs=2e-3) and y1 == pytest.approx(0.3, abs=2e-3)
+    # The pixel centres: x1 = (639 - 320) / 800, y1 = (479 - 240) / 800, exactly (one rounding each).
+    assert (x0, x1, y0, y1) == (-0.4, 319 / 800, -0.3, 239 / 800)
     assert cam.shape == (480, 640) and cam.pixel_area == 1 / 640000
 
 
@@ -24,7 +25,8 @@ def test_pixel_normalized_round_trip():
     u = np.array([0.0, 10.5, 99.0])
     v = np.array([0.0, 70.0, 79.0])
     x, y = cam.pixel_to_normalized(u, v)
-    np.testing.assert_allclose(cam.normalized_to_pixel(x, y), (u, v), rtol=0, atol=1e-12)
+    # measured 0 on these points, 5.3e-15 worst over 1e5 random (u, v) in the image; 1 ulp of 99 is 1.4e-14
+    np.testing.assert_allclose(cam.normalized_to_pixel(x, y), (u, v), rtol=0, atol=1.5e-14)
     assert cam.pixel_to_normalized(49.5, 40.25) == (0.0, 0.0)
     gx, gy = cam.grid()
     assert gx.shape == cam.shape and gx[0, 0] == x[0] and gy[-1, 0] == y[-1]
@@ -75,17 +77,24 @@ def test_weight_validation(make, exc):
 
 def test_radial_border_leak_matches_notes():
     """NOTES.md: a = 650 leaves w = 0.005 at the middle of the top/bottom edges and 6e-8 at
-    the middle of the left/right edges; 21 % of the pixels above 0.5, 55 % above 0.01."""
+    the middle of the left/right edges; 21 % of the pixels above 0.5, 55 % above 0.01.
+    Asserted here as the exact values those figures round."""
     cam = pm.Camera.default()
     w = pm.RadialWeight(a=650)
-    assert w.evaluate(0.0, -0.3) == pytest.approx(0.0052, abs=1e-4)
-    assert w.evaluate(-0.4, 0.0) == pytest.approx(6e-8, rel=0.1)
+    # exp(-650 r^4) at the top-middle pixel centre (y = -0.3) and at x = -0.4: 0.0051694, 5.934e-8.
+    # Measured equal to the last bit (the same exponent, rounded once in another order).
+    assert w.evaluate(0.0, -0.3) == pytest.approx(math.exp(-650 * 0.3**4), rel=1e-15)
+    assert w.evaluate(-0.4, 0.0) == pytest.approx(math.exp(-650 * 0.4**4), rel=1e-15)
     with pytest.warns(pm.BorderLeakWarning, match="border"):
         border = w.border_max(cam)
-    assert border == pytest.approx(math.exp(-650 * (239 / 800) ** 4), rel=1e-12)  # bottom row, x = 0
-    assert w.coverage(cam, 0.5) == pytest.approx(0.21, abs=0.01)
-    assert w.coverage(cam, 0.01) == pytest.approx(0.55, abs=0.01)
-    assert pm.RadialWeight(a=2500).border_leak(cam) < 1e-8
+    # bottom row, x = 0: w = 0.0056; measured 6.7e-16 relative (the exponent -5.2 carries ~1 ulp)
+    assert border == pytest.approx(math.exp(-650 * (239 / 800) ** 4), rel=5e-15)
+    # Coverage is a pixel count over 640 x 480 = 307200: exactly 65681 above 0.5 (21.38 %) and
+    # 169209 above 0.01 (55.08 %). The pixel nearest each threshold is 1.7e-4 (0.5) and 5.3e-4
+    # (0.01) away from it, relatively: no rounding of exp can move a pixel across.
+    assert w.coverage(cam, 0.5) == 65681 / 307200
+    assert w.coverage(cam, 0.01) == 169209 / 307200
+    assert pm.RadialWeight(a=2500).border_leak(cam) < 1e-8  # measured 2.24e-9 = exp(-2500 (239/800)^4)
 
 
 def test_engine_warns_for_leaky_weights_only():
@@ -105,7 +114,9 @@ def test_vanishing_on_gives_the_requested_leak():
     cam = pm.Camera.default()
     for leak in (1e-3, 1e-6, 1e-12):
         w = pm.RadialWeight.vanishing_on(cam, leak)
-        assert w.border_leak(cam) == pytest.approx(leak, rel=1e-9)
+        # measured 2.2e-16, 4.4e-16, 1.1e-15 relative (the exponent ln(leak), up to -27.6, is
+        # rounded to a few ulps)
+        assert w.border_leak(cam) == pytest.approx(leak, rel=1e-14)
     with pytest.raises(ValueError):
         pm.RadialWeight.vanishing_on(cam, 2.0)
 
@@ -115,7 +126,8 @@ def test_polynomial_radial_expansion():
     assert w.terms == {(2, 0): 2.0, (0, 2): 2.0, (4, 0): 3.0, (2, 2): 6.0, (0, 4): 3.0}
     x, y = 0.3, -0.2
     r2 = x * x + y * y
-    assert w.evaluate(x, y) == pytest.approx(1.5 * math.exp(-(2 * r2 + 3 * r2 * r2)), rel=1e-14)
+    # measured equal to the last bit; the exponent, 0.28, is summed in another order (<= 1 ulp)
+    assert w.evaluate(x, y) == pytest.approx(1.5 * math.exp(-(2 * r2 + 3 * r2 * r2)), rel=1e-15)
 
 
 def test_weight_that_overflows_on_camera_is_an_error():
