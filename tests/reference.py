@@ -42,14 +42,16 @@ def L_uniform(m, order, A, B, C):
     """Eq. (23), one row per (p, q) in `indices(order)`."""
     rows = []
     for p, q in indices(order):
-        rows.append([
-            -A * (p + 1) * _m(m, p, q) - B * p * _m(m, p - 1, q + 1) - C * p * _m(m, p - 1, q),
-            -A * q * _m(m, p + 1, q - 1) - B * (q + 1) * _m(m, p, q) - C * q * _m(m, p, q - 1),
-            A * (p + q + 3) * _m(m, p + 1, q) + B * (p + q + 3) * _m(m, p, q + 1) + C * (p + q + 2) * _m(m, p, q),
-            q * _m(m, p, q - 1) + (p + q + 3) * _m(m, p, q + 1),
-            -p * _m(m, p - 1, q) - (p + q + 3) * _m(m, p + 1, q),
-            p * _m(m, p - 1, q + 1) - q * _m(m, p + 1, q - 1),
-        ])
+        rows.append(
+            [
+                -A * (p + 1) * _m(m, p, q) - B * p * _m(m, p - 1, q + 1) - C * p * _m(m, p - 1, q),
+                -A * q * _m(m, p + 1, q - 1) - B * (q + 1) * _m(m, p, q) - C * q * _m(m, p, q - 1),
+                A * (p + q + 3) * _m(m, p + 1, q) + B * (p + q + 3) * _m(m, p, q + 1) + C * (p + q + 2) * _m(m, p, q),
+                q * _m(m, p, q - 1) + (p + q + 3) * _m(m, p, q + 1),
+                -p * _m(m, p - 1, q) - (p + q + 3) * _m(m, p + 1, q),
+                p * _m(m, p - 1, q + 1) - q * _m(m, p + 1, q - 1),
+            ]
+        )
     return np.array(rows)
 
 
@@ -57,13 +59,17 @@ def L_radial(m, order, A, B, C, a):
     """Eq. (28) = eq. (23) + 4a L_w, transcribed line by line from the paper."""
     L = L_uniform(m, order, A, B, C)
     for k, (p, q) in enumerate(indices(order)):
-        M = lambda i, j: _m(m, p + i, q + j)  # noqa: E731
+        M = lambda i, j, p=p, q=q: _m(m, p + i, q + j)  # noqa: E731
         L[k, 0] += 4 * a * (A * (M(4, 0) + M(2, 2)) + B * (M(3, 1) + M(1, 3)) + C * (M(3, 0) + M(1, 2)))
         L[k, 1] += 4 * a * (A * (M(3, 1) + M(1, 3)) + B * (M(0, 4) + M(2, 2)) + C * (M(0, 3) + M(2, 1)))
-        L[k, 2] -= 4 * a * (
-            A * (M(5, 0) + 2 * M(3, 2) + M(1, 4))
-            + B * (M(4, 1) + 2 * M(2, 3) + M(0, 5))
-            + C * (M(4, 0) + 2 * M(2, 2) + M(0, 4))
+        L[k, 2] -= (
+            4
+            * a
+            * (
+                A * (M(5, 0) + 2 * M(3, 2) + M(1, 4))
+                + B * (M(4, 1) + 2 * M(2, 3) + M(0, 5))
+                + C * (M(4, 0) + 2 * M(2, 2) + M(0, 4))
+            )
         )
         L[k, 3] -= 4 * a * (M(4, 1) + 2 * M(2, 3) + M(0, 3) + M(2, 1) + M(0, 5))
         L[k, 4] += 4 * a * (M(3, 0) + M(1, 2) + M(5, 0) + 2 * M(3, 2) + M(1, 4))
@@ -86,14 +92,14 @@ def moment_indices(order):
 class Dual:
     """A value with its gradient with respect to the moments in FEATURE_MOMENTS."""
 
-    __slots__ = ("v", "g")
+    __slots__ = ("g", "v")
 
     def __init__(self, v: float, g: np.ndarray):
         self.v = v
         self.g = g
 
     @staticmethod
-    def const(v: float) -> "Dual":
+    def const(v: float) -> Dual:
         return Dual(float(v), np.zeros(_N))
 
     def __add__(self, o):
@@ -129,18 +135,18 @@ class Dual:
     def __rtruediv__(self, o):
         return Dual(o / self.v, -o * self.g / (self.v * self.v))
 
-    def sqrt(self) -> "Dual":
+    def sqrt(self) -> Dual:
         r = math.sqrt(self.v)
         return Dual(r, self.g / (2.0 * r))
 
-    def cos(self) -> "Dual":
+    def cos(self) -> Dual:
         return Dual(math.cos(self.v), -math.sin(self.v) * self.g)
 
-    def sin(self) -> "Dual":
+    def sin(self) -> Dual:
         return Dual(math.sin(self.v), math.cos(self.v) * self.g)
 
     @staticmethod
-    def atan2(y: "Dual", x: "Dual") -> "Dual":
+    def atan2(y: Dual, x: Dual) -> Dual:
         d = x.v * x.v + y.v * y.v
         return Dual(math.atan2(y.v, x.v), (x.v * y.g - y.v * x.g) / d)
 
@@ -161,12 +167,12 @@ def centred_moments(d, order=3):
     for p, q in moment_indices(order):
         acc = Dual.const(0.0)
         for k in range(p + 1):
-            for l in range(q + 1):
-                c = math.comb(p, k) * math.comb(q, l)
-                term = d[k, l] * c
+            for j in range(q + 1):
+                c = math.comb(p, k) * math.comb(q, j)
+                term = d[k, j] * c
                 for _ in range(p - k):
                     term = term * (-1.0) * xg
-                for _ in range(q - l):
+                for _ in range(q - j):
                     term = term * (-1.0) * yg
                 acc = acc + term
         mu[p, q] = acc
@@ -179,11 +185,11 @@ def shifted_moments(mu, xsh, ysh):
     for p, q in ((3, 0), (2, 1), (1, 2), (0, 3)):
         acc = Dual.const(0.0)
         for k in range(p + 1):
-            for l in range(q + 1):
-                term = mu[p - k, q - l] * (math.comb(p, k) * math.comb(q, l))
+            for j in range(q + 1):
+                term = mu[p - k, q - j] * (math.comb(p, k) * math.comb(q, j))
                 for _ in range(k):
                     term = term * xsh
-                for _ in range(l):
+                for _ in range(j):
                     term = term * ysh
                 acc = acc + term
         out[p, q] = acc
@@ -195,8 +201,6 @@ def ratio_invariant(t):
     phi1 = 3 * t[3, 0] * t[1, 2] + t[3, 0] * t[3, 0] + 3 * t[0, 3] * t[2, 1] + t[0, 3] * t[0, 3]
     phi2 = -1.0 * t[3, 0] * t[1, 2] + t[2, 1] * t[2, 1] - t[0, 3] * t[2, 1] + t[1, 2] * t[1, 2]
     return phi1 / phi2
-
-
 
 
 def features_reference(m, six_dof, m00_star, z_star):
@@ -211,6 +215,9 @@ def features_reference(m, six_dof, m00_star, z_star):
     fs = [xn, yn, an, alpha]
     if six_dof:
         radius = d[0, 0].sqrt()
-        rs = [ratio_invariant(shifted_moments(mu, radius * th.cos(), radius * th.sin())) for th in (alpha, alpha + math.pi / 2)]
+        rs = [
+            ratio_invariant(shifted_moments(mu, radius * th.cos(), radius * th.sin()))
+            for th in (alpha, alpha + math.pi / 2)
+        ]
         fs = [xn, yn, an, rs[0], rs[1], alpha]
     return np.array([f.v for f in fs]), np.array([f.g for f in fs])

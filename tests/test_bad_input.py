@@ -98,9 +98,9 @@ def test_native_kernel_rejects_bad_input_without_crashing():
         k.moments(np.ones((0, 8)))
     with pytest.raises(ValueError, match="positive"):
         pm._core.MomentKernel(8, 0, 10.0, 10.0, 4.0, 3.0, 2)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="px must be finite"):
         pm._core.MomentKernel(8, 6, 0.0, 10.0, 4.0, 3.0, 2)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="order must be at most"):
         pm._core.MomentKernel(8, 6, 10.0, 10.0, 4.0, 3.0, 999)
     with pytest.raises(ValueError, match="weight map"):
         pm._core.MomentKernel(8, 6, 10.0, 10.0, 4.0, 3.0, 2, np.ones((5, 8)))

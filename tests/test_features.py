@@ -18,7 +18,11 @@ def blob_moments(seed=0, order=4):
     rng = np.random.default_rng(seed)
     c, s = math.cos(0.4), math.sin(0.4)
     xr, yr = c * (x - 0.03) + s * (y + 0.02), -s * (x - 0.03) + c * (y + 0.02)
-    img = 200 * np.exp(-((xr / 0.12) ** 2 + (yr / 0.07) ** 2) ** 2) * (1 + 0.3 * np.sin(40 * x + 3 * rng.random()) * np.cos(25 * y))
+    img = (
+        200
+        * np.exp(-(((xr / 0.12) ** 2 + (yr / 0.07) ** 2) ** 2))
+        * (1 + 0.3 * np.sin(40 * x + 3 * rng.random()) * np.cos(25 * y))
+    )
     img += 80 * np.exp(-(((x + 0.06) / 0.03) ** 2 + ((y - 0.05) / 0.04) ** 2))  # breaks the symmetry
     return pm.MomentEngine(cam, order, pm.UniformWeight(), warn_border=False).moments(img)
 

@@ -9,7 +9,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import photomoments as pm
-
 from reference import L_radial, L_uniform, indices
 
 
@@ -56,7 +55,10 @@ def test_rows_follow_moment_indices():
     for order in range(10):
         assert pm.moment_indices(order) == indices(order)
         m = moments_of_random_image(order + 1, pm.UniformWeight())
-        assert pm.interaction_matrix(m, order, (0, 0, 1), pm.UniformWeight()).shape == ((order + 1) * (order + 2) // 2, 6)
+        assert pm.interaction_matrix(m, order, (0, 0, 1), pm.UniformWeight()).shape == (
+            (order + 1) * (order + 2) // 2,
+            6,
+        )
 
 
 def test_radial_weight_leaves_wz_column_unchanged():
@@ -110,24 +112,36 @@ def test_general_polynomial_matches_its_own_transcription():
     M = lambda p, q: m[p, q] if p >= 0 and q >= 0 else 0.0  # noqa: E731
     mx = lambda p, q: -p * M(p - 1, q) + 2 * b * M(p + 1, q)  # noqa: E731
     my = lambda p, q: -q * M(p, q - 1) + 4 * c * M(p, q + 3)  # noqa: E731
-    ref = np.array([
+    ref = np.array(
         [
-            A * mx(p + 1, q) + B * mx(p, q + 1) + C * mx(p, q),
-            A * my(p + 1, q) + B * my(p, q + 1) + C * my(p, q),
-            -A * mx(p + 2, q) - B * mx(p + 1, q + 1) - C * mx(p + 1, q) - A * my(p + 1, q + 1) - B * my(p, q + 2) - C * my(p, q + 1),
-            -mx(p + 1, q + 1) - my(p, q) - my(p, q + 2),
-            mx(p, q) + mx(p + 2, q) + my(p + 1, q + 1),
-            -mx(p, q + 1) + my(p + 1, q),
+            [
+                A * mx(p + 1, q) + B * mx(p, q + 1) + C * mx(p, q),
+                A * my(p + 1, q) + B * my(p, q + 1) + C * my(p, q),
+                -A * mx(p + 2, q)
+                - B * mx(p + 1, q + 1)
+                - C * mx(p + 1, q)
+                - A * my(p + 1, q + 1)
+                - B * my(p, q + 2)
+                - C * my(p, q + 1),
+                -mx(p + 1, q + 1) - my(p, q) - my(p, q + 2),
+                mx(p, q) + mx(p + 2, q) + my(p + 1, q + 1),
+                -mx(p, q + 1) + my(p + 1, q),
+            ]
+            for p, q in indices(3)
         ]
-        for p, q in indices(3)
-    ])
+    )
     # measured 1.8e-14, with the moments of every kernel
     assert_rows_close(pm.interaction_matrix(m, 3, (A, B, C), w), ref, tol=1.5e-13)
 
 
 @pytest.mark.parametrize(
     "weight,have,order,needed",
-    [(pm.UniformWeight(), 3, 3, 4), (pm.RadialWeight(), 7, 3, 8), (pm.RadialWeight(), 8, 4, 9), (pm.PolynomialWeight({(2, 0): 1.0}), 4, 3, 6)],
+    [
+        (pm.UniformWeight(), 3, 3, 4),
+        (pm.RadialWeight(), 7, 3, 8),
+        (pm.RadialWeight(), 8, 4, 9),
+        (pm.PolynomialWeight({(2, 0): 1.0}), 4, 3, 6),
+    ],
 )
 def test_missing_orders_name_the_order_needed(weight, have, order, needed):
     m = moments_of_random_image(have, weight)

@@ -11,7 +11,6 @@ from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 import photomoments as pm
-
 from reference import moment, pixel_grid, polynomial_weight, radial_weight
 
 DTYPES = [np.uint8, np.uint16, np.float32, np.float64]
@@ -35,7 +34,12 @@ def make_weight(kind, cam, rng):
         a, k = float(rng.uniform(0, 3000)), float(rng.uniform(0.5, 2))
         return pm.RadialWeight(a=a, k=k), radial_weight(x, y, a, k)
     if kind == "polynomial":
-        terms = {(2, 0): float(rng.uniform(0, 5)), (1, 1): float(rng.uniform(-3, 3)), (0, 4): float(rng.uniform(0, 900)), (3, 0): 1.5}
+        terms = {
+            (2, 0): float(rng.uniform(0, 5)),
+            (1, 1): float(rng.uniform(-3, 3)),
+            (0, 4): float(rng.uniform(0, 900)),
+            (3, 0): 1.5,
+        }
         return pm.PolynomialWeight(terms, k=0.7), polynomial_weight(x, y, terms, 0.7)
     w = rng.random(cam.shape)
     return pm.WeightMap(w), w

@@ -141,7 +141,7 @@ class Texture:
 
     def __call__(self, X, Y):
         f = np.full(X.shape, self.c0)
-        for cx, cy, k, a in zip(self.cx, self.cy, self.k, self.amp):
+        for cx, cy, k, a in zip(self.cx, self.cy, self.k, self.amp, strict=True):
             f += a * np.exp(-k * ((X - cx) ** 2 + (Y - cy) ** 2))
         if self.window_radius is not None:
             f *= np.exp(-(((X * X + Y * Y) / self.window_radius**2) ** 2))
@@ -263,15 +263,18 @@ def test_motion_convention_is_visps_point_interaction_matrix():
     classic L_x = [[-1/Z, 0, x/Z, xy, -(1+x²), y], [0, -1/Z, y/Z, 1+y², -xy, -x]]."""
     oP = np.array([0.07, -0.05, 0.0, 1.0])
     for cMo in (POSE_PATCH, POSE_FULL):
+
         def proj(M):
             c = M @ oP
             return np.array([c[0] / c[2], c[1] / c[2]]), c[2]
 
         (x, y), Z = proj(cMo)
-        Lx = np.array([
-            [-1 / Z, 0, x / Z, x * y, -(1 + x * x), y],
-            [0, -1 / Z, y / Z, 1 + y * y, -x * y, -x],
-        ])
+        Lx = np.array(
+            [
+                [-1 / Z, 0, x / Z, x * y, -(1 + x * x), y],
+                [0, -1 / Z, y / Z, 1 + y * y, -x * y, -x],
+            ]
+        )
         Lfd = np.empty((2, 6))
         for j in range(6):
             e = np.zeros(6)
@@ -383,7 +386,7 @@ def test_check_fails_with_the_wrong_weight_formula(full_stack):
 def test_check_fails_with_a_fronto_parallel_plane(patch_stack):
     """The check sees the tilt: dropping A and B (a fronto-parallel plane at the same depth
     of the principal ray) breaks some translational entries."""
-    A, B, C = plane_params(POSE_PATCH)
+    _, _, C = plane_params(POSE_PATCH)
     engine = engine_for(pm.UniformWeight(), ORDER + 1)
     m, Lfd = fd_interaction(engine, patch_stack)
     La_flat = pm.interaction_matrix(m, ORDER, (0.0, 0.0, C), pm.UniformWeight())
@@ -414,7 +417,7 @@ def gradient_moment_row_matrix(cMo, texture, weight, delta=1e-5):
     1/Z = A x + B y + C. No contour integral is dropped: it holds whatever w is on the border."""
     x, y = _GRID
     _, Xo, Yo = back_project(cMo, x, y)
-    I = texture(Xo, Yo)
+    img = texture(Xo, Yo)
     Ix = (texture(*back_project(cMo, x + delta, y)[1:]) - texture(*back_project(cMo, x - delta, y)[1:])) / (2 * delta)
     Iy = (texture(*back_project(cMo, x, y + delta)[1:]) - texture(*back_project(cMo, x, y - delta)[1:])) / (2 * delta)
     A, B, C = plane_params(cMo)
@@ -428,19 +431,19 @@ def gradient_moment_row_matrix(cMo, texture, weight, delta=1e-5):
         xw = x**p * y**q * w * CAM.pixel_area
         for j in range(6):
             L[k, j] = -np.sum(xw * (Ix * Lx[j] + Iy * Ly[j]))
-    return I, L
+    return img, L
 
 
 def test_known_limitation_border_leak_of_a650(full_stack):
-    """KNOWN LIMITATION (NOTES.md, "The border assumption and the choice of a"): the paper's
-    a = 650 leaves w = 0.0056 on the middle of the bottom edge (0.0052 on the top one) of the
+    """KNOWN LIMITATION (docs/paper-notes.md, "The border assumption, and the choice of `a`"):
+    the paper's a = 650 leaves w = 0.0056 on the middle of the bottom edge (0.0052 on the top one) of the
     default camera. Eq. (28) drops the contour integral of Green's theorem, so on a texture
     that crosses the border some entries are off, the vy and ωx entries of L[m01] among them.
     This test documents it; making it pass the row check is not a goal (use a = 2500).
 
     Measured here (texture FULL, POSE_FULL): L[m01] vy off by 3.1 %, ωx by 3.3 % (every other
-    entry of that row < 0.02 %), worst row m03 at 14 %. NOTES.md says "about 50 %" for vy and
-    ωx of L[m01]: that is not reproduced. The size depends on the brightness along the top and
+    entry of that row < 0.02 %), worst row m03 at 14 %. Another texture was reported to give
+    "about 50 %" for vy and ωx of L[m01]: that is not reproduced. The size depends on the brightness along the top and
     bottom edges relative to the texture's gradients: the bundled texture (scenes.dense_texture,
     rendered analytically) gives 2.7 % / 3.0 % fronto-parallel at Z = 1 m and 14 % / 13 %
     at POSE_FULL. So the test asserts what holds robustly: those two entries are off by more
@@ -475,7 +478,7 @@ def test_known_limitation_border_leak_of_a650(full_stack):
             f"a = 650 was expected to matter"
         )
 
-    I, Lgrad = gradient_moment_row_matrix(POSE_FULL, FULL, weight)
-    np.testing.assert_array_equal(I, full_stack[0])
+    img, Lgrad = gradient_moment_row_matrix(POSE_FULL, FULL, weight)
+    np.testing.assert_array_equal(img, full_stack[0])
     rel_grad = row_errors(Lgrad, Lfd)  # measured 6.1e-5 (the finite differences' truncation)
     assert rel_grad.max() <= 3e-4, report(Lgrad, Lfd, "eq. (15) with gradient moments, a = 650", 3e-4)

@@ -30,7 +30,7 @@ def test_pixel_normalized_round_trip():
     assert cam.pixel_to_normalized(49.5, 40.25) == (0.0, 0.0)
     gx, gy = cam.grid()
     assert gx.shape == cam.shape and gx[0, 0] == x[0] and gy[-1, 0] == y[-1]
-    bx, by = cam.border()
+    bx, _ = cam.border()
     assert len(bx) == 2 * (100 + 80)
 
 
@@ -76,7 +76,7 @@ def test_weight_validation(make, exc):
 
 
 def test_radial_border_leak_matches_notes():
-    """NOTES.md: a = 650 leaves w = 0.005 at the middle of the top/bottom edges and 6e-8 at
+    """docs/paper-notes.md: a = 650 leaves w = 0.005 at the middle of the top/bottom edges and 6e-8 at
     the middle of the left/right edges; 21 % of the pixels above 0.5, 55 % above 0.01.
     Asserted here as the exact values those figures round."""
     cam = pm.Camera.default()
@@ -117,7 +117,7 @@ def test_vanishing_on_gives_the_requested_leak():
         # measured 2.2e-16, 4.4e-16, 1.1e-15 relative (the exponent ln(leak), up to -27.6, is
         # rounded to a few ulps)
         assert w.border_leak(cam) == pytest.approx(leak, rel=1e-14)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"leak must be in \(0, 1\)"):
         pm.RadialWeight.vanishing_on(cam, 2.0)
 
 
