@@ -9,6 +9,8 @@
 //!   `w = K exp(-P(x, y))` with a polynomial `P` (uniform: `P = 0`; radial: `P = a (x²+y²)²`).
 //! * [`features`] builds the visual features of eqs. (33) and (44) with exact Jacobians
 //!   (forward-mode dual numbers).
+//! * [`render`] is the camera simulator's renderer: textured planes and quads in float64,
+//!   with a trilinear mip-map that follows each pixel's footprint.
 //! * `python` (feature `python`) is the pyo3 binding, built by maturin into `photomoments._core`.
 //!
 //! Nothing here panics on user input: every entry point validates and returns [`Error`].
@@ -20,9 +22,12 @@ pub mod interaction;
 pub mod kernel;
 pub mod luminance;
 pub mod moments;
+pub mod render;
 
 #[cfg(feature = "python")]
 mod python;
+#[cfg(feature = "python")]
+mod python_render;
 
 pub use error::Error;
 pub use features::{features, FeatureSet, Features};
@@ -30,3 +35,4 @@ pub use image::{ImageView, Pixel};
 pub use interaction::{interaction_matrix, moment_indices, required_order, GradientTerm};
 pub use luminance::Luminance;
 pub use moments::{Geometry, MomentEngine, MAX_ORDER};
+pub use render::{render_plane, render_quads, Edge, MipTexture, Quad, RenderOptions};

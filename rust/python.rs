@@ -337,5 +337,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(required_order, m)?)?;
     m.add_function(wrap_pyfunction!(simd_level, m)?)?;
     m.add("MAX_ORDER", crate::moments::MAX_ORDER)?;
+    crate::python_render::register(m)?;
     Ok(())
 }

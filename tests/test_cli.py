@@ -50,8 +50,8 @@ def test_iv_a_reproduces_the_paper(tmp_path):
 
     s = run_experiment("iv-a", tmp_path, figures=False)
     uwpm, lum = s["runs"]
-    assert uwpm["converged"] and uwpm["iterations"] == 243
-    assert uwpm["final_translation_error_m"] < 5e-7 and uwpm["final_rotation_error_deg"] < 7e-5  # 5.5e-8 m, 7.0e-6 deg
+    assert uwpm["converged"] and uwpm["iterations"] == 234
+    assert uwpm["final_translation_error_m"] < 2.5e-8 and uwpm["final_rotation_error_deg"] < 9e-7  # 2.5e-9 m, 9.1e-8 deg
     assert not lum["converged"] and lum["status"] == "ok" and lum["iterations"] == 300
     assert lum["final_translation_error_m"] == pytest.approx(0.752, rel=1e-3)
     assert lum["final_rotation_error_deg"] == pytest.approx(29.4, rel=1e-3)
@@ -66,12 +66,22 @@ def test_v_a_reproduces_the_paper(tmp_path):
     s = run_experiment("v-a", tmp_path, figures=False)
     runs = {r["method"]: r for r in s["runs"]}
     wpm, uwpm, lum = runs["WPM"], runs["UWPM"], runs["luminance"]
-    assert wpm["converged"] and wpm["iterations"] == 197
-    assert wpm["final_translation_error_m"] < 2e-9 and wpm["final_rotation_error_deg"] < 5e-5  # 1.7e-10 m, 4.7e-6 deg
+    assert wpm["converged"] and wpm["iterations"] == 141
+    assert wpm["final_translation_error_m"] < 4e-10 and wpm["final_rotation_error_deg"] < 2.5e-8  # 4.0e-11 m, 2.3e-9 deg
     assert uwpm["status"] == "left-scene" and uwpm["iterations"] == 163
     assert lum["status"] == "ok" and lum["iterations"] == 200 and not lum["converged"]
     assert lum["final_translation_error_m"] == pytest.approx(3.97e-3, rel=1e-2)
     assert lum["final_ssd"] == pytest.approx(0.744, rel=1e-2)
+
+
+def test_the_opencv_renderer_gives_the_first_numbers(tmp_path):
+    # IV-A as the first renderer ran it (cv2.warpPerspective): 243 iterations to 5.5e-8 m.
+    from photomoments.experiments import run_experiment
+
+    s = run_experiment("iv-a", tmp_path, figures=False, renderer="opencv")
+    uwpm = s["runs"][0]
+    assert s["renderer"] == "opencv" and uwpm["iterations"] == 243
+    assert uwpm["final_translation_error_m"] == pytest.approx(5.53e-8, rel=1e-2)
 
 
 @pytest.mark.parametrize(

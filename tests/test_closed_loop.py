@@ -56,19 +56,20 @@ def test_feature_interaction_matches_finite_differences_through_the_simulator(na
     assert err.max() < tol, f"{name}: worst row {feat.names[int(err.argmax())]} {err.max():.3%}\n{L}\n{fd}"
 
 
-def test_wpm4_converges_from_25_degrees_and_10_cm():
+def test_wpm4_converges_from_25_degrees_and_10_cm_to_1e_12():
+    # With the exact renderer the loop goes on shrinking ‖e‖ below the paper's 1e-10, to 1e-12
+    # in 255 iterations (the OpenCV renderer stalls near 2e-11 and never gets there).
     cam = pm.Camera.default()
     scene = full_texture_scene()
     cdMo = sim.pose((0, 0, 1.0))
     start = sim.move(cdMo, [0.1, 0, 0, 0, 0, math.radians(25)], 1.0)
     servo = pm.Servo(cam, scene.render(cam, cdMo), features="wpm4", depth=1.0, interaction="current", gain=1.0)
-    tr = sim.simulate(servo, scene, start, cdMo, iterations=300, dt=0.1)
-    assert tr.converged, (tr.status, tr.error_norms[-1])
-    assert tr.final_translation_error < 8e-8 and tr.final_rotation_error_deg < 3e-5  # measured 8.6e-9 m, 3.2e-6 deg
-    big = tr.error_norms[tr.error_norms > 1e-7]  # above the noise of the renderer's interpolation
-    rate = np.diff(np.log(big))
-    assert np.all(rate < 0), "the error decreases monotonically"
-    # exponentially, at 1 - λ dt per step: the median log-rate is measured 6.8e-5 from log(0.9)
+    tr = sim.simulate(servo, scene, start, cdMo, iterations=300, dt=0.1, threshold=1e-12)
+    assert tr.converged and tr.iterations == 255, (tr.status, tr.iterations, tr.error_norms[-1])
+    assert tr.final_translation_error < 2.5e-12 and tr.final_rotation_error_deg < 5e-10  # 2.5e-13 m, 4.6e-11 deg
+    rate = np.diff(np.log(tr.error_norms))
+    assert np.all(rate < 0), "the error decreases monotonically, all the way"
+    # exponentially, at 1 - λ dt per step: the median log-rate is measured 1.6e-4 from log(0.9)
     assert np.median(rate) == pytest.approx(math.log(1 - 0.1), abs=7e-4)
 
 
@@ -83,7 +84,8 @@ def test_uwpm6_converges_from_the_papers_iv_a_displacement():
     servo = pm.Servo(cam, scene.render(cam, cdMo), features="uwpm6", depth=1.5, interaction="current", gain=1.0)
     tr = sim.simulate(servo, scene, start, cdMo, iterations=400, dt=0.1)
     assert tr.converged, (tr.status, tr.error_norms[-1])
-    assert tr.final_translation_error < 5e-7 and tr.final_rotation_error_deg < 7e-5  # measured 5.5e-8 m, 7.0e-6 deg
+    assert tr.iterations == 234  # to ‖e‖ < 1e-10 (243 with the OpenCV renderer)
+    assert tr.final_translation_error < 2.5e-8 and tr.final_rotation_error_deg < 9e-7  # measured 2.5e-9 m, 9.1e-8 deg
     for pose in tr.poses[::10]:  # information persistence: the target never touches the border
         img = scene.render(cam, pose)
         assert max(img[0].max(), img[-1].max(), img[:, 0].max(), img[:, -1].max()) == 0

@@ -25,6 +25,6 @@ def test_readme_example_runs_and_converges(tmp_path, monkeypatch, capsys):
     first, second = capsys.readouterr().out.splitlines()
     assert first.startswith("ok [")
     converged, iterations, t, r = second.split()
-    assert converged == "True" and iterations == "217"  # the README: 217 iterations
-    assert float(t) == pytest.approx(4.5e-10, rel=0.05) and float(r) == pytest.approx(3.8e-6, rel=0.05)
+    assert converged == "True" and iterations == "209"  # the README: 209 iterations
+    assert float(t) == pytest.approx(1.14e-9, rel=0.05) and float(r) == pytest.approx(1.86e-8, rel=0.05)
     assert (tmp_path / "run.png").stat().st_size > 10_000

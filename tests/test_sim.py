@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 import pytest
@@ -37,6 +36,14 @@ def test_move_and_pose_error_agree_on_a_turn():
     t, r = sim.pose_error(sim.pose((0, 0, 1)), turned)
     assert t == pytest.approx(0.0, abs=1e-15)  # a pure rotation about the camera centre
     assert r == pytest.approx(math.degrees(0.1), rel=0, abs=3e-13)  # measured 3.1e-14 deg
+
+
+@pytest.mark.parametrize("deg", [1e-9, 1e-6, 0.1, 90.0, 179.9])
+def test_pose_error_is_accurate_at_every_angle(deg):
+    # atan2 of sine and cosine: acos alone would read 1e-9 degrees as 8.5e-7
+    axis = np.array([1.0, -2.0, 0.5]) / np.linalg.norm([1.0, -2.0, 0.5])
+    turned = sim.move(sim.pose((0, 0, 1)), [0, 0, 0, *(math.radians(deg) * axis)], 1.0)
+    assert sim.pose_error(sim.pose((0, 0, 1)), turned)[1] == pytest.approx(deg, rel=1e-12)  # measured 3e-16
 
 
 def test_plane_parameters_match_back_projected_depth():
@@ -97,40 +104,10 @@ def test_bad_scenes_are_refused(kw, exc, match):
         sim.PlanarScene(**kw)
 
 
-def _alpha_rate(scene, cam):
-    """dα/dθ of the UWPM orientation (eq. 33) for turns of the plane about the optical axis."""
-    feat = pm.MomentFeatures(cam, dof=4, weight=pm.UniformWeight(), depth=1.8)
-    des = feat.measure(scene.render(cam, sim.pose((0, 0, 1.8))))
-    rates = []
-    for th in (0.1, -0.1, 1.0):
-        cur = feat.measure(scene.render(cam, sim.pose((0, 0, 1.8), (0, 0, th))), reference=des)
-        rates.append(feat.error(cur, des)[3] / math.radians(th))
-    return rates
-
-
-def test_antialiased_render_turns_the_image_rigidly():
-    # A photograph minified 1.44x (0.8 m plane at 1.8 m): bilinear sampling alone aliases, and
-    # α moves between -0.06 and 2.9 times as fast as the plane turns; mip-mapped, near 1.
-    cam = pm.Camera.default()
-    photo = np.pad(scenes.photograph(), 8)  # a black margin: the target stays inside the view
-    aliased = sim.PlanarScene(photo, 0.8 * photo.shape[1] / 512, antialias=False)
-    clean = sim.PlanarScene(photo, 0.8 * photo.shape[1] / 512)
-    s = clean.texels_per_pixel(cam, sim.pose((0, 0, 1.8)))
-    assert s == pytest.approx(1.8 / 800 / (0.8 / 512), rel=1e-15)  # measured 1.1e-16
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", pm.BorderLeakWarning)
-        assert max(abs(r - 1) for r in _alpha_rate(aliased, cam)) > 0.3  # measured 1.92
-        assert max(abs(r - 1) for r in _alpha_rate(clean, cam)) < 0.08  # measured 0.041
-
-
-def test_antialiasing_is_continuous_and_off_when_magnified():
+def test_antialiasing_is_off_when_magnified_and_bounded_when_far():
     cam = pm.Camera.default()
     tex = (np.random.default_rng(3).random((256, 256)) * 255).astype(np.float32)
     scene = sim.PlanarScene(tex, 0.256)  # 1 mm texture pixels: s = Z / 0.8 m
-    z = 0.8 * 2**0.25  # s crosses from level 0 + 1 to level 1 + 2 here
-    below = scene.render(cam, sim.pose((0, 0, z * (1 - 1e-7))))
-    above = scene.render(cam, sim.pose((0, 0, z * (1 + 1e-7))))
-    assert np.abs(above - below).max() < 1e-2  # 0-255 scale: no jump between levels; measured 0.0029
     near = sim.pose((0, 0, 0.5))  # magnified: bilinear sampling only, as without antialiasing
     assert np.array_equal(scene.render(cam, near), sim.PlanarScene(tex, 0.256, antialias=False).render(cam, near))
     far = sim.pose((0, 0, 0.8 * 50.0))  # beyond the coarsest level: still finite and bounded

@@ -16,6 +16,10 @@ __all__ = [
     "required_order",
     "simd_level",
     "MAX_ORDER",
+    "MipTexture",
+    "render_plane",
+    "render_plane_batch",
+    "render_quads",
 ]
 
 MAX_ORDER: int
@@ -94,3 +98,49 @@ def required_order(order: int, terms: Sequence[tuple[int, int, float]]) -> int:
 
 def simd_level() -> str:
     """SIMD instruction set of the moment kernel on this CPU: "avx512", "avx2+fma", "neon" or "scalar"."""
+
+@final
+class MipTexture:
+    """A float32 texture and its anti-aliasing pyramid (built level by level when first needed)."""
+
+    def __new__(cls, texture: npt.NDArray[np.float32], background: float = 0.0, clamp: bool = False) -> MipTexture: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def levels(self) -> int:
+        """Number of levels, level 0 (the texture) included."""
+
+def render_plane(
+    texture: MipTexture,
+    g: npt.NDArray[np.float64],
+    width: int,
+    height: int,
+    antialias: bool = True,
+    bias: float = 0.0,
+) -> npt.NDArray[np.float64]:
+    """(height, width) image of an unbounded plane through the 3x3 image -> texel homography g
+    (third row 1/Z); releases the GIL, rows in parallel."""
+
+def render_plane_batch(
+    texture: MipTexture,
+    gs: npt.NDArray[np.float64],
+    width: int,
+    height: int,
+    antialias: bool = True,
+    bias: float = 0.0,
+) -> npt.NDArray[np.float64]:
+    """(N, height, width) images for N homographies (N, 3, 3), on all cores."""
+
+def render_quads(
+    textures: Sequence[MipTexture],
+    gs: npt.NDArray[np.float64],
+    width: int,
+    height: int,
+    background: float = 0.0,
+    antialias: bool = True,
+    bias: float = 0.0,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """(image, depth) of bounded quads (clamped textures), the nearest one per pixel; depth
+    inf where none is seen."""

@@ -60,10 +60,40 @@ def _moments_command(args: argparse.Namespace) -> int:
     return 0
 
 
-def _experiment_command(name: str, out: str, iterations: int | None) -> int:
+def _simulation_flags(p: argparse.ArgumentParser) -> None:
+    """The simulator's options, shared by demo, experiment and study."""
+    from .sim import RENDERERS, SENSORS
+
+    p.add_argument(
+        "--renderer",
+        default="exact",
+        choices=list(RENDERERS),
+        help="exact (float64, the default) or opencv (the first renderer, for comparison)",
+    )
+    p.add_argument(
+        "--sensor",
+        default="exact",
+        choices=list(SENSORS),
+        help="the camera's sensor: exact (default), 8bit, 8bit+noise, ... (docs/simulator.md)",
+    )
+    p.add_argument(
+        "--velocity-limits",
+        action="store_true",
+        help="ViSP's simulated camera limits: no translation above 0.2 m/s, no rotation above 0.7 rad/s",
+    )
+
+
+def _experiment_command(name: str, out: str, args: argparse.Namespace) -> int:
     from .experiments import format_table, run_experiment
 
-    summary = run_experiment(name, out, iterations=iterations)
+    summary = run_experiment(
+        name,
+        out,
+        iterations=args.iterations,
+        renderer=args.renderer,
+        sensor=args.sensor,
+        velocity_limits=args.velocity_limits,
+    )
     print(summary["title"])
     print(format_table(summary))
     print(f"paper: {summary['paper']}")
@@ -116,6 +146,9 @@ def _study_command(args: argparse.Namespace) -> int:
             threshold=args.threshold,
             blur=args.blur,
             surround=args.surround,
+            renderer=args.renderer,
+            sensor=args.sensor,
+            velocity_limits=args.velocity_limits,
         )
     except StudyConfigError as e:
         raise ValueError(f"{_flag(e.option)} {e.reason}") from None
@@ -151,10 +184,12 @@ def main(argv: list[str] | None = None) -> int:
     d = sub.add_parser("demo", help="the paper's V-A positioning task for WPM, UWPM and luminance, with figures")
     d.add_argument("--out", default="photomoments-demo", help="output folder (default ./photomoments-demo)")
     d.add_argument("--iterations", type=int, default=None, help="iterations per run (default: the experiment's)")
+    _simulation_flags(d)
     e = sub.add_parser("experiment", help="one of the paper's simulations: " + ", ".join(EXPERIMENTS))
     e.add_argument("name", help="experiment: " + ", ".join(EXPERIMENTS))
     e.add_argument("--out", default=None, help="output folder (default ./photomoments-NAME)")
     e.add_argument("--iterations", type=int, default=None)
+    _simulation_flags(e)
     s = sub.add_parser("study", help="the V-C convergence study (243 starts by default)")
     s.add_argument("--method", nargs="+", default=["wpm", "uwpm", "luminance"], help="methods: " + ", ".join(METHODS))
     s.add_argument(
@@ -182,16 +217,17 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
     s.add_argument("--scheduler", default=None, help="address of a Dask scheduler (tcp://host:8786)")
     s.add_argument("--out", default="photomoments-study")
+    _simulation_flags(s)
     args = parser.parse_args(argv)
     try:
         if args.command == "moments":
             return _moments_command(args)
         if args.command == "demo":
-            return _experiment_command("v-a", args.out, args.iterations)
+            return _experiment_command("v-a", args.out, args)
         if args.command == "experiment":
             if args.name not in EXPERIMENTS:
                 raise ValueError(f"unknown experiment {args.name!r}: choose one of {', '.join(EXPERIMENTS)}")
-            return _experiment_command(args.name, args.out or f"photomoments-{args.name}", args.iterations)
+            return _experiment_command(args.name, args.out or f"photomoments-{args.name}", args)
         if args.command == "study":
             return _study_command(args)
     except BrokenPipeError:

@@ -103,9 +103,10 @@ class SceneSpec:
     width_m: float
     description: str
 
-    def build(self, *, width_m: float | None = None, blur: float = 0.0) -> PlanarScene:
+    def build(self, *, width_m: float | None = None, blur: float = 0.0, renderer: str = "exact") -> PlanarScene:
         """The scene as a PlanarScene (`width_m` overrides the bundled width)."""
-        return PlanarScene(self.texture(), self.width_m if width_m is None else width_m, blur=blur)
+        width = self.width_m if width_m is None else width_m
+        return PlanarScene(self.texture(), width, blur=blur, renderer=renderer)
 
 
 #: The bundled scenes by the names the command line knows: the one source of their widths.
@@ -120,11 +121,11 @@ SCENES: dict[str, SceneSpec] = {
 }
 
 
-def scene(name: str, *, width_m: float | None = None, blur: float = 0.0) -> PlanarScene:
+def scene(name: str, *, width_m: float | None = None, blur: float = 0.0, renderer: str = "exact") -> PlanarScene:
     """The bundled scene `name` (a key of SCENES) as a PlanarScene."""
     if name not in SCENES:
         raise ValueError(f"unknown scene {name!r}: choose one of {', '.join(SCENES)}")
-    return SCENES[name].build(width_m=width_m, blur=blur)
+    return SCENES[name].build(width_m=width_m, blur=blur, renderer=renderer)
 
 
 if __name__ == "__main__":  # pragma: no cover - regenerates the bundled image

@@ -95,8 +95,9 @@ EXPERIMENTS: dict[str, Setup] = {
         paper="converges to 0.29 deg and (-0.07, -0.48, 0.61) mm (mean L, Z* = 1, lambda = 2)",
         notes=(
             "alpha (eq. 33) is defined modulo pi; the weighted alpha error at the start reads 77.5 deg, not 100",
-            "the paper's configuration (a = 650, mean L, Z* = 1) leaves the scene here; "
-            "a = 1200 with the current L and the true depth reaches the pose",
+            "the paper's configuration (a = 650, mean L, Z* = 1) leaves the scene after one iteration here",
+            "a = 1200 with the current L and the true depth leaves it after 14 (omega_z reaches -800 rad/s at "
+            "iteration 6); with the OpenCV renderer the same run happened to reach the pose",
         ),
     ),
 }

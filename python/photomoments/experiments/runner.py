@@ -61,25 +61,48 @@ def quiet_servo(camera: Camera, desired: np.ndarray, depth: float, run: Run) -> 
         )
 
 
-def run_experiment(name: str, out: Path | str, iterations: int | None = None, figures: bool = True) -> dict[str, Any]:
+def run_experiment(
+    name: str,
+    out: Path | str,
+    iterations: int | None = None,
+    figures: bool = True,
+    *,
+    renderer: str = "exact",
+    sensor: str = "exact",
+    velocity_limits: bool = False,
+) -> dict[str, Any]:
     """Run experiment `name` (a key of EXPERIMENTS); write summary.json and the figures into
-    `out`; return the summary."""
+    `out`; return the summary. `renderer` ("exact", "opencv") renders the scene, `sensor`
+    (a name of sim.SENSORS) captures every image the servos see, `velocity_limits` applies
+    ViSP's simulated camera's. The final SSD compares exact images."""
     if name not in EXPERIMENTS:
         raise ValueError(f"unknown experiment {name!r}: choose one of {', '.join(EXPERIMENTS)}")
     setup = EXPERIMENTS[name]
+    camera_sensor = sim.sensor(sensor)
     folder = output_dir(out)
     cam = Camera.default()
-    scene = bundled_scene(setup.scene, width_m=setup.plane_width)
+    scene = bundled_scene(setup.scene, width_m=setup.plane_width, renderer=renderer)
     cdMo = sim.pose((0, 0, setup.depth))
     start = np.linalg.inv(sim.pose(*setup.start)) @ cdMo
     desired = scene.render(cam, cdMo)
     initial = scene.render(cam, start)
+    limits = sim.VISP_VELOCITY_LIMITS if velocity_limits else None
     n_iter = setup.iterations if iterations is None else int(iterations)
     results, trajs = [], {}
     for run in setup.runs:
-        servo = quiet_servo(cam, desired, setup.depth, run)
+        servo = quiet_servo(cam, camera_sensor.capture(desired, frame=0), setup.depth, run)
         t0 = time.perf_counter()
-        tr = sim.simulate(servo, scene, start, cdMo, iterations=n_iter, dt=setup.dt, true_depth=run.true_depth)
+        tr = sim.simulate(
+            servo,
+            scene,
+            start,
+            cdMo,
+            iterations=n_iter,
+            dt=setup.dt,
+            true_depth=run.true_depth,
+            sensor=None if camera_sensor.exact else camera_sensor,
+            velocity_limits=limits,
+        )
         final = scene.render(cam, tr.poses[-1]) if tr.status != "left-scene" else None
         results.append(_result(run, tr, final, desired, time.perf_counter() - t0))
         trajs[run.label] = tr
@@ -88,6 +111,9 @@ def run_experiment(name: str, out: Path | str, iterations: int | None = None, fi
         title=setup.title,
         scene=setup.scene,
         plane_width_m=scene.width_m,
+        renderer=renderer,
+        sensor=sensor,
+        velocity_limits=list(limits) if limits else None,
         desired_depth_m=setup.depth,
         start=dict(t_m=list(setup.start[0]), r_deg=list(setup.start[1])),
         dt=setup.dt,

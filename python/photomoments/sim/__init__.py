@@ -1,24 +1,37 @@
-"""The simulated robot camera: poses and motions (se3), a textured plane rendered by
-homography (planar), and the closed loop (loop).
+"""The simulated robot camera: poses and motions (se3), a textured plane (planar) or a 3-D
+scene of textured quads (scene3d) rendered exactly, the camera's sensor (sensor), and the
+closed loop (loop).
 
     scene = pm.sim.PlanarScene(texture, width_m=1.6)
     traj = pm.sim.simulate(servo, scene, cMo_start, cMo_desired, iterations=300, dt=0.1)
     traj.plot()
 """
 
-from .loop import Trajectory, simulate
-from .planar import MAX_LEVEL, PlanarScene
-from .se3 import exp_se3, move, pose, pose_error, rotation_xyz, skew
+from .loop import Scene, Trajectory, simulate
+from .planar import RENDERERS, PlanarScene
+from .scene3d import Quad, Scene3D, box, frame
+from .se3 import VISP_VELOCITY_LIMITS, exp_se3, move, pose, pose_error, rotation_xyz, saturate, skew
+from .sensor import SENSORS, Sensor, sensor
 
 __all__ = [
-    "MAX_LEVEL",
+    "RENDERERS",
+    "SENSORS",
+    "VISP_VELOCITY_LIMITS",
     "PlanarScene",
+    "Quad",
+    "Scene",
+    "Scene3D",
+    "Sensor",
     "Trajectory",
+    "box",
     "exp_se3",
+    "frame",
     "move",
     "pose",
     "pose_error",
     "rotation_xyz",
+    "saturate",
+    "sensor",
     "simulate",
     "skew",
 ]

@@ -1,39 +1,44 @@
-"""A textured plane seen by a pinhole camera, rendered by homography (`cv2.warpPerspective`,
-bilinear), with a mip-map where the view minifies the texture.
+"""A textured plane seen by a pinhole camera: the scene of the paper's planar experiments.
 
 Frames (ViSP's): the camera looks along +z, x right, y down. The scene plane is z_o = 0 of the
 object frame, the texture centred on its origin, texture columns along +x_o and rows along
 +y_o, so the identity rotation with t = (0, 0, Z) sees it fronto-parallel and upright at Z.
+
+Rendering is exact by default (`renderer="exact"`, the Rust renderer of rust/render.rs, whose
+header states the pixel conventions): each pixel's texel coordinates from the homography in
+float64, bilinear weights in float64, float64 output, and a trilinear mip-map whose level
+follows each pixel's footprint, so the image is a continuous function of the pose down to
+rounding. `renderer="opencv"` keeps the first renderer (cv2.warpPerspective, 1/32-pixel fixed
+point, float32, one filter for the whole view) for comparison.
 """
 
 from __future__ import annotations
 
-import math
+from collections.abc import Sequence
 
 import numpy as np
 
-from .. import checks
+from .. import _core, checks
 from ..camera import Camera
+from .opencv_render import OpenCVRenderer
 
-#: The coarsest anti-aliasing level, 2^(MAX_LEVEL/4) = 32 texture pixels per image pixel (a
-#: camera that far away sees a few blurred texture pixels anyway).
-MAX_LEVEL = 20
+RENDERERS: tuple[str, ...] = ("exact", "opencv")
+
+#: Mip-map level of detail bias, in octaves, of the exact renderer (chosen by measurement:
+#: docs/simulator.md).
+LOD_BIAS = 0.0
 
 
 class PlanarScene:
     """A textured plane `width_m` metres wide (height from the texture's aspect), on a uniform
-    `background` intensity outside the texture. `blur` > 0 models the camera's optics: each
-    rendered image is smoothed by a Gaussian of that standard deviation, in image pixels.
+    `background` intensity outside the texture.
 
-    Where one image pixel spans more than one texture pixel (the plane seen from afar),
-    bilinear sampling alone aliases: the image then changes non-rigidly under sub-pixel motion,
-    and so do its moments (on a photograph minified 1.44x, the orientation α of eq. (33) moved
-    between −0.06 and 2.9 times as fast as the plane turned, for turns of ±0.1° and 1°).
-    With `antialias` (the default) the texture is low-passed first, like a mip-map: for s
-    texture pixels per image pixel (the median over the image's corners and centre), a
-    Gaussian of 1.2·sqrt(s² − 1) texture pixels, blended between levels a quarter octave apart
-    so that the image stays a continuous function of the pose. A texture seen at or above its
-    resolution (s <= 1) is only bilinearly sampled."""
+    `blur` > 0 models the camera's optics: each image is smoothed by a Gaussian of that
+    standard deviation, in image pixels. `antialias` filters the texture where the view
+    minifies it (a pixel spans more than one texel), which bilinear sampling alone would
+    alias; `lod_bias` shifts the exact renderer's mip level (octaves; more blurs more).
+    `renderer`: "exact" (default) or "opencv" (see the module's docstring).
+    """
 
     def __init__(
         self,
@@ -43,6 +48,8 @@ class PlanarScene:
         background: float = 0.0,
         blur: float = 0.0,
         antialias: bool = True,
+        renderer: str = "exact",
+        lod_bias: float = LOD_BIAS,
     ) -> None:
         tex = np.asarray(texture)
         if tex.ndim != 2 or tex.size == 0:
@@ -52,16 +59,25 @@ class PlanarScene:
         self.texture = np.ascontiguousarray(tex, dtype=np.float32)
         if not np.isfinite(self.texture).all():
             raise ValueError("texture must be finite everywhere (it holds NaN or inf)")
+        checks.one_of("renderer", renderer, RENDERERS)
         self.width_m = checks.real("width_m", width_m, positive=True)
         self.pixel_m = self.width_m / tex.shape[1]
         self.height_m = self.pixel_m * tex.shape[0]
         self.background = checks.real("background", background)
         self.blur = checks.real("blur (image pixels)", blur, non_negative=True)
         self.antialias = bool(antialias)
-        self._levels: dict[int, tuple[np.ndarray, int]] = {}  # level -> (filtered padded texture, pad)
+        self.renderer = renderer
+        self.lod_bias = checks.real("lod_bias", lod_bias)
+        self._mip: _core.MipTexture | None = None  # built on the first exact render
+        self._opencv = OpenCVRenderer(self.texture, self.background) if renderer == "opencv" else None
 
-    def plane(self, cMo: np.ndarray) -> tuple[float, float, float]:
-        """(A, B, C) with 1/Z = A x + B y + C for the plane seen from pose cMo."""
+    def __repr__(self) -> str:
+        h, w = self.texture.shape
+        return f"PlanarScene({w}x{h} texture, width_m={self.width_m:g}, renderer={self.renderer!r}, blur={self.blur:g})"
+
+    def plane(self, cMo: np.ndarray, camera: Camera | None = None) -> tuple[float, float, float]:
+        """(A, B, C) with 1/Z = A x + B y + C for the plane seen from pose cMo (any camera).
+        Raises ValueError if the camera is behind the plane."""
         n = cMo[:3, 2]
         d = float(n @ cMo[:3, 3])
         if d <= 0:
@@ -69,7 +85,7 @@ class PlanarScene:
         return (float(n[0] / d), float(n[1] / d), float(n[2] / d))
 
     def homography(self, camera: Camera, cMo: np.ndarray) -> np.ndarray:
-        """Texture pixel (column, row) -> image pixel homography."""
+        """Texel (column, row) -> image pixel homography H, with H (s, t, 1) = Z (u, v, 1)."""
         K = np.array([[camera.px, 0, camera.u0], [0, camera.py, camera.v0], [0, 0, 1.0]])
         h, w = self.texture.shape
         s = self.pixel_m
@@ -93,53 +109,43 @@ class PlanarScene:
             scales.append(float(np.linalg.svd(J, compute_uv=False)[0]))
         return float(np.median(scales)) if scales else 0.0
 
-    def _level(self, k: int) -> tuple[np.ndarray, int]:
-        """Level k of the mip-map: the texture low-passed for s = 2^(k/4) texture pixels per
-        image pixel, padded with the background (so that the plane's edge is filtered too),
-        and the padding."""
-        import cv2
+    def _mipmap(self) -> _core.MipTexture:
+        if self._mip is None:
+            self._mip = _core.MipTexture(self.texture, self.background, False)
+        return self._mip
 
-        if k not in self._levels:
-            sigma = 1.2 * math.sqrt(2.0 ** (k / 2) - 1)
-            pad = math.ceil(3 * sigma) + 1
-            padded = cv2.copyMakeBorder(self.texture, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=self.background)
-            if len(self._levels) >= 32:
-                self._levels.clear()
-            self._levels[k] = (cv2.GaussianBlur(padded, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE), pad)
-        return self._levels[k]
-
-    def _warp(self, texture, pad: int, H, camera: Camera) -> np.ndarray:
-        import cv2
-
-        if pad:
-            H = H @ np.array([[1.0, 0, -pad], [0, 1.0, -pad], [0, 0, 1.0]])  # padded -> texture pixels
-        return cv2.warpPerspective(
-            texture,
-            H,
-            (camera.width, camera.height),
-            flags=cv2.INTER_LINEAR,
-            borderMode=cv2.BORDER_CONSTANT,
-            borderValue=self.background,
-        )
-
-    def render(self, camera: Camera, cMo: np.ndarray) -> np.ndarray:
-        """The float32 image (0-255 scale if the texture is) seen by `camera` at pose cMo."""
-        import cv2
-
+    def render(self, camera: Camera, cMo: np.ndarray, *, dtype: type = np.float64) -> np.ndarray:
+        """The image (the texture's intensity scale) seen by `camera` at pose cMo, as `dtype`
+        (float64 by default, float32 on request). Raises ValueError if the camera is behind
+        the plane."""
         self.plane(cMo)  # raises if behind
         H = self.homography(camera, cMo)
-        scale = self.texels_per_pixel(camera, cMo) if self.antialias else 0.0
-        if scale <= 1.0:
-            img = self._warp(self.texture, 0, H, camera)
+        if self._opencv is not None:
+            scale = self.texels_per_pixel(camera, cMo) if self.antialias else 0.0
+            img = self._opencv.render(camera, H, scale)
         else:
-            pos = min(4 * math.log2(scale), MAX_LEVEL)  # level, fractional
-            k = math.floor(pos)
-            t = pos - k
-            tex_lo, pad_lo = self._level(k) if k else (self.texture, 0)
-            tex_hi, pad_hi = self._level(k + 1)
-            lo, hi = self._warp(tex_lo, pad_lo, H, camera), self._warp(tex_hi, pad_hi, H, camera)
-            img = cv2.addWeighted(lo, 1.0 - t, hi, t, 0.0)  # one pass
+            g = np.linalg.inv(H)
+            img = _core.render_plane(self._mipmap(), g, camera.width, camera.height, self.antialias, self.lod_bias)
+        return self._finish(img, dtype)
+
+    def render_batch(self, camera: Camera, poses: Sequence[np.ndarray], *, dtype: type = np.float64) -> np.ndarray:
+        """Images (N, height, width) at N poses, on all cores; each equal, bit for bit, to
+        `render` at that pose."""
+        poses = [np.asarray(p, dtype=np.float64) for p in poses]
+        if not poses:
+            raise ValueError("render_batch needs at least one pose")
+        for p in poses:
+            self.plane(p)
+        if self._opencv is not None:
+            return np.stack([self.render(camera, p, dtype=dtype) for p in poses])
+        gs = np.stack([np.linalg.inv(self.homography(camera, p)) for p in poses])
+        imgs = _core.render_plane_batch(self._mipmap(), gs, camera.width, camera.height, self.antialias, self.lod_bias)
+        return np.stack([self._finish(img, dtype) for img in imgs]) if self.blur > 0 else imgs.astype(dtype, copy=False)
+
+    def _finish(self, img: np.ndarray, dtype: type) -> np.ndarray:
         if self.blur > 0:
+            import cv2
+
             # The image edge replicates (as a lens would see more of the scene), not reflects.
             img = cv2.GaussianBlur(img, (0, 0), self.blur, borderType=cv2.BORDER_REPLICATE)
-        return img
+        return img.astype(dtype, copy=False)

@@ -61,5 +61,23 @@ def pose_error(cMo: np.ndarray, cdMo: np.ndarray) -> tuple[float, float]:
     pose and the desired one."""
     cdMc = cdMo @ np.linalg.inv(cMo)
     t = float(np.linalg.norm(cdMc[:3, 3]))
-    c = (np.trace(cdMc[:3, :3]) - 1) / 2
-    return t, math.degrees(math.acos(min(1.0, max(-1.0, c))))
+    R = cdMc[:3, :3]
+    # The angle from both its cosine and its sine: acos alone loses half the digits near 0
+    # (acos(1 - 1e-16) is 1.5e-8 rad).
+    c = (np.trace(R) - 1) / 2
+    s = 0.5 * float(np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]))
+    return t, math.degrees(math.atan2(s, c))
+
+
+#: ViSP's simulated camera (vpSimulatorCamera): no translation above 0.2 m/s, no rotation
+#: above 0.7 rad/s.
+VISP_VELOCITY_LIMITS = (0.2, 0.7)
+
+
+def saturate(v: np.ndarray, max_translation: float, max_rotation: float) -> np.ndarray:
+    """The twist scaled as a whole (so that its direction is kept) until no translation
+    component exceeds `max_translation` (m/s) and no rotation component `max_rotation`
+    (rad/s), as ViSP's vpRobot::saturateVelocities does."""
+    v = np.asarray(v, dtype=np.float64)
+    peak = max(float(np.abs(v[:3]).max()) / max_translation, float(np.abs(v[3:]).max()) / max_rotation)
+    return v / peak if peak > 1.0 else v

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from ...scenes import SCENES
+from ...sim import RENDERERS, SENSORS
 
 #: The methods of the study: the feature each one servos on (study.run builds them).
 METHODS: tuple[str, ...] = ("wpm", "uwpm", "luminance")
@@ -36,6 +37,9 @@ class StudyConfig:
     The scene is the bundled `scene`, or an image file `texture_path` on a plane
     `plane_width` m wide; `blur` (image pixels) models the optics; `surround` lets a plane
     that does not fill the view show its black surround. `a` is the radial weight of WPM.
+    `renderer` ("exact" or "opencv") renders the scene, `sensor` (a name of sim.SENSORS)
+    captures each image; `velocity_limits` applies ViSP's simulated camera's (0.2 m/s,
+    0.7 rad/s) to every velocity.
     """
 
     methods: tuple[str, ...] = METHODS
@@ -58,6 +62,9 @@ class StudyConfig:
     r_max_deg: float = 1.0
     blur: float = 0.0
     surround: bool = False
+    renderer: str = "exact"
+    sensor: str = "exact"
+    velocity_limits: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "methods", tuple(self.methods))
@@ -74,6 +81,10 @@ class StudyConfig:
                 raise StudyConfigError("plane_width", "goes with a texture file (a bundled scene has its own width)")
         elif self.plane_width is None:
             raise StudyConfigError("plane_width", "is needed with a texture file (the width of its plane in metres)")
+        if self.renderer not in RENDERERS:
+            raise StudyConfigError("renderer", f"must be one of {', '.join(RENDERERS)}, got {self.renderer!r}")
+        if self.sensor not in SENSORS:
+            raise StudyConfigError("sensor", f"must be one of {', '.join(SENSORS)}, got {self.sensor!r}")
         if self.dof not in (4, 6):
             raise StudyConfigError("dof", f"must be 4 or 6, got {self.dof}")
         for name in ("grid", "iterations"):

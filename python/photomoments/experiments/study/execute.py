@@ -34,9 +34,13 @@ def execute(tasks: list[Task], *, workers: int | None = None, scheduler: str | N
 def _on_pool(tasks: Iterable[Task], n: int) -> Iterator[dict[str, Any]]:
     import multiprocessing as mp
 
-    # fork where there is one: the workers inherit the imported package and start at once.
-    ctx = mp.get_context("fork") if hasattr(os, "fork") else mp.get_context()
-    pool = ctx.Pool(n)
+    # Not a plain fork: this process may hold the Rust core's thread pool (rayon), which a
+    # forked child inherits without its threads and then waits on forever. A fork server
+    # starts clean, imports the package once, and forks the workers from there.
+    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+    if method == "forkserver":
+        mp.set_forkserver_preload([__name__])
+    pool = mp.get_context(method).Pool(n)
     try:
         yield from pool.imap_unordered(run_task, tasks)
         pool.close()

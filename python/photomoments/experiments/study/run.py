@@ -36,31 +36,42 @@ ROW_FIELDS = (
 )
 
 
+SceneKey = tuple[str | None, str, float | None, float, str]
+
+
+def scene_key(cfg: StudyConfig) -> SceneKey:
+    """What the study's scene depends on."""
+    return (cfg.texture_path, cfg.scene, cfg.plane_width, cfg.blur, cfg.renderer)
+
+
 @functools.lru_cache(maxsize=4)
-def study_scene(texture_path: str | None, scene: str, plane_width: float | None, blur: float) -> sim.PlanarScene:
+def study_scene(key: SceneKey) -> sim.PlanarScene:
     """The study's scene (cached per process: every run of a study renders the same one)."""
+    texture_path, scene, plane_width, blur, renderer = key
     if texture_path:
         tex = load_image(texture_path).astype(np.float32)
         tex /= max(float(tex.max()), 1.0)
         assert plane_width is not None  # StudyConfig checks it
-        return sim.PlanarScene(tex, plane_width, blur=blur)
-    return bundled_scene(scene, blur=blur)
+        return sim.PlanarScene(tex, plane_width, blur=blur, renderer=renderer)
+    return bundled_scene(scene, blur=blur, renderer=renderer)
 
 
 def scene_of(cfg: StudyConfig) -> sim.PlanarScene:
-    return study_scene(cfg.texture_path, cfg.scene, cfg.plane_width, cfg.blur)
+    return study_scene(scene_key(cfg))
 
 
-@functools.lru_cache(maxsize=4)
-def _desired(texture_path: str | None, scene: str, plane_width: float | None, blur: float, depth: float) -> np.ndarray:
-    img = study_scene(texture_path, scene, plane_width, blur).render(Camera.default(), sim.pose((0, 0, depth)))
+@functools.lru_cache(maxsize=8)
+def _desired(key: SceneKey, depth: float, sensor: str) -> np.ndarray:
+    img = study_scene(key).render(Camera.default(), sim.pose((0, 0, depth)))
+    img = sim.sensor(sensor).capture(img, frame=0)
     img.setflags(write=False)
     return img
 
 
-def desired_image(cfg: StudyConfig) -> np.ndarray:
-    """The image at the desired pose (cached per process, read-only)."""
-    return _desired(cfg.texture_path, cfg.scene, cfg.plane_width, cfg.blur, cfg.desired_depth)
+def desired_image(cfg: StudyConfig, *, sensed: bool = True) -> np.ndarray:
+    """The image at the desired pose (cached per process, read-only), through the study's
+    sensor (`sensed`) or exact (the SSD criterion compares exact images)."""
+    return _desired(scene_key(cfg), cfg.desired_depth, cfg.sensor if sensed else "exact")
 
 
 def method_feature(cfg: StudyConfig, method: str, camera: Camera) -> VisualFeature:
@@ -82,15 +93,26 @@ def study_run(cfg: StudyConfig, method: str, start_xyz: tuple[float, float, floa
     cdMo = sim.pose((0, 0, cfg.desired_depth))
     x, y, z = start_xyz
     cMo = sim.pose((x, y, z), (0, 0, cfg.rotation_deg))
-    desired = desired_image(cfg)
-    servo = Servo(method_feature(cfg, method, cam), desired, interaction="desired", gain=cfg.gain)
+    servo = Servo(method_feature(cfg, method, cam), desired_image(cfg), interaction="desired", gain=cfg.gain)
     has_features = method != "luminance"
     threshold = cfg.threshold if has_features else 0.0  # luminance: the SSD and pose criteria decide
+    limits = sim.VISP_VELOCITY_LIMITS if cfg.velocity_limits else None
+    sensor = None if cfg.sensor == "exact" else sim.sensor(cfg.sensor)
     tr = sim.simulate(
-        servo, scene, cMo, cdMo, iterations=cfg.iterations, dt=cfg.dt, threshold=threshold, true_depth=False
+        servo,
+        scene,
+        cMo,
+        cdMo,
+        iterations=cfg.iterations,
+        dt=cfg.dt,
+        threshold=threshold,
+        true_depth=False,
+        sensor=sensor,
+        velocity_limits=limits,
     )
     ok_status = tr.status not in (Status.LEFT_SCENE, Status.LOST, None)
-    final_ssd = ssd(scene.render(cam, tr.poses[-1]), desired) if ok_status else math.inf
+    # The SSD criterion compares exact images, whatever the sensor the servo saw.
+    final_ssd = ssd(scene.render(cam, tr.poses[-1]), desired_image(cfg, sensed=False)) if ok_status else math.inf
     t_err, r_err = tr.final_translation_error, tr.final_rotation_error_deg
     outcome = classify(
         cfg, ok_status, has_features and tr.converged, final_ssd, t_err, r_err, has_features=has_features

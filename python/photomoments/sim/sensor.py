@@ -1,0 +1,90 @@
+"""The camera's sensor, applied to each rendered image: lighting (gain and offset, and a
+flicker that changes the gain from frame to frame), additive Gaussian noise, and quantization
+to a bit depth. Off by default (`Sensor()` returns the image unchanged): the studies of the
+paper's criterion need exact images; the experiments on accuracy need a real camera's.
+
+Each frame draws its noise from its own generator, seeded by (seed, frame), so that a frame
+is the same whatever was captured before it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import checks
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """I_out = quantize(g_f I + offset + noise), with g_f = gain (1 + flicker N(0, 1)) per
+    frame, noise ~ N(0, noise²) per pixel, quantize to `bits` (None: exact) codes over
+    [0, full_scale], clipped. Intensities stay in the image's units (a code k reads
+    k full_scale / (2^bits - 1)); `noise` and `offset` are in those units too."""
+
+    bits: int | None = None
+    noise: float = 0.0
+    gain: float = 1.0
+    offset: float = 0.0
+    flicker: float = 0.0
+    full_scale: float = 1.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.bits is not None:
+            checks.integer("bits", self.bits, minimum=1)
+            if self.bits > 16:
+                raise ValueError(f"bits must be at most 16 (a camera's ADC), got {self.bits}")
+        checks.real("noise", self.noise, non_negative=True)
+        checks.real("gain", self.gain, positive=True)
+        checks.real("offset", self.offset)
+        checks.real("flicker", self.flicker, non_negative=True)
+        checks.real("full_scale", self.full_scale, positive=True)
+        checks.integer("seed", self.seed, minimum=0)
+
+    @property
+    def exact(self) -> bool:
+        """True when capture returns the image unchanged."""
+        return self.bits is None and self.noise == 0 and self.gain == 1 and self.offset == 0 and self.flicker == 0
+
+    def step(self) -> float:
+        """The intensity of one quantization code (0 for an exact sensor)."""
+        return 0.0 if self.bits is None else self.full_scale / (2**self.bits - 1)
+
+    def capture(self, image: np.ndarray, frame: int = 0) -> np.ndarray:
+        """The image this sensor reads for the irradiance `image` at frame number `frame`."""
+        if self.exact:
+            return image
+        checks.integer("frame", frame, minimum=0)
+        rng = np.random.default_rng([self.seed, frame])
+        gain = self.gain * (1.0 + self.flicker * rng.standard_normal()) if self.flicker else self.gain
+        out = np.asarray(image, dtype=np.float64) * gain + self.offset
+        if self.noise:
+            out = out + self.noise * rng.standard_normal(out.shape)
+        if self.bits is not None:
+            codes = 2**self.bits - 1
+            out = np.clip(np.round(out * (codes / self.full_scale)), 0, codes) * (self.full_scale / codes)
+        return out
+
+
+#: The sensors the command line knows by name. Noise of one 8-bit code (1/255 of full scale)
+#: is a typical camera's read noise; a 1 % flicker, indoor lighting on mains.
+SENSORS: dict[str, Sensor] = {
+    "exact": Sensor(),
+    "8bit": Sensor(bits=8),
+    "10bit": Sensor(bits=10),
+    "12bit": Sensor(bits=12),
+    "8bit+noise": Sensor(bits=8, noise=1 / 255),
+    "8bit+noise+flicker": Sensor(bits=8, noise=1 / 255, flicker=0.01),
+}
+
+
+def sensor(name: str) -> Sensor:
+    """The named sensor (a key of SENSORS)."""
+    if name not in SENSORS:
+        raise ValueError(f"unknown sensor {name!r}: choose one of {', '.join(SENSORS)}")
+    return SENSORS[name]
+
+
+__all__ = ["SENSORS", "Sensor", "sensor"]
