@@ -32,9 +32,10 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
     tr = terminalreporter
     for group, benches in groups.items():
         ref_cv = next((b.stats.min for b in benches if "cv2" in b.name and "uint8" in b.name), None)
+        ref_cv = ref_cv or next((b.stats.min for b in benches if b.name == "render_opencv_magnified"), None)
         ref_np = next((b.stats.min for b in benches if "numpy" in b.name), None)
         tr.write_sep("-", f"photomoments: {group} (one thread unless noted)")
-        tr.write_line(f"{'benchmark':<50} {'min':>9} {'median':>9} {'min / cv2 u8':>13} {'min / NumPy':>12}")
+        tr.write_line(f"{'benchmark':<50} {'min':>9} {'median':>9} {'min / cv2':>13} {'min / NumPy':>12}")
         for b in sorted(benches, key=lambda b: b.stats.min):
             t, med = b.stats.min, b.stats.median
             cv = f"{t / ref_cv:.2f}x" if ref_cv else "-"

@@ -434,10 +434,10 @@ fn block<S: Simd, const R: usize, const G: usize>(
 ) {
     let chunks = len / PAD;
     assert!(
-        len % PAD == 0
+        len.is_multiple_of(PAD)
             && len <= tile_len
             && xt.len() >= chunks * n * PAD
-            && p0 % 2 == 0
+            && p0.is_multiple_of(2)
             && p0 + G <= n
             && bufs.len() >= R * 2 * tile_len
     );

@@ -394,7 +394,7 @@ fn check_homography(g: &[f64; 9]) -> Result<(), Error> {
 /// Pixels per run along a row that share one level of detail, the one computed at the run's
 /// first pixel (u a multiple of LOD_RUN): the footprint changes by far less than a level over
 /// 16 pixels, and λ stays a continuous function of the pose.
-pub(crate) const LOD_RUN: usize = 16;
+pub(crate) const LOD_RUN: usize = 64;
 
 /// The texel coordinates (s, t) and 1/Q of pixel (u, v), or None where the pixel's ray does
 /// not meet the plane in front of the camera (Q <= 0, or at the horizon).
@@ -427,6 +427,62 @@ pub(crate) fn run_lod(tex: &MipTexture, g: &[f64; 9], opt: &RenderOptions, row: 
         Some((s, t, inv)) => tex.select(Some(level_of_detail(g, s, t, inv, opt.bias))),
         None => Lod::Single(0),
     }
+}
+
+/// True when every pixel u_first..=u_last of the row meets the plane in front of the camera
+/// and reads, at every level `lod` samples, texels inside the stored arrays. Along a row Q is
+/// affine in u and s, t are ratios of affine functions (monotone where Q > 0), so the two end
+/// pixels bound the whole run.
+pub(crate) fn run_inside(
+    tex: &MipTexture,
+    g: &[f64; 9],
+    row: (f64, f64, f64),
+    u_first: usize,
+    u_last: usize,
+    lod: Lod,
+) -> bool {
+    let (Some(a), Some(b)) = (texel_of(g, row, u_first as f64), texel_of(g, row, u_last as f64)) else {
+        return false;
+    };
+    let (q_first, q_last) = (g[6] * u_first as f64 + row.2, g[6] * u_last as f64 + row.2);
+    if !(q_first > 1e-300 && q_last > 1e-300) {
+        return false; // (texel_of already checks q > 0; a run this close to the horizon stays slow)
+    }
+    let inside = |l: &Level| {
+        // x = s / d + pad must give floor(x) >= 0 and floor(x) + 1 <= sw - 1, as in sample; a
+        // quarter texel of margin covers the rounding between the ends and the pixels within.
+        let ok = |s: f64, n: usize| {
+            let x = s * l.inv_spacing + l.pad as f64;
+            x >= 0.25 && x < (n - 1) as f64 - 0.25
+        };
+        ok(a.0, l.sw) && ok(b.0, l.sw) && ok(a.1, l.sh) && ok(b.1, l.sh)
+    };
+    match lod {
+        Lod::Single(k) => inside(tex.level(k)),
+        Lod::Blend(k, _) => inside(tex.level(k)) && inside(tex.level(k + 1)),
+    }
+}
+
+/// True when every pixel u_first..=u_last of the row meets the plane and reads only
+/// background at the levels `lod` samples (s, t are monotone along the run, see run_inside).
+pub(crate) fn run_beyond(
+    tex: &MipTexture,
+    g: &[f64; 9],
+    row: (f64, f64, f64),
+    u_first: usize,
+    u_last: usize,
+    lod: Lod,
+) -> bool {
+    let Some(o) = tex.support(lod) else {
+        return false;
+    };
+    let (Some(a), Some(b)) = (texel_of(g, row, u_first as f64), texel_of(g, row, u_last as f64)) else {
+        return false;
+    };
+    (a.0 < o[0] && b.0 < o[0])
+        || (a.0 >= o[1] && b.0 >= o[1])
+        || (a.1 < o[2] && b.1 < o[2])
+        || (a.1 >= o[3] && b.1 >= o[3])
 }
 
 /// Pixels u_start, u_start + 1, ... of row v, into `out`, all from the levels `lod`.

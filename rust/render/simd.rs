@@ -13,6 +13,9 @@ type RowFn = fn(&MipTexture, &[f64; 9], &RenderOptions, usize, &mut [f64]);
 pub(super) fn plane_row_fn() -> RowFn {
     #[cfg(target_arch = "x86_64")]
     {
+        if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx2") {
+            return avx512::plane_row_safe;
+        }
         if std::is_x86_feature_detected!("avx2") {
             return avx2::plane_row_safe;
         }
@@ -41,7 +44,9 @@ fn sample_scalar(tex: &MipTexture, lod: Lod, s: &[f64], t: &[f64], out: &mut [f6
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::{plane_pixels, row_terms, run_lod, Edge, Level, Lod, MipTexture, RenderOptions, LOD_RUN};
+    use super::super::{
+        plane_pixels, row_terms, run_beyond, run_inside, run_lod, Edge, Level, Lod, MipTexture, RenderOptions, LOD_RUN,
+    };
     use core::arch::x86_64::*;
 
     pub(super) fn plane_row_safe(tex: &MipTexture, g: &[f64; 9], opt: &RenderOptions, v: usize, out: &mut [f64]) {
@@ -166,9 +171,48 @@ mod avx2 {
                 return splat(tex.background);
             }
         }
-        let (a, b) = (_mm256_sub_pd(x, xf), _mm256_sub_pd(y, yf));
         // Lanes beyond read texel 0 (in range) and are replaced by the background below.
-        let idx = _mm_and_si128(_mm_add_epi32(_mm_mullo_epi32(yi, _mm_set1_epi32(sw)), xi), ok);
+        let r = weigh(
+            level,
+            x,
+            y,
+            xf,
+            yf,
+            _mm_and_si128(_mm_add_epi32(_mm_mullo_epi32(yi, _mm_set1_epi32(sw)), xi), ok),
+        );
+        if inside == 0xF {
+            return r;
+        }
+        let keep = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(ok)); // all ones where inside
+        _mm256_blendv_pd(splat(tex.background), r, keep)
+    }
+
+    /// Bilinear samples of `level` where every footprint is known to lie inside the stored
+    /// array (the same operations as `bilinear`, without its checks).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn bilinear_inside(level: &Level, s: __m256d, t: __m256d) -> __m256d {
+        let (k, pad) = (splat(level.inv_spacing), splat(level.pad as f64));
+        let x = _mm256_add_pd(_mm256_mul_pd(s, k), pad);
+        let y = _mm256_add_pd(_mm256_mul_pd(t, k), pad);
+        let (xf, yf) = (_mm256_floor_pd(x), _mm256_floor_pd(y));
+        let (xi, yi) = (_mm256_cvttpd_epi32(xf), _mm256_cvttpd_epi32(yf));
+        weigh(
+            level,
+            x,
+            y,
+            xf,
+            yf,
+            _mm_add_epi32(_mm_mullo_epi32(yi, _mm_set1_epi32(level.sw as i32)), xi),
+        )
+    }
+
+    /// The bilinear blend of the texels at stored index `idx` (and +1, +sw, +sw+1), for
+    /// stored coordinates (x, y) and their floors.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn weigh(level: &Level, x: __m256d, y: __m256d, xf: __m256d, yf: __m256d, idx: __m128i) -> __m256d {
+        let (a, b) = (_mm256_sub_pd(x, xf), _mm256_sub_pd(y, yf));
         let base = level.data.as_ptr();
         // Each 8-byte load reads a pair of horizontal neighbours (texels idx and idx + 1).
         // SAFETY: every index, +1, +sw and +sw+1, is inside the stored array (checked above).
@@ -196,46 +240,157 @@ mod avx2 {
         let (na, nb) = (_mm256_sub_pd(one, a), _mm256_sub_pd(one, b));
         let top = _mm256_add_pd(_mm256_mul_pd(na, t00), _mm256_mul_pd(a, t01));
         let bottom = _mm256_add_pd(_mm256_mul_pd(na, t10), _mm256_mul_pd(a, t11));
-        let r = _mm256_add_pd(_mm256_mul_pd(nb, top), _mm256_mul_pd(b, bottom));
-        if inside == 0xF {
-            return r;
-        }
-        let keep = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(ok)); // all ones where inside
-        _mm256_blendv_pd(splat(tex.background), r, keep)
+        _mm256_add_pd(_mm256_mul_pd(nb, top), _mm256_mul_pd(b, bottom))
     }
 
     #[target_feature(enable = "avx2")]
     unsafe fn plane_row(tex: &MipTexture, g: &[f64; 9], opt: &RenderOptions, v: usize, out: &mut [f64]) {
         let row = row_terms(g, v);
+        for (r, run) in out.chunks_mut(LOD_RUN).enumerate() {
+            let u_run = r * LOD_RUN;
+            let lod = run_lod(tex, g, opt, row, u_run);
+            plane_run(tex, g, row, u_run, lod, run);
+        }
+    }
+
+    /// One run of LOD_RUN (or fewer, at the row's end) pixels from u_run, from the levels `lod`.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn plane_run(
+        tex: &MipTexture,
+        g: &[f64; 9],
+        row: (f64, f64, f64),
+        u_run: usize,
+        lod: Lod,
+        run: &mut [f64],
+    ) {
         let (s0, t0, q0) = row;
         let (g0, g3, g6) = (splat(g[0]), splat(g[3]), splat(g[6]));
         let step = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
         let zero = _mm256_setzero_pd();
-        for (r, run) in out.chunks_mut(LOD_RUN).enumerate() {
-            let u_run = r * LOD_RUN;
-            let lod = run_lod(tex, g, opt, row, u_run);
-            let support = tex.support(lod);
-            let n4 = run.len() / 4 * 4;
+        let n4 = run.len() / 4 * 4;
+        if n4 == run.len() && run_inside(tex, g, row, u_run, u_run + run.len() - 1, lod) {
+            // Every pixel of the run meets the plane and reads texels inside the levels'
+            // arrays: no per-pixel checks, the same values.
             for du in (0..n4).step_by(4) {
                 let uf = _mm256_add_pd(splat((u_run + du) as f64), step);
                 let q = _mm256_add_pd(_mm256_mul_pd(g6, uf), splat(q0));
                 let inv = _mm256_div_pd(splat(1.0), q);
                 let s = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(g0, uf), splat(s0)), inv);
                 let t = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(g3, uf), splat(t0)), inv);
-                // A lane is drawn when q > 0 and s, t are finite (x - x is 0 only for finite x).
-                let fin = _mm256_and_pd(
-                    _mm256_cmp_pd::<_CMP_EQ_OQ>(_mm256_sub_pd(s, s), zero),
-                    _mm256_cmp_pd::<_CMP_EQ_OQ>(_mm256_sub_pd(t, t), zero),
-                );
-                let px = &mut run[du..du + 4];
-                if _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(q, zero), fin)) != 0xF {
-                    plane_pixels(tex, g, row, u_run + du, px, lod);
-                    continue;
-                }
-                let r = levels(tex, lod, support, s, t);
-                _mm256_storeu_pd(px.as_mut_ptr(), r);
+                let r = match lod {
+                    Lod::Single(k) => bilinear_inside(tex.level(k), s, t),
+                    Lod::Blend(k, f) => {
+                        let lo = bilinear_inside(tex.level(k), s, t);
+                        let hi = bilinear_inside(tex.level(k + 1), s, t);
+                        _mm256_add_pd(_mm256_mul_pd(splat(1.0 - f), lo), _mm256_mul_pd(splat(f), hi))
+                    }
+                };
+                _mm256_storeu_pd(run.as_mut_ptr().add(du), r);
             }
-            plane_pixels(tex, g, row, u_run + n4, &mut run[n4..], lod);
+            return;
+        }
+        if run_beyond(tex, g, row, u_run, u_run + run.len() - 1, lod) {
+            run.fill(tex.background); // as sample_at gives outside the support
+            return;
+        }
+        let support = tex.support(lod);
+        for du in (0..n4).step_by(4) {
+            let uf = _mm256_add_pd(splat((u_run + du) as f64), step);
+            let q = _mm256_add_pd(_mm256_mul_pd(g6, uf), splat(q0));
+            let inv = _mm256_div_pd(splat(1.0), q);
+            let s = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(g0, uf), splat(s0)), inv);
+            let t = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(g3, uf), splat(t0)), inv);
+            // A lane is drawn when q > 0 and s, t are finite (x - x is 0 only for finite x).
+            let fin = _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_EQ_OQ>(_mm256_sub_pd(s, s), zero),
+                _mm256_cmp_pd::<_CMP_EQ_OQ>(_mm256_sub_pd(t, t), zero),
+            );
+            let px = &mut run[du..du + 4];
+            if _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(q, zero), fin)) != 0xF {
+                plane_pixels(tex, g, row, u_run + du, px, lod);
+                continue;
+            }
+            let r = levels(tex, lod, support, s, t);
+            _mm256_storeu_pd(px.as_mut_ptr(), r);
+        }
+        plane_pixels(tex, g, row, u_run + n4, &mut run[n4..], lod);
+    }
+}
+
+/// The fast runs of the plane row (every pixel meets the plane, every texel inside the
+/// arrays) eight pixels at a time; anything else goes to the AVX2 row loop. The same
+/// operations as the scalar loop, lane by lane.
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use super::super::{row_terms, run_inside, run_lod, Level, Lod, MipTexture, RenderOptions, LOD_RUN};
+    use core::arch::x86_64::*;
+
+    pub(super) fn plane_row_safe(tex: &MipTexture, g: &[f64; 9], opt: &RenderOptions, v: usize, out: &mut [f64]) {
+        // SAFETY: plane_row_fn returns this only where AVX-512F and AVX2 were detected.
+        unsafe { plane_row(tex, g, opt, v, out) }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx512f,avx2")]
+    unsafe fn bilinear_inside(level: &Level, s: __m512d, t: __m512d) -> __m512d {
+        let (k, pad) = (_mm512_set1_pd(level.inv_spacing), _mm512_set1_pd(level.pad as f64));
+        let x = _mm512_add_pd(_mm512_mul_pd(s, k), pad);
+        let y = _mm512_add_pd(_mm512_mul_pd(t, k), pad);
+        let (xf, yf) = (_mm512_roundscale_pd::<0x09>(x), _mm512_roundscale_pd::<0x09>(y)); // floor
+        let (xi, yi) = (_mm512_cvttpd_epi32(xf), _mm512_cvttpd_epi32(yf));
+        let idx = _mm256_add_epi32(_mm256_mullo_epi32(yi, _mm256_set1_epi32(level.sw as i32)), xi);
+        let (a, b) = (_mm512_sub_pd(x, xf), _mm512_sub_pd(y, yf));
+        let base = level.data.as_ptr();
+        // SAFETY: run_inside checked that every footprint lies inside the stored array.
+        let top = _mm512_i32gather_epi64::<4>(idx, base as *const i64);
+        let bottom = _mm512_i32gather_epi64::<4>(idx, base.add(level.sw) as *const i64);
+        // [left x8, right x8] of each row of texel pairs
+        let order = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 1, 3, 5, 7, 9, 11, 13, 15);
+        let top = _mm512_permutexvar_ps(order, _mm512_castsi512_ps(top));
+        let bottom = _mm512_permutexvar_ps(order, _mm512_castsi512_ps(bottom));
+        let t00 = _mm512_cvtps_pd(_mm512_castps512_ps256(top));
+        let t01 = _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(_mm512_castps_pd(top))));
+        let t10 = _mm512_cvtps_pd(_mm512_castps512_ps256(bottom));
+        let t11 = _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(_mm512_castps_pd(bottom))));
+        let one = _mm512_set1_pd(1.0);
+        let (na, nb) = (_mm512_sub_pd(one, a), _mm512_sub_pd(one, b));
+        let top = _mm512_add_pd(_mm512_mul_pd(na, t00), _mm512_mul_pd(a, t01));
+        let bottom = _mm512_add_pd(_mm512_mul_pd(na, t10), _mm512_mul_pd(a, t11));
+        _mm512_add_pd(_mm512_mul_pd(nb, top), _mm512_mul_pd(b, bottom))
+    }
+
+    #[target_feature(enable = "avx512f,avx2")]
+    unsafe fn plane_row(tex: &MipTexture, g: &[f64; 9], opt: &RenderOptions, v: usize, out: &mut [f64]) {
+        let row = row_terms(g, v);
+        let (s0, t0, q0) = row;
+        let (g0, g3, g6) = (_mm512_set1_pd(g[0]), _mm512_set1_pd(g[3]), _mm512_set1_pd(g[6]));
+        let step = _mm512_setr_pd(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
+        for (r, run) in out.chunks_mut(LOD_RUN).enumerate() {
+            let u_run = r * LOD_RUN;
+            let lod = run_lod(tex, g, opt, row, u_run);
+            if run.len() != LOD_RUN || !run_inside(tex, g, row, u_run, u_run + LOD_RUN - 1, lod) {
+                super::avx2::plane_run(tex, g, row, u_run, lod, run); // the checked loop
+                continue;
+            }
+            for du in (0..LOD_RUN).step_by(8) {
+                let uf = _mm512_add_pd(_mm512_set1_pd((u_run + du) as f64), step);
+                let q = _mm512_add_pd(_mm512_mul_pd(g6, uf), _mm512_set1_pd(q0));
+                let inv = _mm512_div_pd(_mm512_set1_pd(1.0), q);
+                let s = _mm512_mul_pd(_mm512_add_pd(_mm512_mul_pd(g0, uf), _mm512_set1_pd(s0)), inv);
+                let t = _mm512_mul_pd(_mm512_add_pd(_mm512_mul_pd(g3, uf), _mm512_set1_pd(t0)), inv);
+                let r = match lod {
+                    Lod::Single(k) => bilinear_inside(tex.level(k), s, t),
+                    Lod::Blend(k, f) => {
+                        let lo = bilinear_inside(tex.level(k), s, t);
+                        let hi = bilinear_inside(tex.level(k + 1), s, t);
+                        _mm512_add_pd(
+                            _mm512_mul_pd(_mm512_set1_pd(1.0 - f), lo),
+                            _mm512_mul_pd(_mm512_set1_pd(f), hi),
+                        )
+                    }
+                };
+                _mm512_storeu_pd(run.as_mut_ptr().add(du), r);
+            }
         }
     }
 }

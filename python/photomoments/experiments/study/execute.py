@@ -40,7 +40,7 @@ def _on_pool(tasks: Iterable[Task], n: int) -> Iterator[dict[str, Any]]:
     method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
     if method == "forkserver":
         mp.set_forkserver_preload([__name__])
-    pool = mp.get_context(method).Pool(n)
+    pool = mp.get_context(method).Pool(n, initializer=_one_thread_each)
     try:
         yield from pool.imap_unordered(run_task, tasks)
         pool.close()
@@ -49,6 +49,12 @@ def _on_pool(tasks: Iterable[Task], n: int) -> Iterator[dict[str, Any]]:
         raise
     finally:
         pool.join()
+
+
+def _one_thread_each() -> None:
+    """A worker renders on one thread: the pool already keeps every core busy (the core's
+    thread pool reads this before its first use)."""
+    os.environ["RAYON_NUM_THREADS"] = "1"
 
 
 def _on_dask(tasks: list[Task], scheduler: str) -> Iterator[dict[str, Any]]:
