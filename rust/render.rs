@@ -393,7 +393,7 @@ fn check_homography(g: &[f64; 9]) -> Result<(), Error> {
 
 /// Pixels per run along a row that share one level of detail, the one computed at the run's
 /// first pixel (u a multiple of LOD_RUN): the footprint changes by far less than a level over
-/// 16 pixels, and λ stays a continuous function of the pose.
+/// 64 pixels, and λ stays a continuous function of the pose.
 pub(crate) const LOD_RUN: usize = 64;
 
 /// The texel coordinates (s, t) and 1/Q of pixel (u, v), or None where the pixel's ray does

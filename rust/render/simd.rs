@@ -1,5 +1,6 @@
-//! The plane renderer's row loop, four pixels at a time with AVX2 (gathers for the texels),
-//! chosen at run time; the scalar loop elsewhere and for the pixels a group cannot take.
+//! The plane renderer's row loop with SIMD, chosen at run time: runs that need no per-pixel
+//! check eight pixels at a time with AVX-512, the others four at a time with AVX2; the scalar
+//! loop on other CPUs and for the pixels a group cannot take.
 //!
 //! Every lane makes the scalar code's operations in the same order (multiplies and adds, no
 //! fused multiply-add), so both paths give the same bits and a pixel's value never depends
