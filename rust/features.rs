@@ -124,6 +124,27 @@ pub enum FeatureSet {
     SixDof,
 }
 
+/// The options of the features beyond the paper's choices.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeatureOptions {
+    pub set: FeatureSet,
+    /// α over a full turn, (-π, π]: the paper's α (defined modulo π) plus π where the third
+    /// central moment along the major axis at angle α is negative (the image's skew picks
+    /// one of the two directions of the axis). Its Jacobian is α's.
+    pub full_turn: bool,
+    /// The distance of the 6-dof shift points P1, P2 from the centroid (eq. 43): None, the
+    /// paper's sqrt(m00), which carries the intensity unit; Some(d), d sqrt(m00 / m00*) in
+    /// normalized coordinates, which does not (and scales with the image as the paper's does).
+    pub shift: Option<f64>,
+}
+
+impl FeatureOptions {
+    /// The paper's features.
+    pub fn paper(set: FeatureSet) -> Self {
+        FeatureOptions { set, full_turn: false, shift: None }
+    }
+}
+
 /// Feature values and their Jacobian: `ds_dm[i][k] = ∂s_i / ∂m_k`, k in moment_indices(3).
 #[derive(Debug, Clone)]
 pub struct Features {
@@ -187,9 +208,20 @@ fn ratio_at(mu: &[[Dual; 4]; 4], xsh: Dual, ysh: Dual) -> Dual {
     phi1 / phi2
 }
 
-/// The features of moments `m` (row-major dim x dim, dim >= 4) for the desired area moment
-/// m00* and the desired depth Z*.
+/// The paper's features of moments `m` (row-major dim x dim, dim >= 4) for the desired area
+/// moment m00* and the desired depth Z*.
 pub fn features(m: &[f64], dim: usize, set: FeatureSet, m00_star: f64, z_star: f64) -> Result<Features, Error> {
+    features_with(m, dim, FeatureOptions::paper(set), m00_star, z_star)
+}
+
+/// The features with `opt`'s choices.
+pub fn features_with(
+    m: &[f64],
+    dim: usize,
+    opt: FeatureOptions,
+    m00_star: f64,
+    z_star: f64,
+) -> Result<Features, Error> {
     if dim < 4 || m.len() != dim * dim {
         return Err(Error::BadParameter(format!(
             "features need moments up to order 3: a square array of dimension >= 4, got {} values for dimension {dim}",
@@ -224,11 +256,37 @@ pub fn features(m: &[f64], dim: usize, set: FeatureSet, m00_star: f64, z_star: f
     let xn = d[1][0] / d[0][0] * an;
     let yn = d[0][1] / d[0][0] * an;
     let mu = centred(&d);
-    let alpha = Dual::atan2(mu[1][1] * 2.0, mu[2][0] - mu[0][2]) * 0.5;
-    let fs: Vec<Dual> = match set {
+    if let Some(shift) = opt.shift {
+        if !(shift.is_finite() && shift > 0.0) {
+            return Err(Error::BadParameter(format!(
+                "the shift length must be finite and > 0, got {shift}"
+            )));
+        }
+    }
+    let mut alpha = Dual::atan2(mu[1][1] * 2.0, mu[2][0] - mu[0][2]) * 0.5;
+    if opt.full_turn {
+        let (c, s) = (alpha.v.cos(), alpha.v.sin());
+        let skew = c * c * c * mu[3][0].v
+            + 3.0 * c * c * s * mu[2][1].v
+            + 3.0 * c * s * s * mu[1][2].v
+            + s * s * s * mu[0][3].v;
+        if skew < 0.0 {
+            // the other direction of the axis: α + π, brought into (-π, π]
+            let turn = if alpha.v > 0.0 {
+                -std::f64::consts::PI
+            } else {
+                std::f64::consts::PI
+            };
+            alpha = alpha + Dual::constant(turn);
+        }
+    }
+    let fs: Vec<Dual> = match opt.set {
         FeatureSet::Scara => vec![xn, yn, an, alpha],
         FeatureSet::SixDof => {
-            let radius = d[0][0].sqrt();
+            let radius = match opt.shift {
+                None => d[0][0].sqrt(),
+                Some(shift) => (d[0][0] / Dual::constant(m00_star)).sqrt() * shift,
+            };
             let theta2 = alpha + Dual::constant(std::f64::consts::FRAC_PI_2);
             let r1 = ratio_at(&mu, radius * alpha.cos(), radius * alpha.sin());
             let r2 = ratio_at(&mu, radius * theta2.cos(), radius * theta2.sin());
@@ -291,6 +349,77 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_options_have_exact_jacobians_too() {
+        let m = moments();
+        for opt in [
+            FeatureOptions { set: FeatureSet::SixDof, full_turn: true, shift: None },
+            FeatureOptions { set: FeatureSet::SixDof, full_turn: false, shift: Some(0.3) },
+            FeatureOptions { set: FeatureSet::Scara, full_turn: true, shift: None },
+        ] {
+            let f = features_with(&m, 5, opt, 1.7, 1.3).unwrap();
+            for (k, (p, q)) in moment_indices(3).into_iter().enumerate() {
+                let h = 1e-7 * m[p * 5 + q].abs().max(1e-4);
+                let (mut mp, mut mm) = (m.clone(), m.clone());
+                mp[p * 5 + q] += h;
+                mm[p * 5 + q] -= h;
+                let fp = features_with(&mp, 5, opt, 1.7, 1.3).unwrap();
+                let fm = features_with(&mm, 5, opt, 1.7, 1.3).unwrap();
+                for i in 0..f.s.len() {
+                    let fd = (fp.s[i] - fm.s[i]) / (2.0 * h);
+                    let scale = f.ds_dm[i].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                    assert!((fd - f.ds_dm[i][k]).abs() <= 1e-5 * scale, "{opt:?} s{i} m{p}{q}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_full_turn_orientation_follows_the_skew() {
+        // The blob's skew along its major axis is positive: α is the paper's; flipping the
+        // odd moments (the image turned by π) gives α ± π.
+        let m = moments();
+        let opt = FeatureOptions { set: FeatureSet::Scara, full_turn: true, shift: None };
+        let paper = features(&m, 5, FeatureSet::Scara, 1.0, 1.0).unwrap().s[3];
+        let a = features_with(&m, 5, opt, 1.0, 1.0).unwrap().s[3];
+        let mut turned = m.clone();
+        for (p, q) in moment_indices(3) {
+            if (p + q) % 2 == 1 {
+                turned[p * 5 + q] = -turned[p * 5 + q];
+            }
+        }
+        let b = features_with(&turned, 5, opt, 1.0, 1.0).unwrap().s[3];
+        assert!(a == paper || (a - paper).abs() == std::f64::consts::PI);
+        let d = (b - a).rem_euclid(2.0 * std::f64::consts::PI);
+        assert!((d - std::f64::consts::PI).abs() < 1e-12, "{a} {b}");
+    }
+
+    #[test]
+    fn the_shift_length_makes_the_features_scale_free() {
+        // Intensities times 255: the paper's r_P1, r_P2 change, the scale-free ones do not.
+        let m = moments();
+        let m255: Vec<f64> = m.iter().map(|v| v * 255.0).collect();
+        let opt = FeatureOptions { set: FeatureSet::SixDof, full_turn: false, shift: Some(0.3) };
+        let (a, b) = (
+            features_with(&m, 5, opt, 1.7, 1.3).unwrap(),
+            features_with(&m255, 5, opt, 1.7 * 255.0, 1.3).unwrap(),
+        );
+        for i in 0..6 {
+            assert!(
+                (a.s[i] - b.s[i]).abs() <= 1e-12 * a.s[i].abs().max(1.0),
+                "s{i}: {} vs {}",
+                a.s[i],
+                b.s[i]
+            );
+        }
+        let (p, q) = (
+            features(&m, 5, FeatureSet::SixDof, 1.7, 1.3).unwrap(),
+            features(&m255, 5, FeatureSet::SixDof, 1.7 * 255.0, 1.3).unwrap(),
+        );
+        assert!((p.s[3] - q.s[3]).abs() > 1e-3 * p.s[3].abs());
+        assert!(features_with(&m, 5, FeatureOptions { shift: Some(-1.0), ..opt }, 1.0, 1.0).is_err());
     }
 
     #[test]

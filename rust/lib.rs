@@ -30,7 +30,7 @@ mod python;
 mod python_render;
 
 pub use error::Error;
-pub use features::{features, FeatureSet, Features};
+pub use features::{features, features_with, FeatureOptions, FeatureSet, Features};
 pub use image::{ImageView, Pixel};
 pub use interaction::{interaction_matrix, moment_indices, required_order, GradientTerm};
 pub use luminance::Luminance;

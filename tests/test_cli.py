@@ -51,7 +51,8 @@ def test_iv_a_reproduces_the_paper(tmp_path):
     s = run_experiment("iv-a", tmp_path, figures=False)
     uwpm, lum = s["runs"]
     assert uwpm["converged"] and uwpm["iterations"] == 234
-    assert uwpm["final_translation_error_m"] < 2.5e-8 and uwpm["final_rotation_error_deg"] < 9e-7  # 2.5e-9 m, 9.1e-8 deg
+    # measured 2.5e-9 m and 9.1e-8 deg
+    assert uwpm["final_translation_error_m"] < 2.5e-8 and uwpm["final_rotation_error_deg"] < 9e-7
     assert not lum["converged"] and lum["status"] == "ok" and lum["iterations"] == 300
     assert lum["final_translation_error_m"] == pytest.approx(0.752, rel=1e-3)
     assert lum["final_rotation_error_deg"] == pytest.approx(29.4, rel=1e-3)
@@ -67,11 +68,25 @@ def test_v_a_reproduces_the_paper(tmp_path):
     runs = {r["method"]: r for r in s["runs"]}
     wpm, uwpm, lum = runs["WPM"], runs["UWPM"], runs["luminance"]
     assert wpm["converged"] and wpm["iterations"] == 141
-    assert wpm["final_translation_error_m"] < 4e-10 and wpm["final_rotation_error_deg"] < 2.5e-8  # 4.0e-11 m, 2.3e-9 deg
+    # measured 4.0e-11 m and 2.3e-9 deg
+    assert wpm["final_translation_error_m"] < 4e-10 and wpm["final_rotation_error_deg"] < 2.5e-8
     assert uwpm["status"] == "left-scene" and uwpm["iterations"] == 163
     assert lum["status"] == "ok" and lum["iterations"] == 200 and not lum["converged"]
     assert lum["final_translation_error_m"] == pytest.approx(3.97e-3, rel=1e-2)
     assert lum["final_ssd"] == pytest.approx(0.744, rel=1e-2)
+
+
+def test_v_b_needs_alpha_over_a_full_turn(tmp_path):
+    # The paper's configuration (a = 650, mean L, Z* = 1, lambda = 2) from 100 degrees: with
+    # α modulo π the camera leaves the scene after one step; with the full-turn α it converges.
+    from photomoments.experiments import run_experiment
+
+    s = run_experiment("v-b", tmp_path, figures=False)
+    paper, full = s["runs"]
+    assert paper["status"] == "left-scene" and paper["iterations"] == 1
+    assert full["converged"] and full["iterations"] == 229 and full["orientation"] == "full-turn"
+    # measured 1.6e-11 m and 5.6e-9 deg
+    assert full["final_translation_error_m"] < 1.5e-10 and full["final_rotation_error_deg"] < 5e-8
 
 
 def test_the_opencv_renderer_gives_the_first_numbers(tmp_path):

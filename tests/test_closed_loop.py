@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import photomoments as pm
-from photomoments import sim
+from photomoments import scenes, sim
 from photomoments.scenes import target_on_black
 
 
@@ -28,8 +28,18 @@ def full_texture_scene():
 # Worst row error measured: wpm6 0.015 %, wpm4 0.015 %, uwpm6 0.55 % (row r_P1), uwpm4 0.024 %:
 # the cv2 renderer's interpolation and the target's mip-map, not the formulas
 # (tests/test_physics.py renders the texture exactly and gets 0.01 %).
-@pytest.mark.parametrize("name,tol", [("wpm6", 1.5e-3), ("wpm4", 1.5e-3), ("uwpm6", 1.5e-2), ("uwpm4", 2.5e-3)])
-def test_feature_interaction_matches_finite_differences_through_the_simulator(name, tol):
+@pytest.mark.parametrize(
+    "name,tol,options",
+    [
+        ("wpm6", 1.5e-3, {}),
+        ("wpm4", 1.5e-3, {}),
+        ("uwpm6", 1.5e-2, {}),
+        ("uwpm4", 2.5e-3, {}),
+        ("wpm6", 1.5e-3, {"orientation": "full-turn"}),  # measured 1.5e-4
+        ("wpm6", 1.5e-3, {"shift": 0.3}),  # measured 1.5e-4
+    ],
+)
+def test_feature_interaction_matches_finite_differences_through_the_simulator(name, tol, options):
     """L_s = (∂s/∂m) L_m against central differences of s over small camera motions."""
     cam = pm.Camera.default()
     if name.startswith("wpm"):
@@ -38,7 +48,7 @@ def test_feature_interaction_matches_finite_differences_through_the_simulator(na
     else:
         scene, weight = sim.PlanarScene(target_on_black() * 255.0, 0.5), pm.UniformWeight()
         cMo = sim.pose((0.01, 0.015, 1.0), (8, -6, 15))
-    feat = pm.MomentFeatures(cam, dof=int(name[-1]), weight=weight, depth=1.0)
+    feat = pm.MomentFeatures(cam, dof=int(name[-1]), weight=weight, depth=1.0, **options)
     img = scene.render(cam, cMo)
     if name.startswith("uwpm"):
         assert max(img[0].max(), img[-1].max(), img[:, 0].max(), img[:, -1].max()) == 0, "target inside the view"
@@ -112,3 +122,20 @@ def test_bad_images_give_a_status_or_an_error():
         pm.Servo(cam, np.zeros(cam.shape), features="uwpm4")
     with pytest.raises(TypeError, match="reference must be a MomentMeasurement"):
         servo.feature.measure(desired, reference=pm.LuminanceFeature(cam).measure(desired))
+
+
+@pytest.mark.parametrize("turn", [10.0, 89.0, 91.0, 150.0, 179.0, -170.0])
+def test_alpha_over_a_full_turn_reads_the_turn(turn):
+    # The paper's α is defined modulo π: a 150-degree turn reads -30. The full-turn α reads
+    # the turn (measured within 0.32 degrees on the photograph: the image is not a rigid shape).
+    cam = pm.Camera.default()
+    scene = scenes.scene("photo")
+    readings = {}
+    for orientation in ("paper", "full-turn"):
+        feat = pm.MomentFeatures(cam, dof=4, depth=1.8, orientation=orientation)
+        des = feat.measure(scene.render(cam, sim.pose((0, 0, 1.8))))
+        cur = feat.measure(scene.render(cam, sim.pose((0, 0, 1.8), (0, 0, turn))), reference=des)
+        readings[orientation] = math.degrees(feat.error(cur, des)[3])
+    assert readings["full-turn"] == pytest.approx(turn, abs=1.5)
+    paper = (turn + 90) % 180 - 90
+    assert readings["paper"] == pytest.approx(paper, abs=1.5)

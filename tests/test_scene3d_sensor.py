@@ -32,7 +32,8 @@ def test_a_box_hides_the_table_and_the_depth_map_is_the_planes():
     # Its top face is at 0.25 m above the table: 1/Z of the plane z_o = -0.25.
     top_pose = cMo @ sim.pose((0, 0, -0.25))
     At, Bt, Ct = sim.PlanarScene(np.ones((2, 2)), 2.0).plane(top_pose)
-    u, v = CAM.normalized_to_pixel(*(np.array([0.1, -0.05, -0.25, 1.0]) @ cMo.T)[:2] / (cMo @ [0.1, -0.05, -0.25, 1])[2])
+    top = cMo @ np.array([0.1, -0.05, -0.25, 1.0])  # the middle of the top face, in the camera frame
+    u, v = CAM.normalized_to_pixel(top[0] / top[2], top[1] / top[2])
     r, c = round(v), round(u)
     assert depth[r, c] == pytest.approx(1 / (At * x[r, c] + Bt * y[r, c] + Ct), rel=1e-12)
     assert np.isinf(depth[img == 0]).all()  # the background: no surface

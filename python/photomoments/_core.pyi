@@ -86,9 +86,15 @@ def interaction_matrix(
     """(n, 6) rows of eq. (15) with closed-form gradient moments for w = K exp(-Σ c x^i y^j)."""
 
 def features(
-    m: npt.NDArray[np.float64], six_dof: bool, m00_star: float, z_star: float
+    m: npt.NDArray[np.float64],
+    six_dof: bool,
+    m00_star: float,
+    z_star: float,
+    full_turn: bool = False,
+    shift: float | None = None,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """(s, ds/dm): eq. (44) if six_dof else eq. (33); ds/dm is (k, 10), moments of moment_indices(3)."""
+    """(s, ds/dm): eq. (44) if six_dof else eq. (33); ds/dm is (k, 10), moments of moment_indices(3).
+    full_turn: α over (-π, π]; shift: the 6-dof shift length (None: sqrt(m00), the paper's)."""
 
 def moment_indices(order: int) -> list[tuple[int, int]]:
     """(p, q) of the rows of interaction_matrix(order): by total order, then p descending."""

@@ -11,8 +11,9 @@ from ..weights import RadialWeight, Weight
 
 @dataclass(frozen=True)
 class Run:
-    """One servo of an experiment: a label, the feature set (`Servo`'s shortcut names) and the
-    law's options; `true_depth` passes the true plane to the law at each step."""
+    """One servo of an experiment: a label, the feature set (`features.from_name`'s names,
+    with `weight`, `orientation`, `shift`) and the law's options; `true_depth` passes the true
+    plane to the law at each step."""
 
     label: str
     features: str
@@ -21,6 +22,8 @@ class Run:
     weight: Weight | None = None
     mu: float | None = None
     true_depth: bool = True
+    orientation: str = "paper"
+    shift: float | None = None
 
 
 @dataclass(frozen=True)
@@ -87,17 +90,25 @@ EXPERIMENTS: dict[str, Setup] = {
         1.0,
         ((0.05, 0.04, 0.25), (0.0, 0.0, 100.0)),
         (
-            Run("WPM a=650, mean L, Z*=1", "wpm4", interaction="mean", gain=2.0, true_depth=False),
-            Run("WPM a=1200, current L, true Z", "wpm4", interaction="current", gain=2.0, weight=RadialWeight(1200.0)),
+            Run("WPM, the paper's alpha (mod pi)", "wpm4", interaction="mean", gain=2.0, true_depth=False),
+            Run(
+                "WPM, alpha over a full turn",
+                "wpm4",
+                interaction="mean",
+                gain=2.0,
+                true_depth=False,
+                orientation="full-turn",
+            ),
         ),
         iterations=800,
         dt=0.05,
         paper="converges to 0.29 deg and (-0.07, -0.48, 0.61) mm (mean L, Z* = 1, lambda = 2)",
         notes=(
-            "alpha (eq. 33) is defined modulo pi; the weighted alpha error at the start reads 77.5 deg, not 100",
-            "the paper's configuration (a = 650, mean L, Z* = 1) leaves the scene after one iteration here",
-            "a = 1200 with the current L and the true depth leaves it after 14 (omega_z reaches -800 rad/s at "
-            "iteration 6); with the OpenCV renderer the same run happened to reach the pose",
+            "both runs: the paper's configuration, a = 650, mean L, Z* = 1, lambda = 2",
+            "alpha (eq. 33) is defined modulo pi: at the start its error reads +81.9 deg, not -98.1; the "
+            "first velocity is then (2.7, -3.5, 23.6 m/s, 0, 0, 4.0 rad/s) and the camera leaves the scene",
+            "alpha over a full turn (the third moment along the major axis picks the direction) reads "
+            "-98.1 deg, the first velocity is (0.3, -0.4, -1.4, 0, 0, -3.1) and the camera reaches the pose",
         ),
     ),
 }

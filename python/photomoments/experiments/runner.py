@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import sim
 from ..camera import Camera
+from ..features import from_name
 from ..scenes import scene as bundled_scene
 from ..servo import Servo
 from ..weights import BorderLeakWarning
@@ -49,16 +50,10 @@ def quiet_servo(camera: Camera, desired: np.ndarray, depth: float, run: Run) -> 
     """The Servo of `run`, without the BorderLeakWarning of the paper's a = 650 (known)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", BorderLeakWarning)
-        return Servo(
-            camera,
-            desired,
-            features=run.features,
-            weight=run.weight,
-            depth=depth,
-            interaction=run.interaction,
-            gain=run.gain,
-            mu=run.mu,
+        feature = from_name(
+            run.features, camera, weight=run.weight, depth=depth, orientation=run.orientation, shift=run.shift
         )
+        return Servo(feature, desired, interaction=run.interaction, gain=run.gain, mu=run.mu)
 
 
 def run_experiment(
@@ -134,6 +129,7 @@ def _result(run: Run, tr: sim.Trajectory, final: np.ndarray | None, desired: np.
     return dict(
         method=run.label,
         features=run.features,
+        orientation=run.orientation,
         interaction=run.interaction,
         gain=run.gain,
         iterations=tr.iterations,

@@ -39,16 +39,19 @@ def from_name(
     depth: float = 1.0,
     dof: int | None = None,
     border: int | None = None,
+    orientation: str = "paper",
+    shift: float | None = None,
 ) -> VisualFeature:
     """The feature set `name` (one of FEATURE_NAMES) for `camera`, with the options that
-    apply to it; an option that does not apply raises a ValueError."""
+    apply to it (`orientation` and `shift`: see MomentFeatures); an option that does not
+    apply raises a ValueError."""
     if name not in FEATURE_NAMES:
         raise ValueError(f"unknown features {name!r}: choose one of {', '.join(FEATURE_NAMES)}")
     if dof not in (None, 4, 6):
         raise ValueError(f"dof must be 4 (vx, vy, vz, ωz) or 6, got {dof!r}")
     if name == "luminance":
-        if weight is not None:
-            raise ValueError("the luminance feature takes no weight")
+        if weight is not None or orientation != "paper" or shift is not None:
+            raise ValueError("the luminance feature takes no weight, orientation or shift")
         return LuminanceFeature(camera, border=10 if border is None else border, dof=4 if dof == 4 else 6, depth=depth)
     if border is not None:
         raise ValueError(f"border is an option of the luminance feature, not of {name!r}")
@@ -57,7 +60,14 @@ def from_name(
         raise ValueError(f"features {name!r} control {n} dof, not {dof}")
     if weight is None:
         weight = RadialWeight(a=650.0) if name.startswith("wpm") else UniformWeight()
-    return MomentFeatures(camera, dof=4 if n == 4 else 6, weight=weight, depth=depth)
+    return MomentFeatures(
+        camera,
+        dof=4 if n == 4 else 6,
+        weight=weight,
+        depth=depth,
+        orientation="full-turn" if orientation == "full-turn" else "paper",
+        shift=shift,
+    )
 
 
 __all__ = [

@@ -35,6 +35,9 @@ from .base import ALL_DOF, SCARA_DOF, Measurement, TargetLost, VisualFeature
 #: The moments the features read, in this order (the columns of ∂s/∂m, the rows of L_m).
 FEATURE_MOMENTS = moment_indices(3)
 
+#: How α is measured: the paper's (modulo π) or over a full turn.
+ORIENTATIONS: tuple[str, ...] = ("paper", "full-turn")
+
 #: Below this fraction of the desired m00 the target counts as lost.
 LOST_FRACTION = 1e-12
 
@@ -79,10 +82,12 @@ def feature_interaction(f: Features, m: object, plane: object, weight: Weight) -
     return f.ds_dm @ interaction_matrix(m, 3, plane, weight)
 
 
-def wrap_alpha(e: float) -> float:
-    """An α error wrapped into (-π/2, π/2]: α is defined modulo π (eq. 33 halves an angle)."""
-    w = (e + math.pi / 2) % math.pi - math.pi / 2
-    return math.pi / 2 if w == -math.pi / 2 else w
+def wrap_alpha(e: float, period: float = math.pi) -> float:
+    """An α error wrapped into (-period/2, period/2]: the paper's α is defined modulo π (eq. 33
+    halves an angle); the full-turn α modulo 2π."""
+    half = period / 2
+    w = (e + half) % period - half
+    return half if w == -half else w
 
 
 @dataclass(frozen=True)
@@ -109,13 +114,27 @@ class MomentFeatures(VisualFeature):
     UWPM (eq. 23), any PolynomialWeight its own closed form. `depth` is Ẑ* (m), the desired
     depth that scales a_n, and also the default plane (0, 0, 1/Ẑ*) of `interaction`.
 
+    Beyond the paper: `orientation="full-turn"` measures α over (-π, π] (the paper's α is
+    defined modulo π; the sign of the third central moment along the major axis picks the
+    direction), so that a task of more than 90 degrees about the optical axis reads its true
+    error. `shift=d` puts the 6-dof shift points P1, P2 (eq. 43) d sqrt(m00/m00*) from the
+    centroid, in normalized coordinates, instead of sqrt(m00), which carries the intensity unit
+    (docs/features.md).
+
     >>> feat = MomentFeatures(Camera.default(), dof=4, weight=RadialWeight(a=2500.0), depth=1.0)
     >>> feat.names
     ('xn', 'yn', 'an', 'alpha')
     """
 
     def __init__(
-        self, camera: Camera, *, dof: Literal[4, 6] = 6, weight: Weight | None = None, depth: float = 1.0
+        self,
+        camera: Camera,
+        *,
+        dof: Literal[4, 6] = 6,
+        weight: Weight | None = None,
+        depth: float = 1.0,
+        orientation: Literal["paper", "full-turn"] = "paper",
+        shift: float | None = None,
     ) -> None:
         if not isinstance(camera, Camera):
             raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
@@ -126,6 +145,11 @@ class MomentFeatures(VisualFeature):
         self.camera = camera
         self.weight = weight
         self.depth = checks.real("depth (Z*)", depth, positive=True)
+        checks.one_of("orientation", orientation, ORIENTATIONS)
+        self.orientation = orientation
+        self.shift = None if shift is None else checks.real("shift", shift, positive=True)
+        if self.shift is not None and dof != 6:
+            raise ValueError("shift places the 6-dof shift points: it needs dof=6")
         self.six_dof = dof == 6
         self.dof = ALL_DOF if self.six_dof else SCARA_DOF
         self.names = SIX_DOF_NAMES if self.six_dof else SCARA_NAMES
@@ -135,7 +159,10 @@ class MomentFeatures(VisualFeature):
         self.engine = MomentEngine(camera, _core.required_order(3, self._terms), weight)
 
     def __repr__(self) -> str:
-        return f"MomentFeatures(dof={6 if self.six_dof else 4}, weight={self.weight!r}, depth={self.depth:g})"
+        extra = (f", orientation={self.orientation!r}" if self.orientation != "paper" else "") + (
+            f", shift={self.shift:g}" if self.shift is not None else ""
+        )
+        return f"MomentFeatures(dof={6 if self.six_dof else 4}, weight={self.weight!r}, depth={self.depth:g}{extra})"
 
     def measure(self, image: np.ndarray, *, reference: Measurement | None = None) -> MomentMeasurement:
         m = self.engine.moments(image)  # ValueError / TypeError on a bad image
@@ -149,12 +176,12 @@ class MomentFeatures(VisualFeature):
             m00_star = reference.m00_star
             if not m[0, 0] > LOST_FRACTION * m00_star:
                 raise TargetLost(f"nothing in view: m00 = {m[0, 0]:.3g}, the desired image has {m00_star:.3g}")
-        s, jac = _core.features(m, self.six_dof, m00_star, self.depth)
+        s, jac = _core.features(m, self.six_dof, m00_star, self.depth, self.orientation == "full-turn", self.shift)
         return MomentMeasurement(s, jac, m, m00_star)
 
     def error(self, current: Measurement, desired: Measurement) -> np.ndarray:
         e = current.s - desired.s
-        e[-1] = wrap_alpha(e[-1])
+        e[-1] = wrap_alpha(e[-1], 2 * math.pi if self.orientation == "full-turn" else math.pi)
         return e
 
     def interaction(self, measurement: Measurement, plane: Plane | None = None) -> np.ndarray:
