@@ -22,6 +22,7 @@ pub mod interaction;
 pub mod kernel;
 pub mod luminance;
 pub mod moments;
+pub mod pool;
 pub mod render;
 
 #[cfg(feature = "python")]

@@ -261,7 +261,7 @@ impl MomentEngine {
         for img in imgs {
             self.check_shape(img)?;
         }
-        imgs.par_iter().map(|img| self.moments(*img)).collect()
+        crate::pool::install(|| imgs.par_iter().map(|img| self.moments(*img)).collect())
     }
 }
 

@@ -118,9 +118,11 @@ fn render_plane_batch<'py>(
     let npix = width.saturating_mul(height);
     let mut out = vec![0.0; n.saturating_mul(npix)];
     py.detach(|| {
-        out.par_chunks_mut(npix.max(1))
-            .zip(hs.par_iter())
-            .try_for_each(|(img, g)| render::render_plane(&tex, g, &opt, img))
+        crate::pool::install(|| {
+            out.par_chunks_mut(npix.max(1))
+                .zip(hs.par_iter())
+                .try_for_each(|(img, g)| render::render_plane(&tex, g, &opt, img))
+        })
     })
     .map_err(value_error)?;
     Ok(Array3::from_shape_vec((n, height, width), out)

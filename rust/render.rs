@@ -520,9 +520,11 @@ pub fn render_plane(tex: &MipTexture, g: &[f64; 9], opt: &RenderOptions, out: &m
         return Err(Error::BadParameter("output buffer has the wrong size".into()));
     }
     let row: fn(&MipTexture, &[f64; 9], &RenderOptions, usize, &mut [f64]) = simd::plane_row_fn();
-    out.par_chunks_mut(opt.width)
-        .enumerate()
-        .for_each(|(v, r)| row(tex, g, opt, v, r));
+    crate::pool::install(|| {
+        out.par_chunks_mut(opt.width)
+            .enumerate()
+            .for_each(|(v, r)| row(tex, g, opt, v, r))
+    });
     Ok(())
 }
 
@@ -622,76 +624,78 @@ pub fn render_quads(
     }
     let boxes: Vec<_> = quads.iter().map(|q| quad_box(q, opt)).collect();
     let sample = simd::sample_fn();
-    out.par_chunks_mut(opt.width)
-        .zip(depth.par_chunks_mut(opt.width))
-        .enumerate()
-        .for_each(|(v, (row, drow))| {
-            // The quads whose box meets this row, with their row terms (as the plane renderer).
-            let here: Vec<Candidate> = boxes
-                .iter()
-                .enumerate()
-                .filter_map(|(k, b)| {
-                    b.filter(|b| b.2 <= v && v <= b.3)
-                        .map(|b| (k, b.0, b.1, row_terms(&quads[k].g, v)))
-                })
-                .collect();
-            let mut lods: Vec<Lod> = vec![Lod::Single(0); here.len()];
-            for (r, (run, drun)) in row.chunks_mut(LOD_RUN).zip(drow.chunks_mut(LOD_RUN)).enumerate() {
-                let u_run = r * LOD_RUN;
-                let u_end = u_run + run.len() - 1;
-                for (c, &(k, u0, u1, terms)) in here.iter().enumerate() {
-                    if u_end >= u0 && u_run <= u1 {
-                        lods[c] = run_lod(quads[k].texture, &quads[k].g, opt, terms, u_run);
-                    }
-                }
-                // Visibility first, then the texels: runs that see one quad are sampled four
-                // pixels at a time (the same arithmetic as one by one).
-                let (mut who, mut ss, mut ts) = ([usize::MAX; LOD_RUN], [0.0; LOD_RUN], [0.0; LOD_RUN]);
-                for (du, dz) in drun.iter_mut().enumerate() {
-                    let uf = (u_run + du) as f64;
-                    let u = u_run + du;
-                    // The nearest quad that contains the pixel: the largest Q (= 1/Z), with the
-                    // containment tested without a division, -1/2 Q <= S <= (W - 1/2) Q.
-                    let mut best: Option<(usize, f64, f64, f64)> = None; // candidate, S, T, Q
-                    for (c, &(k, u0, u1, (s0, t0, q0))) in here.iter().enumerate() {
-                        if u < u0 || u > u1 {
-                            continue;
-                        }
-                        let g = &quads[k].g;
-                        let q = g[6] * uf + q0;
-                        if q <= 0.0 || best.is_some_and(|b| q <= b.3) {
-                            continue;
-                        }
-                        let (sn, tn) = (g[0] * uf + s0, g[3] * uf + t0);
-                        let tex = quads[k].texture;
-                        let (w, h) = (tex.width as f64 - 0.5, tex.height as f64 - 0.5);
-                        if sn >= -0.5 * q && sn <= w * q && tn >= -0.5 * q && tn <= h * q {
-                            best = Some((c, sn, tn, q));
+    crate::pool::install(|| {
+        out.par_chunks_mut(opt.width)
+            .zip(depth.par_chunks_mut(opt.width))
+            .enumerate()
+            .for_each(|(v, (row, drow))| {
+                // The quads whose box meets this row, with their row terms (as the plane renderer).
+                let here: Vec<Candidate> = boxes
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, b)| {
+                        b.filter(|b| b.2 <= v && v <= b.3)
+                            .map(|b| (k, b.0, b.1, row_terms(&quads[k].g, v)))
+                    })
+                    .collect();
+                let mut lods: Vec<Lod> = vec![Lod::Single(0); here.len()];
+                for (r, (run, drun)) in row.chunks_mut(LOD_RUN).zip(drow.chunks_mut(LOD_RUN)).enumerate() {
+                    let u_run = r * LOD_RUN;
+                    let u_end = u_run + run.len() - 1;
+                    for (c, &(k, u0, u1, terms)) in here.iter().enumerate() {
+                        if u_end >= u0 && u_run <= u1 {
+                            lods[c] = run_lod(quads[k].texture, &quads[k].g, opt, terms, u_run);
                         }
                     }
-                    *dz = match best {
-                        None => f64::INFINITY,
-                        Some((c, sn, tn, q)) => {
-                            let inv = 1.0 / q; // as texel_of, so that a lone quad renders as a plane
-                            (who[du], ss[du], ts[du]) = (c, sn * inv, tn * inv);
-                            inv
+                    // Visibility first, then the texels: runs that see one quad are sampled four
+                    // pixels at a time (the same arithmetic as one by one).
+                    let (mut who, mut ss, mut ts) = ([usize::MAX; LOD_RUN], [0.0; LOD_RUN], [0.0; LOD_RUN]);
+                    for (du, dz) in drun.iter_mut().enumerate() {
+                        let uf = (u_run + du) as f64;
+                        let u = u_run + du;
+                        // The nearest quad that contains the pixel: the largest Q (= 1/Z), with the
+                        // containment tested without a division, -1/2 Q <= S <= (W - 1/2) Q.
+                        let mut best: Option<(usize, f64, f64, f64)> = None; // candidate, S, T, Q
+                        for (c, &(k, u0, u1, (s0, t0, q0))) in here.iter().enumerate() {
+                            if u < u0 || u > u1 {
+                                continue;
+                            }
+                            let g = &quads[k].g;
+                            let q = g[6] * uf + q0;
+                            if q <= 0.0 || best.is_some_and(|b| q <= b.3) {
+                                continue;
+                            }
+                            let (sn, tn) = (g[0] * uf + s0, g[3] * uf + t0);
+                            let tex = quads[k].texture;
+                            let (w, h) = (tex.width as f64 - 0.5, tex.height as f64 - 0.5);
+                            if sn >= -0.5 * q && sn <= w * q && tn >= -0.5 * q && tn <= h * q {
+                                best = Some((c, sn, tn, q));
+                            }
                         }
-                    };
-                }
-                let n = run.len();
-                if n == LOD_RUN && who.iter().all(|&c| c == who[0] && c != usize::MAX) {
-                    let c = who[0];
-                    sample(quads[here[c].0].texture, lods[c], &ss, &ts, run);
-                } else {
-                    for du in 0..n {
-                        run[du] = match who[du] {
-                            usize::MAX => background,
-                            c => quads[here[c].0].texture.sample_at(ss[du], ts[du], lods[c]),
+                        *dz = match best {
+                            None => f64::INFINITY,
+                            Some((c, sn, tn, q)) => {
+                                let inv = 1.0 / q; // as texel_of, so that a lone quad renders as a plane
+                                (who[du], ss[du], ts[du]) = (c, sn * inv, tn * inv);
+                                inv
+                            }
                         };
                     }
+                    let n = run.len();
+                    if n == LOD_RUN && who.iter().all(|&c| c == who[0] && c != usize::MAX) {
+                        let c = who[0];
+                        sample(quads[here[c].0].texture, lods[c], &ss, &ts, run);
+                    } else {
+                        for du in 0..n {
+                            run[du] = match who[du] {
+                                usize::MAX => background,
+                                c => quads[here[c].0].texture.sample_at(ss[du], ts[du], lods[c]),
+                            };
+                        }
+                    }
                 }
-            }
-        });
+            });
+    });
     Ok(())
 }
 

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from photomoments import cli
+from photomoments import cli, cli_study
 from photomoments.experiments import EXPERIMENTS, StudyConfig, run_study
 
 
@@ -211,7 +211,7 @@ def test_progress_bar_writes_one_line_per_tenth_in_a_log():
     import io
 
     stream = io.StringIO()
-    bar = cli.ProgressBar(stream)
+    bar = cli_study.ProgressBar(stream)
     for done in range(1, 21):
         bar(done, 20)
     assert stream.getvalue().count("\r") == 10 and "20/20 runs" in stream.getvalue()

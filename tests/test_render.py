@@ -4,6 +4,8 @@ determinism, continuity in the pose down to 1e-9 m, and bad input."""
 from __future__ import annotations
 
 import math
+import multiprocessing as mp
+import os
 
 import numpy as np
 import pytest
@@ -173,3 +175,16 @@ def test_antialiased_render_turns_the_image_rigidly():
 
     assert worst(sim.PlanarScene(photo, width, antialias=False)) > 0.3  # measured 1.92
     assert worst(sim.PlanarScene(photo, width)) < 0.05  # measured 0.045 (OpenCV's mip-map: 0.041)
+
+
+def _render_checksum() -> float:
+    return float(scenes.scene("photo").render(CAM, sim.pose((0, 0, 1.8))).sum())
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
+def test_a_forked_process_renders_after_its_parent():
+    # The parent's thread pool does not survive fork; the core builds one in the child
+    # (rust/pool.rs). Without that the child's first render waits forever.
+    expected = _render_checksum()
+    with mp.get_context("fork").Pool(1) as pool:
+        assert pool.apply_async(_render_checksum).get(timeout=60) == expected

@@ -127,6 +127,8 @@ def test_scene_registry_is_the_one_source_of_widths():
         "photo": 3.2,
         "texture": 3.2,
         "target": 0.8,
+        "target-dark": 0.25,
+        "table": 1.2,
     }
     assert scenes.scene("photo").width_m == 3.2 and scenes.scene("photo", width_m=1.6).width_m == 1.6
     with pytest.raises(ValueError, match="unknown scene"):

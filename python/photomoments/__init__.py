@@ -12,6 +12,7 @@ The pipeline, one module or package per step:
     interaction   interaction_matrix: eqs. (23) and (28), assembled in Rust
     features/     VisualFeature; MomentFeatures (eqs. 33, 44), LuminanceFeature (eqs. 10-11)
     servo         Servo: the control law of eq. (31), Step, Status
+    hybrid        HybridServo: moments far from the goal, luminance near it
     sim/          SE(3), the planar scene renderer, the closed loop (simulate)
     scenes        the bundled scenes and their plane widths
     experiments/  the paper's experiments (IV-A, V-A, V-B) and the V-C study
@@ -33,6 +34,7 @@ from .features import (
     scara_features,
     six_dof_features,
 )
+from .hybrid import HybridServo
 from .image import bundled_image, load_image
 from .interaction import interaction_matrix
 from .moments import MomentEngine, moment_indices
@@ -65,6 +67,7 @@ __all__ = [
     "Camera",
     "ClosedFormError",
     "DenseFeature",
+    "HybridServo",
     "LuminanceFeature",
     "Measurement",
     "MomentEngine",

@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 import warnings
-from typing import TextIO
 
 from .camera import Camera
+from .cli_study import add_study_parser, study_command
 from .image import bundled_image, load_image
 from .moments import MomentEngine, moment_indices
 from .weights import BorderLeakWarning, RadialWeight, UniformWeight
@@ -97,81 +96,19 @@ def _experiment_command(name: str, out: str, args: argparse.Namespace) -> int:
     print(summary["title"])
     print(format_table(summary))
     print(f"paper: {summary['paper']}")
+    for run in summary["runs"]:
+        if run["status"] != "left-scene":
+            t = ", ".join(f"{v:.3g}" for v in run["final_offset_mm"])
+            r = ", ".join(f"{v:.3g}" for v in run["final_thetau_deg"])
+            print(f"ours, {run['method']}: ({t}) mm and ({r}) deg (final camera in the desired frame, θu)")
     for note in summary["notes"]:
         print(f"note: {note}")
     print(f"figures and summary.json in {out}")
     return 0
 
 
-#: StudyConfig fields -> the flags that set them.
-STUDY_FLAGS = {"methods": "--method", "texture_path": "--texture", "plane_width": "--plane-width"}
-
-
-def _flag(option: str) -> str:
-    return STUDY_FLAGS.get(option, "--" + option.replace("_", "-"))
-
-
-class ProgressBar:
-    """A progress line on `stream`: redrawn in place on a terminal, one line per tenth in a log."""
-
-    def __init__(self, stream: TextIO = sys.stderr) -> None:
-        self.stream = stream
-        self.t0 = time.perf_counter()
-
-    def __call__(self, done: int, total: int) -> None:
-        if not self.stream.isatty() and done % max(1, total // 10) and done != total:
-            return
-        width = 30
-        fill = int(width * done / total)
-        rate = done / max(time.perf_counter() - self.t0, 1e-9)
-        eta = (total - done) / rate if rate > 0 else 0
-        self.stream.write(f"\r[{'#' * fill}{'.' * (width - fill)}] {done}/{total} runs, {eta:5.0f} s left")
-        self.stream.flush()
-
-
-def _study_command(args: argparse.Namespace) -> int:
-    from .experiments import StudyConfig, StudyConfigError, format_rates, run_study
-
-    try:
-        cfg = StudyConfig(
-            methods=tuple(args.method),
-            scene=args.scene,
-            texture_path=args.texture,
-            plane_width=args.plane_width,
-            dof=args.dof,
-            gain=args.gain,
-            a=args.a,
-            grid=args.grid,
-            iterations=args.iterations,
-            threshold=args.threshold,
-            blur=args.blur,
-            surround=args.surround,
-            renderer=args.renderer,
-            sensor=args.sensor,
-            velocity_limits=args.velocity_limits,
-        )
-    except StudyConfigError as e:
-        raise ValueError(f"{_flag(e.option)} {e.reason}") from None
-    if args.texture:
-        load_image(args.texture)  # a clear error now rather than in every worker
-    bar = ProgressBar()
-    try:
-        summary = run_study(cfg, args.out, workers=args.workers, scheduler=args.scheduler, progress=bar)
-    except KeyboardInterrupt:
-        print(
-            f"\nphotomoments: interrupted; the rows already run are in {args.out}/rows.jsonl and rows.csv",
-            file=sys.stderr,
-        )
-        return 130
-    print(file=sys.stderr)
-    print(format_rates(summary))
-    print(f"rows, summary.json and convergence_map.png in {args.out}")
-    return 0
-
-
 def main(argv: list[str] | None = None) -> int:
-    from .experiments import EXPERIMENTS, METHODS
-    from .scenes import SCENES
+    from .experiments import EXPERIMENTS
 
     parser = argparse.ArgumentParser(
         prog="photomoments", description="Direct dense visual servoing with photometric moments."
@@ -190,34 +127,7 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--out", default=None, help="output folder (default ./photomoments-NAME)")
     e.add_argument("--iterations", type=int, default=None)
     _simulation_flags(e)
-    s = sub.add_parser("study", help="the V-C convergence study (243 starts by default)")
-    s.add_argument("--method", nargs="+", default=["wpm", "uwpm", "luminance"], help="methods: " + ", ".join(METHODS))
-    s.add_argument(
-        "--scene",
-        default="blocks",
-        choices=list(SCENES),
-        help="bundled scene: " + "; ".join(f"{k}: {v.description}" for k, v in SCENES.items()),
-    )
-    s.add_argument("--texture", default=None, help="an image file to use as the scene plane")
-    s.add_argument("--plane-width", type=float, default=None, help="width of the --texture plane in metres")
-    s.add_argument(
-        "--surround",
-        action="store_true",
-        help="allow a plane that does not fill the view: its black surround enters the image",
-    )
-    s.add_argument("--dof", type=int, default=4, choices=[4, 6])
-    s.add_argument("--gain", type=float, default=1.0)
-    s.add_argument(
-        "--blur", type=float, default=0.0, help="Gaussian blur of every image, in pixels (camera optics; default 0)"
-    )
-    s.add_argument("--a", type=float, default=650.0, help="radial weight parameter of wpm (default 650, the paper's)")
-    s.add_argument("--grid", type=int, default=9, help="N x N starts per depth (default 9)")
-    s.add_argument("--iterations", type=int, default=300)
-    s.add_argument("--threshold", type=float, default=1e-10, help="feature error that counts as converged")
-    s.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
-    s.add_argument("--scheduler", default=None, help="address of a Dask scheduler (tcp://host:8786)")
-    s.add_argument("--out", default="photomoments-study")
-    _simulation_flags(s)
+    add_study_parser(sub)
     args = parser.parse_args(argv)
     try:
         if args.command == "moments":
@@ -229,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
                 raise ValueError(f"unknown experiment {args.name!r}: choose one of {', '.join(EXPERIMENTS)}")
             return _experiment_command(args.name, args.out or f"photomoments-{args.name}", args)
         if args.command == "study":
-            return _study_command(args)
+            return study_command(args)
     except BrokenPipeError:
         return 0
     except (OSError, ValueError, TypeError) as e:

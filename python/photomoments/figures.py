@@ -144,8 +144,35 @@ def experiment_figures(
     return [Path(f).name for f in files]
 
 
+def random_starts_map(path: Path, rows: Sequence[Mapping[str, Any]], cfg: StudyConfig) -> str:
+    """The outcomes of random starts: one panel per method, each start at its (x, y) offset,
+    coloured by outcome."""
+    methods = [m for m in cfg.methods if any(r["method"] == m for r in rows)]
+    fig = Figure(figsize=(3.4 * max(1, len(methods)), 3.4))
+    axes = fig.subplots(1, max(1, len(methods)), squeeze=False)[0]
+    lim = 1.1 * cfg.max_offset_m * 100
+    for ax, m in zip(axes, methods, strict=False):
+        here = [r for r in rows if r["method"] == m]
+        for r in here:
+            ax.scatter(100 * r["x"], 100 * r["y"], s=30, color=COLOURS[r["outcome"]], edgecolors="k", linewidths=0.3)
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        ax.set_title(f"{m}: {sum(r['converged'] for r in here)}/{len(here)}", fontsize=9)
+        ax.set_xlabel("start x offset (cm)")
+        ax.set_ylabel("start y offset (cm)")
+    handles = [Rectangle((0, 0), 1, 1, color=c) for c in COLOURS.values()]
+    fig.legend(handles, list(COLOURS), loc="lower center", ncol=4, fontsize=8)
+    fig.suptitle(f"{len(rows) // max(1, len(methods))} random starts (seed {cfg.seed}), {cfg.dof} dof", fontsize=10)
+    fig.tight_layout(rect=(0, 0.08, 1, 0.93))
+    return _save(fig, Path(path))
+
+
 def convergence_map(path: Path, rows: Sequence[Mapping[str, Any]], cfg: StudyConfig) -> str:
-    """The study's outcomes on its start grid, one panel per method and start depth."""
+    """The study's outcomes on its start grid, one panel per method and start depth (random
+    starts: random_starts_map)."""
+    if cfg.starts == "random":
+        return random_starts_map(path, rows, cfg)
     methods = [m for m in cfg.methods if any(r["method"] == m for r in rows)]
     depths = list(cfg.depths)
     xs = np.linspace(-cfg.span, cfg.span, cfg.grid) if cfg.grid > 1 else np.array([0.0])

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .sim import PlanarScene
+from .sim import PlanarScene, Quad, Scene3D, box
 
 
 def dense_texture(width: int = 640, height: int = 480, seed: int = 7) -> np.ndarray:
@@ -92,21 +92,49 @@ def bundled_texture() -> np.ndarray:
     return bundled_image().astype(np.float32) / 255.0
 
 
+def table_with_objects() -> Scene3D:
+    """Section V-D's scene: five boxes of different shapes, sizes and intensities on a
+    textured table 1.2 m x 0.9 m (the object frame's z_o = 0; up is -z_o)."""
+    table = Quad(0.25 + 0.5 * bundled_texture(), 1.2)
+    objects = [  # (centre x, y), (size x, y, height) in metres, intensity
+        ((-0.06, -0.03), (0.14, 0.04, 0.04), 0.95),
+        ((0.07, 0.04), (0.05, 0.05, 0.06), 0.10),
+        ((0.16, -0.07), (0.06, 0.04, 0.05), 0.80),
+        ((-0.16, 0.09), (0.05, 0.07, 0.03), 0.65),
+        ((0.00, -0.13), (0.12, 0.03, 0.02), 0.30),
+    ]
+    quads = [table]
+    for centre, size, intensity in objects:
+        quads += box(centre, size, intensity)
+    return Scene3D(quads)
+
+
 @dataclass(frozen=True)
 class SceneSpec:
     """A bundled scene: its texture (a factory, intensities in [0, 1]) and the width of its
     plane in metres, chosen so that the plane fills the view from every start of the V-C
-    study (2.2 m away, turned by 25 degrees), except `target`, a target on black."""
+    study (2.2 m away, turned by 25 degrees), except `target`, a target on black, and
+    `target-dark` (a photograph on a dark grey surround). `table` is a 3-D scene."""
 
     name: str
     texture: Callable[[], np.ndarray]
     width_m: float
     description: str
+    background: float = 0.0
+    builder: Callable[[], Scene3D] | None = None
 
-    def build(self, *, width_m: float | None = None, blur: float = 0.0, renderer: str = "exact") -> PlanarScene:
-        """The scene as a PlanarScene (`width_m` overrides the bundled width)."""
+    def build(
+        self, *, width_m: float | None = None, blur: float = 0.0, renderer: str = "exact"
+    ) -> PlanarScene | Scene3D:
+        """The scene (`width_m` overrides the bundled width of a plane)."""
+        if self.builder is not None:
+            if renderer != "exact" or width_m is not None:
+                raise ValueError(f"the 3-D scene {self.name!r} renders exactly, at its own size")
+            scene = self.builder()
+            scene.blur = blur
+            return scene
         width = self.width_m if width_m is None else width_m
-        return PlanarScene(self.texture(), width, blur=blur, renderer=renderer)
+        return PlanarScene(self.texture(), width, background=self.background, blur=blur, renderer=renderer)
 
 
 #: The bundled scenes by the names the command line knows: the one source of their widths.
@@ -117,12 +145,22 @@ SCENES: dict[str, SceneSpec] = {
         SceneSpec("photo", photograph, 3.2, "matplotlib's sample photograph (Grace Hopper)"),
         SceneSpec("texture", bundled_texture, 3.2, "the bundled procedural texture (smooth random blobs)"),
         SceneSpec("target", target_on_black, 0.8, "a textured target on a black surround (Section IV-A)"),
+        SceneSpec("target-dark", photograph, 0.25, "the photograph on a dark grey surround (Section IV-B1)", 0.12),
+        SceneSpec(
+            "table",
+            bundled_texture,
+            1.2,
+            "five boxes on a textured table, 3-D (Section V-D)",
+            builder=table_with_objects,
+        ),
     )
 }
 
 
-def scene(name: str, *, width_m: float | None = None, blur: float = 0.0, renderer: str = "exact") -> PlanarScene:
-    """The bundled scene `name` (a key of SCENES) as a PlanarScene."""
+def scene(
+    name: str, *, width_m: float | None = None, blur: float = 0.0, renderer: str = "exact"
+) -> PlanarScene | Scene3D:
+    """The bundled scene `name` (a key of SCENES)."""
     if name not in SCENES:
         raise ValueError(f"unknown scene {name!r}: choose one of {', '.join(SCENES)}")
     return SCENES[name].build(width_m=width_m, blur=blur, renderer=renderer)

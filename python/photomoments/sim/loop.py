@@ -10,7 +10,8 @@ import numpy as np
 
 from .. import checks
 from ..camera import Camera
-from ..servo import Servo, Status
+from ..features import VisualFeature
+from ..servo import Status, Step
 from .se3 import move, pose_error, saturate
 from .sensor import Sensor
 
@@ -48,6 +49,17 @@ class Trajectory:
         return trajectory_figure(self, title=title)
 
 
+class Law(Protocol):
+    """What the loop needs of a control law: a Servo, a HybridServo, or your own."""
+
+    camera: Camera
+
+    @property
+    def feature(self) -> VisualFeature: ...
+
+    def step(self, image: np.ndarray, plane: tuple[float, float, float] | None = None) -> Step: ...
+
+
 class Scene(Protocol):
     """What the loop needs of a scene: an image at a pose, and the plane (A, B, C) the law
     may take as its depth (ValueError when the camera cannot see the scene any more)."""
@@ -58,7 +70,7 @@ class Scene(Protocol):
 
 
 def simulate(
-    servo: Servo,
+    servo: Law,
     scene: Scene,
     cMo_start: np.ndarray,
     cMo_desired: np.ndarray,

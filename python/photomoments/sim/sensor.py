@@ -21,7 +21,9 @@ class Sensor:
     """I_out = quantize(g_f I + offset + noise), with g_f = gain (1 + flicker N(0, 1)) per
     frame, noise ~ N(0, noise²) per pixel, quantize to `bits` (None: exact) codes over
     [0, full_scale], clipped. Intensities stay in the image's units (a code k reads
-    k full_scale / (2^bits - 1)); `noise` and `offset` are in those units too."""
+    k full_scale / (2^bits - 1)); `noise` and `offset` are in those units too. `occlusion` > 0
+    hides that fraction of the image under a square of `occlusion_value` (before the noise),
+    at a place drawn from `seed` and the same in every frame: something in front of the lens."""
 
     bits: int | None = None
     noise: float = 0.0
@@ -30,6 +32,8 @@ class Sensor:
     flicker: float = 0.0
     full_scale: float = 1.0
     seed: int = 0
+    occlusion: float = 0.0
+    occlusion_value: float = 0.5
 
     def __post_init__(self) -> None:
         if self.bits is not None:
@@ -42,11 +46,21 @@ class Sensor:
         checks.real("flicker", self.flicker, non_negative=True)
         checks.real("full_scale", self.full_scale, positive=True)
         checks.integer("seed", self.seed, minimum=0)
+        if not 0 <= checks.real("occlusion", self.occlusion) < 1:
+            raise ValueError(f"occlusion must be a fraction in [0, 1), got {self.occlusion}")
+        checks.real("occlusion_value", self.occlusion_value)
 
     @property
     def exact(self) -> bool:
         """True when capture returns the image unchanged."""
-        return self.bits is None and self.noise == 0 and self.gain == 1 and self.offset == 0 and self.flicker == 0
+        return (
+            self.bits is None
+            and self.noise == 0
+            and self.gain == 1
+            and self.offset == 0
+            and self.flicker == 0
+            and self.occlusion == 0
+        )
 
     def step(self) -> float:
         """The intensity of one quantization code (0 for an exact sensor)."""
@@ -60,6 +74,12 @@ class Sensor:
         rng = np.random.default_rng([self.seed, frame])
         gain = self.gain * (1.0 + self.flicker * rng.standard_normal()) if self.flicker else self.gain
         out = np.asarray(image, dtype=np.float64) * gain + self.offset
+        if self.occlusion:
+            h, w = out.shape[-2:]
+            side = round(np.sqrt(self.occlusion * h * w))
+            place = np.random.default_rng([self.seed, 2**31 - 1])  # the same in every frame
+            r0, c0 = int(place.integers(0, max(1, h - side))), int(place.integers(0, max(1, w - side)))
+            out[..., r0 : r0 + side, c0 : c0 + side] = self.occlusion_value
         if self.noise:
             out = out + self.noise * rng.standard_normal(out.shape)
         if self.bits is not None:

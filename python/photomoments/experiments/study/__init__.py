@@ -1,6 +1,7 @@
 """The V-C convergence study: many starts, every method, in parallel.
 
 config    StudyConfig: what to run, validated (StudyConfigError names the option)
+scene     what a run sees: the scene, the desired image, the current images' sensor
 run       one run (study_run) and its outcome (classify)
 execute   where runs execute: this process, a process pool, a Dask cluster
 report    rows written as they arrive, the summary and its table
@@ -18,7 +19,8 @@ from ..runner import output_dir
 from .config import METHODS, StudyConfig, StudyConfigError
 from .execute import Task, execute
 from .report import RowWriter, format_rates, study_summary
-from .run import ROW_FIELDS, check_scene_fills_view, classify, scene_of, study_run
+from .run import ROW_FIELDS, classify, study_run
+from .scene import check_scene_fills_view, scene_of
 
 Progress = Callable[[int, int], None]
 
@@ -41,7 +43,7 @@ def run_study(
         scene_of(cfg)  # still a clear error now for a bad texture
     else:
         check_scene_fills_view(cfg)
-    tasks: list[Task] = [(cfg, m, s) for m in cfg.methods for s in cfg.starts()]
+    tasks: list[Task] = [(cfg, m, s) for m in cfg.methods for s in cfg.start_poses()]
     t0 = time.perf_counter()
     with RowWriter(folder) as writer:
         for row in execute(tasks, workers=workers, scheduler=scheduler):

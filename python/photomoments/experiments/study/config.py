@@ -11,10 +11,18 @@ from typing import Any
 import numpy as np
 
 from ...scenes import SCENES
-from ...sim import RENDERERS, SENSORS
+from ...sim import RENDERERS, SENSORS, pose
 
-#: The methods of the study: the feature each one servos on (study.run builds them).
-METHODS: tuple[str, ...] = ("wpm", "uwpm", "luminance")
+Start = tuple[float, float, float, float, float, float]
+
+#: The methods of the study: the feature each one servos on (study.run builds them); hybrid is
+#: WPM, then luminance near the goal (HybridServo).
+METHODS: tuple[str, ...] = ("wpm", "uwpm", "luminance", "hybrid")
+DEFAULT_METHODS: tuple[str, ...] = ("wpm", "uwpm", "luminance")
+#: How a run counts as converged: the paper's (‖e‖ below the threshold too) or the pose alone
+#: (SSD and pose error: what a noisy sensor allows).
+CRITERIA: tuple[str, ...] = ("paper", "pose")
+STARTS: tuple[str, ...] = ("grid", "random")
 
 
 class StudyConfigError(ValueError):
@@ -40,9 +48,19 @@ class StudyConfig:
     `renderer` ("exact" or "opencv") renders the scene, `sensor` (a name of sim.SENSORS)
     captures each image; `velocity_limits` applies ViSP's simulated camera's (0.2 m/s,
     0.7 rad/s) to every velocity.
+
+    Beyond V-C: `starts="random"` draws `random_starts` starts (seeded by `seed`), each
+    displaced from the desired pose by up to `max_offset_m` per axis, `max_tilt_deg` about x
+    and y and `max_turn_deg` about z (what a 6-dof study needs). `orientation` and `shift` are
+    the moment features' options; `intensity_scale` multiplies the scene's intensities (the
+    paper's 6-dof features depend on it). `criterion="pose"` judges by SSD and pose alone.
+    Robustness: `lighting_gain` and `lighting_offset` change the current images only (not the
+    desired one); `occlusion` hides that fraction of each current image under a grey patch,
+    placed at random for each run. `hybrid_switch` is the moment error below which the hybrid
+    hands over to luminance.
     """
 
-    methods: tuple[str, ...] = METHODS
+    methods: tuple[str, ...] = DEFAULT_METHODS
     scene: str = "blocks"
     texture_path: str | None = None
     plane_width: float | None = None
@@ -65,6 +83,20 @@ class StudyConfig:
     renderer: str = "exact"
     sensor: str = "exact"
     velocity_limits: bool = False
+    starts: str = "grid"
+    random_starts: int = 20
+    seed: int = 0
+    max_offset_m: float = 0.05
+    max_tilt_deg: float = 4.0
+    max_turn_deg: float = 10.0
+    orientation: str = "paper"
+    shift: float | None = None
+    intensity_scale: float = 1.0
+    criterion: str = "paper"
+    lighting_gain: float = 1.0
+    lighting_offset: float = 0.0
+    occlusion: float = 0.0
+    hybrid_switch: float = 1e-2
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "methods", tuple(self.methods))
@@ -75,8 +107,9 @@ class StudyConfig:
         if not self.methods:
             raise StudyConfigError("methods", "must name at least one method")
         if self.texture_path is None:
-            if self.scene not in SCENES:
-                raise StudyConfigError("scene", f"must be one of {', '.join(SCENES)}, got {self.scene!r}")
+            planar = [k for k, v in SCENES.items() if v.builder is None]
+            if self.scene not in planar:
+                raise StudyConfigError("scene", f"must be one of {', '.join(planar)}, got {self.scene!r}")
             if self.plane_width is not None:
                 raise StudyConfigError("plane_width", "goes with a texture file (a bundled scene has its own width)")
         elif self.plane_width is None:
@@ -85,9 +118,21 @@ class StudyConfig:
             raise StudyConfigError("renderer", f"must be one of {', '.join(RENDERERS)}, got {self.renderer!r}")
         if self.sensor not in SENSORS:
             raise StudyConfigError("sensor", f"must be one of {', '.join(SENSORS)}, got {self.sensor!r}")
+        for name, choices in (("starts", STARTS), ("criterion", CRITERIA), ("orientation", ("paper", "full-turn"))):
+            if getattr(self, name) not in choices:
+                raise StudyConfigError(name, f"must be one of {', '.join(choices)}, got {getattr(self, name)!r}")
+        if self.shift is not None:
+            _check("shift", self.shift, positive=True)
+        for name in ("intensity_scale", "lighting_gain", "hybrid_switch"):
+            _check(name, getattr(self, name), positive=True)
+        for name in ("max_offset_m", "max_tilt_deg", "max_turn_deg", "seed"):
+            _check(name, getattr(self, name), positive=False)
+        _check("lighting_offset", abs(self.lighting_offset), positive=False)
+        if not (0 <= self.occlusion < 1):
+            raise StudyConfigError("occlusion", f"must be a fraction in [0, 1), got {self.occlusion}")
         if self.dof not in (4, 6):
             raise StudyConfigError("dof", f"must be 4 or 6, got {self.dof}")
-        for name in ("grid", "iterations"):
+        for name in ("grid", "iterations", "random_starts"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < 1:
                 raise StudyConfigError(name, f"must be an integer >= 1, got {v!r}")
@@ -100,13 +145,30 @@ class StudyConfig:
         if not self.depths or not all(math.isfinite(z) and z > 0 for z in self.depths):
             raise StudyConfigError("depths", f"must be finite and > 0, got {self.depths}")
 
-    def starts(self) -> Iterator[tuple[float, float, float]]:
-        """The start positions (x, y, depth) in metres, depth by depth, then y, then x."""
+    def start_poses(self) -> Iterator[Start]:
+        """The starts: for the grid, (x, y, depth) of the object in the camera frame and the
+        turn (0, 0, rotation_deg), depth by depth, then y, then x; for random starts, the start
+        camera in the desired camera's frame, (t in m, Rxyz in degrees)."""
+        if self.starts == "random":
+            rng = np.random.default_rng(self.seed)
+            for _ in range(self.random_starts):
+                t = rng.uniform(-self.max_offset_m, self.max_offset_m, 3)
+                tilt = rng.uniform(-self.max_tilt_deg, self.max_tilt_deg, 2)
+                turn = rng.uniform(-self.max_turn_deg, self.max_turn_deg)
+                yield (float(t[0]), float(t[1]), float(t[2]), float(tilt[0]), float(tilt[1]), float(turn))
+            return
         xs = np.linspace(-self.span, self.span, self.grid) if self.grid > 1 else np.array([0.0])
         for z in self.depths:
             for y in xs:
                 for x in xs:
-                    yield (float(x), float(y), float(z))
+                    yield (float(x), float(y), float(z), 0.0, 0.0, self.rotation_deg)
+
+    def start_pose(self, start: Start) -> np.ndarray:
+        """cMo of a start (see start_poses)."""
+        x, y, z, rx, ry, rz = start
+        if self.starts == "random":
+            return np.linalg.inv(pose((x, y, z), (rx, ry, rz))) @ pose((0, 0, self.desired_depth))
+        return pose((x, y, z), (rx, ry, rz))
 
     def as_dict(self) -> dict[str, Any]:
         """The configuration as JSON-ready values (config.json)."""

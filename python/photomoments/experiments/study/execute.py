@@ -4,13 +4,14 @@ cluster. Each back-end yields the rows as the runs finish (in no particular orde
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Iterable, Iterator
 from typing import Any
 
-from .config import StudyConfig
+from .config import Start, StudyConfig
 from .run import study_run
 
-Task = tuple[StudyConfig, str, tuple[float, float, float]]
+Task = tuple[StudyConfig, str, Start]
 
 
 def run_task(task: Task) -> dict[str, Any]:
@@ -34,12 +35,9 @@ def execute(tasks: list[Task], *, workers: int | None = None, scheduler: str | N
 def _on_pool(tasks: Iterable[Task], n: int) -> Iterator[dict[str, Any]]:
     import multiprocessing as mp
 
-    # Not a plain fork: this process may hold the Rust core's thread pool (rayon), which a
-    # forked child inherits without its threads and then waits on forever. A fork server
-    # starts clean, imports the package once, and forks the workers from there.
-    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
-    if method == "forkserver":
-        mp.set_forkserver_preload([__name__])
+    # fork on Linux: the workers inherit the imported package and start at once (the core
+    # builds its own thread pool in a forked child: rust/pool.rs). macOS and Windows spawn.
+    method = "fork" if sys.platform.startswith("linux") else "spawn"
     pool = mp.get_context(method).Pool(n, initializer=_one_thread_each)
     try:
         yield from pool.imap_unordered(run_task, tasks)

@@ -1,30 +1,31 @@
-"""One run of the V-C study, and the rules that name its outcome."""
+"""One run of the study, and the rules that name its outcome."""
 
 from __future__ import annotations
 
-import functools
 import math
 import warnings
 from typing import Any
 
-import numpy as np
-
 from ... import sim
 from ...camera import Camera
-from ...features import LuminanceFeature, MomentFeatures, VisualFeature
-from ...image import load_image
-from ...scenes import scene as bundled_scene
+from ...features import LuminanceFeature, MomentFeatures
+from ...hybrid import HybridServo
 from ...servo import Servo, Status
 from ...weights import BorderLeakWarning, RadialWeight, UniformWeight
 from ..runner import number, ssd
-from .config import StudyConfig
+from .config import Start, StudyConfig
+from .scene import current_sensor, desired_image, scene_of
 
-#: The keys of one row of the study (rows.jsonl, rows.csv).
+#: The keys of one row of the study (rows.jsonl, rows.csv): the start (x, y, depth and the
+#: angles rx, ry, rz in degrees, as StudyConfig.start_poses gives them), then the outcome.
 ROW_FIELDS = (
     "method",
     "x",
     "y",
     "depth",
+    "rx",
+    "ry",
+    "rz",
     "iterations",
     "converged",
     "outcome",
@@ -36,92 +37,72 @@ ROW_FIELDS = (
 )
 
 
-SceneKey = tuple[str | None, str, float | None, float, str]
-
-
-def scene_key(cfg: StudyConfig) -> SceneKey:
-    """What the study's scene depends on."""
-    return (cfg.texture_path, cfg.scene, cfg.plane_width, cfg.blur, cfg.renderer)
-
-
-@functools.lru_cache(maxsize=4)
-def study_scene(key: SceneKey) -> sim.PlanarScene:
-    """The study's scene (cached per process: every run of a study renders the same one)."""
-    texture_path, scene, plane_width, blur, renderer = key
-    if texture_path:
-        tex = load_image(texture_path).astype(np.float32)
-        tex /= max(float(tex.max()), 1.0)
-        assert plane_width is not None  # StudyConfig checks it
-        return sim.PlanarScene(tex, plane_width, blur=blur, renderer=renderer)
-    return bundled_scene(scene, blur=blur, renderer=renderer)
-
-
-def scene_of(cfg: StudyConfig) -> sim.PlanarScene:
-    return study_scene(scene_key(cfg))
-
-
-@functools.lru_cache(maxsize=8)
-def _desired(key: SceneKey, depth: float, sensor: str) -> np.ndarray:
-    img = study_scene(key).render(Camera.default(), sim.pose((0, 0, depth)))
-    img = sim.sensor(sensor).capture(img, frame=0)
-    img.setflags(write=False)
-    return img
-
-
-def desired_image(cfg: StudyConfig, *, sensed: bool = True) -> np.ndarray:
-    """The image at the desired pose (cached per process, read-only), through the study's
-    sensor (`sensed`) or exact (the SSD criterion compares exact images)."""
-    return _desired(scene_key(cfg), cfg.desired_depth, cfg.sensor if sensed else "exact")
-
-
-def method_feature(cfg: StudyConfig, method: str, camera: Camera) -> VisualFeature:
-    """The feature a study method servos on, at the study's dof and desired depth."""
-    z = cfg.desired_depth
-    if method == "luminance":
-        return LuminanceFeature(camera, dof=4 if cfg.dof == 4 else 6, depth=z)
-    weight = RadialWeight(cfg.a) if method == "wpm" else UniformWeight()
+def moment_feature(cfg: StudyConfig, method: str, camera: Camera) -> MomentFeatures:
+    """WPM (radial weight a) or UWPM features at the study's dof, depth and options."""
+    weight = RadialWeight(cfg.a) if method in ("wpm", "hybrid") else UniformWeight()
     with warnings.catch_warnings():  # a = 650 leaks on the border, and UWPM always does: known
         warnings.simplefilter("ignore", BorderLeakWarning)
-        return MomentFeatures(camera, dof=4 if cfg.dof == 4 else 6, weight=weight, depth=z)
+        return MomentFeatures(
+            camera,
+            dof=4 if cfg.dof == 4 else 6,
+            weight=weight,
+            depth=cfg.desired_depth,
+            orientation="full-turn" if cfg.orientation == "full-turn" else "paper",
+            shift=cfg.shift,
+        )
 
 
-def study_run(cfg: StudyConfig, method: str, start_xyz: tuple[float, float, float]) -> dict[str, Any]:
-    """One run of the study: from the start (x, y, depth) turned by the rotation about the
-    optical axis, with L̂ = L_s(s*, Ẑ*). Returns the row (ROW_FIELDS)."""
+def method_servo(cfg: StudyConfig, method: str, camera: Camera) -> Servo | HybridServo:
+    """The law of a study method, on the desired image, with L̂ = L_s(s*, Ẑ*)."""
+    desired = desired_image(cfg)
+    luminance = LuminanceFeature(camera, dof=4 if cfg.dof == 4 else 6, depth=cfg.desired_depth)
+    if method == "luminance":
+        return Servo(luminance, desired, interaction="desired", gain=cfg.gain)
+    moments = Servo(moment_feature(cfg, method, camera), desired, interaction="desired", gain=cfg.gain)
+    if method == "hybrid":  # Gauss-Newton near the goal: no damping to slow the last steps
+        return HybridServo(moments, Servo(luminance, desired, gain=cfg.gain, mu=0.0), switch_below=cfg.hybrid_switch)
+    return moments
+
+
+def study_run(cfg: StudyConfig, method: str, start: Start) -> dict[str, Any]:
+    """One run of the study from `start` (StudyConfig.start_poses). Returns the row
+    (ROW_FIELDS)."""
     cam = Camera.default()
     scene = scene_of(cfg)
     cdMo = sim.pose((0, 0, cfg.desired_depth))
-    x, y, z = start_xyz
-    cMo = sim.pose((x, y, z), (0, 0, cfg.rotation_deg))
-    servo = Servo(method_feature(cfg, method, cam), desired_image(cfg), interaction="desired", gain=cfg.gain)
-    has_features = method != "luminance"
-    threshold = cfg.threshold if has_features else 0.0  # luminance: the SSD and pose criteria decide
-    limits = sim.VISP_VELOCITY_LIMITS if cfg.velocity_limits else None
-    sensor = None if cfg.sensor == "exact" else sim.sensor(cfg.sensor)
+    servo = method_servo(cfg, method, cam)
+    # Luminance has no feature threshold, and a noisy sensor none that can be met: the SSD
+    # and pose criteria decide.
+    has_features = method != "luminance" and cfg.criterion == "paper"
     tr = sim.simulate(
         servo,
         scene,
-        cMo,
+        cfg.start_pose(start),
         cdMo,
         iterations=cfg.iterations,
         dt=cfg.dt,
-        threshold=threshold,
+        threshold=cfg.threshold if has_features else 0.0,
         true_depth=False,
-        sensor=sensor,
-        velocity_limits=limits,
+        sensor=current_sensor(cfg, start),
+        velocity_limits=sim.VISP_VELOCITY_LIMITS if cfg.velocity_limits else None,
     )
     ok_status = tr.status not in (Status.LEFT_SCENE, Status.LOST, None)
     # The SSD criterion compares exact images, whatever the sensor the servo saw.
-    final_ssd = ssd(scene.render(cam, tr.poses[-1]), desired_image(cfg, sensed=False)) if ok_status else math.inf
+    exact_ssd = ssd(scene.render(cam, tr.poses[-1]), desired_image(cfg, sensed=False)) if ok_status else math.inf
+    final_ssd = exact_ssd / cfg.intensity_scale**2
     t_err, r_err = tr.final_translation_error, tr.final_rotation_error_deg
     outcome = classify(
         cfg, ok_status, has_features and tr.converged, final_ssd, t_err, r_err, has_features=has_features
     )
+    x, y, z, rx, ry, rz = start
     return dict(
         method=method,
         x=x,
         y=y,
         depth=z,
+        rx=rx,
+        ry=ry,
+        rz=rz,
         iterations=tr.iterations,
         converged=outcome == "converged",
         outcome=outcome,
@@ -156,20 +137,3 @@ def classify(
     if ok_status and (features_converged or final_ssd < cfg.ssd_max):
         return "wrong-equilibrium"
     return "failed"
-
-
-def check_scene_fills_view(cfg: StudyConfig) -> None:
-    """A ValueError if the plane does not fill the view at the farthest starts."""
-    cam = Camera.default()
-    scene = scene_of(cfg)
-    probe = sim.PlanarScene(np.ones_like(scene.texture), scene.width_m, background=0.0)
-    for z in (max(cfg.depths), cfg.desired_depth):
-        for x in (-cfg.span, cfg.span):
-            for y in (-cfg.span, cfg.span):
-                img = probe.render(cam, sim.pose((x, y, z), (0, 0, cfg.rotation_deg)))
-                if img.min() < 0.5:
-                    raise ValueError(
-                        f"the plane ({scene.width_m:g} m wide) does not fill the view from "
-                        f"(x, y, depth) = ({x:g}, {y:g}, {z:g}) m: make it wider, or let its "
-                        "black surround in (surround)"
-                    )

@@ -1,0 +1,64 @@
+"""The strategy the paper proposes at the end of V-E: photometric moments while the error is
+large (their convergence domain), pure luminance near the goal (its accuracy).
+
+    moments = pm.Servo(pm.MomentFeatures(cam, dof=6, depth=Z), desired)
+    luminance = pm.Servo(pm.LuminanceFeature(cam, depth=Z), desired, mu=0.0)
+    servo = pm.HybridServo(moments, luminance, switch_below=1e-3)
+
+The switch rule, on the moment features' error norm ‖e_m‖ (measured at every step, whichever
+law drives): start on the moments; hand over to luminance when ‖e_m‖ < `switch_below`; hand
+back to the moments only if ‖e_m‖ rises above `switch_back_above` (10x by default) or the
+luminance law fails. The gap between the two bounds is the hysteresis that keeps noise from
+switching the law back and forth.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import checks
+from .servo import Servo, Status, Step
+
+
+class HybridServo:
+    """Two servos on the same desired image, `first` (moments) then `second` (luminance).
+    `step` returns the first law's error (so a run's errors stay comparable) and the
+    velocity of the law in charge; `phases` records which one it was at each step (0 or 1)."""
+
+    def __init__(self, first: Servo, second: Servo, *, switch_below: float, switch_back_above: float | None = None):
+        if not (isinstance(first, Servo) and isinstance(second, Servo)):
+            raise TypeError("HybridServo needs two Servo objects")
+        if first.camera != second.camera:
+            raise ValueError("the two servos must use the same camera")
+        self.first, self.second = first, second
+        self.switch_below = checks.real("switch_below", switch_below, positive=True)
+        back = 10.0 * self.switch_below if switch_back_above is None else switch_back_above
+        self.switch_back_above = checks.real("switch_back_above", back, positive=True)
+        if not self.switch_back_above > self.switch_below:
+            raise ValueError(
+                f"switch_back_above ({self.switch_back_above:g}) must exceed switch_below ({self.switch_below:g}): "
+                "the gap keeps the law from switching back and forth"
+            )
+        self.camera = first.camera
+        self.feature = first.feature
+        self.phase = 0
+        self.phases: list[int] = []
+
+    def step(self, image: np.ndarray, plane: tuple[float, float, float] | None = None) -> Step:
+        """One step of the law in charge, after the switch rule has read ‖e_m‖."""
+        m = self.first.step(image, plane)
+        norm = m.error_norm if m.status == Status.OK else math.inf
+        if self.phase == 0 and norm < self.switch_below:
+            self.phase = 1
+        elif self.phase == 1 and not norm <= self.switch_back_above:
+            self.phase = 0
+        if self.phase == 1:
+            lum = self.second.step(image, plane)
+            if lum.status == Status.OK:
+                self.phases.append(1)
+                return Step(lum.velocity, m.error, m.error_norm, lum.status, m.features)
+            self.phase = 0  # the luminance law failed: the moments take over again
+        self.phases.append(0)
+        return m
