@@ -131,9 +131,10 @@ fn render_plane_batch<'py>(
 }
 
 /// (image, depth), each (height, width), of a scene of bounded quads: `textures[k]` (built
-/// with clamp=True) seen through `gs[k]`; depth is inf where no quad is seen.
+/// with clamp=True) seen through `gs[k]`; depth is inf where no quad is seen; pixels an edge
+/// crosses are the mean of edge_samples x edge_samples samples (1: the centre only).
 #[pyfunction]
-#[pyo3(signature = (textures, gs, width, height, background=0.0, antialias=true, bias=0.0))]
+#[pyo3(signature = (textures, gs, width, height, background=0.0, antialias=true, bias=0.0, edge_samples=1))]
 #[allow(clippy::too_many_arguments)] // mirrors the Python signature
 fn render_quads<'py>(
     py: Python<'py>,
@@ -144,6 +145,7 @@ fn render_quads<'py>(
     background: f64,
     antialias: bool,
     bias: f64,
+    edge_samples: usize,
 ) -> PyResult<ImageAndDepth<'py>> {
     let v = gs.as_array();
     let (n, r, c) = v.dim();
@@ -161,7 +163,7 @@ fn render_quads<'py>(
     let (mut out, mut depth) = (vec![0.0; npix], vec![0.0; npix]);
     py.detach(|| {
         let quads: Vec<Quad<'_>> = texs.iter().zip(&hs).map(|(t, g)| Quad { texture: t, g: *g }).collect();
-        render::render_quads(&quads, background, &opt, &mut out, &mut depth)
+        render::render_quads(&quads, background, edge_samples, &opt, &mut out, &mut depth)
     })
     .map_err(value_error)?;
     let img = Array2::from_shape_vec((height, width), out)

@@ -594,12 +594,57 @@ fn invert3(g: &[f64; 9]) -> Option<[f64; 9]> {
 /// A quad whose box meets a row: its index, its columns u0..=u1 there, its row terms.
 type Candidate = (usize, usize, usize, (f64, f64, f64));
 
+/// The row terms of G at a fractional row `vf` (row_terms for a pixel corner or sub-sample).
+#[inline(always)]
+fn row_terms_at(g: &[f64; 9], vf: f64) -> (f64, f64, f64) {
+    (g[1] * vf + g[2], g[4] * vf + g[5], g[7] * vf + g[8])
+}
+
+/// The nearest quad that contains image point (uf, row of `terms`) in pixel column `u`: its
+/// candidate, S, T and Q (largest Q = 1/Z), with the containment tested without a division,
+/// -1/2 Q <= S <= (W - 1/2) Q.
+#[inline(always)]
+fn nearest(
+    quads: &[Quad<'_>],
+    here: &[Candidate],
+    terms: &[(f64, f64, f64)],
+    u: usize,
+    uf: f64,
+) -> Option<(usize, f64, f64, f64)> {
+    let mut best: Option<(usize, f64, f64, f64)> = None;
+    for (c, &(k, u0, u1, _)) in here.iter().enumerate() {
+        if u < u0 || u > u1 {
+            continue;
+        }
+        let (s0, t0, q0) = terms[c];
+        let g = &quads[k].g;
+        let q = g[6] * uf + q0;
+        if q <= 0.0 || best.is_some_and(|b| q <= b.3) {
+            continue;
+        }
+        let (sn, tn) = (g[0] * uf + s0, g[3] * uf + t0);
+        let tex = quads[k].texture;
+        let (w, h) = (tex.width as f64 - 0.5, tex.height as f64 - 0.5);
+        if sn >= -0.5 * q && sn <= w * q && tn >= -0.5 * q && tn <= h * q {
+            best = Some((c, sn, tn, q));
+        }
+    }
+    best
+}
+
 /// A scene of bounded quads: each pixel shows the nearest quad its ray meets (largest Q = 1/Z),
-/// or `background`. Writes the image and the depth Z of each pixel (infinity where no quad is
-/// seen) into `out` and `depth`, rows in parallel.
+/// or `background`. Writes the image and the depth Z of each pixel centre (infinity where no
+/// quad is seen) into `out` and `depth`, rows in parallel.
+///
+/// With `edge_samples` n > 1, a pixel whose four corners and centre do not all see the same
+/// quad (an occlusion edge or a quad's border crosses it) is the mean of n x n samples on a
+/// regular grid over its footprint: a camera integrates light over each pixel, and an edge that
+/// moves by a small fraction of a pixel then changes the image by about that fraction, not by
+/// a whole pixel's contrast (n = 1: one sample at the centre, the image jumps at edges).
 pub fn render_quads(
     quads: &[Quad<'_>],
     background: f64,
+    edge_samples: usize,
     opt: &RenderOptions,
     out: &mut [f64],
     depth: &mut [f64],
@@ -608,6 +653,11 @@ pub fn render_quads(
     if !background.is_finite() {
         return Err(Error::BadParameter(format!(
             "background must be finite, got {background}"
+        )));
+    }
+    if edge_samples == 0 || edge_samples > 16 {
+        return Err(Error::BadParameter(format!(
+            "edge_samples must be in 1..=16, got {edge_samples}"
         )));
     }
     for q in quads {
@@ -624,12 +674,16 @@ pub fn render_quads(
     }
     let boxes: Vec<_> = quads.iter().map(|q| quad_box(q, opt)).collect();
     let sample = simd::sample_fn();
+    let ns = edge_samples;
+    let step = 1.0 / ns as f64;
+    let id = |b: Option<(usize, f64, f64, f64)>| b.map_or(usize::MAX, |b| b.0);
     crate::pool::install(|| {
         out.par_chunks_mut(opt.width)
             .zip(depth.par_chunks_mut(opt.width))
             .enumerate()
             .for_each(|(v, (row, drow))| {
-                // The quads whose box meets this row, with their row terms (as the plane renderer).
+                // The quads whose box meets this row (boxes reach one pixel beyond a quad, so
+                // they also hold its pixel corners and sub-samples), their row terms.
                 let here: Vec<Candidate> = boxes
                     .iter()
                     .enumerate()
@@ -638,6 +692,28 @@ pub fn render_quads(
                             .map(|b| (k, b.0, b.1, row_terms(&quads[k].g, v)))
                     })
                     .collect();
+                let centre: Vec<_> = here.iter().map(|h| h.3).collect();
+                let vf = v as f64;
+                let at = |dv: f64| -> Vec<(f64, f64, f64)> {
+                    here.iter().map(|h| row_terms_at(&quads[h.0].g, vf + dv)).collect()
+                };
+                // Which quad each pixel corner sees, along the row's top and bottom edges.
+                let (top, bottom) = if ns > 1 {
+                    let (tt, tb) = (at(-0.5), at(0.5));
+                    let corners = |terms: &[(f64, f64, f64)]| -> Vec<usize> {
+                        (0..=opt.width)
+                            .map(|c| id(nearest(quads, &here, terms, c.min(opt.width - 1), c as f64 - 0.5)))
+                            .collect()
+                    };
+                    (corners(&tt), corners(&tb))
+                } else {
+                    (Vec::new(), Vec::new())
+                };
+                let sub_terms: Vec<Vec<(f64, f64, f64)>> = if ns > 1 {
+                    (0..ns).map(|j| at(-0.5 + (j as f64 + 0.5) * step)).collect()
+                } else {
+                    Vec::new()
+                };
                 let mut lods: Vec<Lod> = vec![Lod::Single(0); here.len()];
                 for (r, (run, drun)) in row.chunks_mut(LOD_RUN).zip(drow.chunks_mut(LOD_RUN)).enumerate() {
                     let u_run = r * LOD_RUN;
@@ -647,30 +723,16 @@ pub fn render_quads(
                             lods[c] = run_lod(quads[k].texture, &quads[k].g, opt, terms, u_run);
                         }
                     }
-                    // Visibility first, then the texels: runs that see one quad are sampled four
-                    // pixels at a time (the same arithmetic as one by one).
+                    // Visibility first, then the texels: runs that see one quad and no edge are
+                    // sampled four pixels at a time (the same arithmetic as one by one).
                     let (mut who, mut ss, mut ts) = ([usize::MAX; LOD_RUN], [0.0; LOD_RUN], [0.0; LOD_RUN]);
+                    let mut edge = [false; LOD_RUN];
                     for (du, dz) in drun.iter_mut().enumerate() {
-                        let uf = (u_run + du) as f64;
                         let u = u_run + du;
-                        // The nearest quad that contains the pixel: the largest Q (= 1/Z), with the
-                        // containment tested without a division, -1/2 Q <= S <= (W - 1/2) Q.
-                        let mut best: Option<(usize, f64, f64, f64)> = None; // candidate, S, T, Q
-                        for (c, &(k, u0, u1, (s0, t0, q0))) in here.iter().enumerate() {
-                            if u < u0 || u > u1 {
-                                continue;
-                            }
-                            let g = &quads[k].g;
-                            let q = g[6] * uf + q0;
-                            if q <= 0.0 || best.is_some_and(|b| q <= b.3) {
-                                continue;
-                            }
-                            let (sn, tn) = (g[0] * uf + s0, g[3] * uf + t0);
-                            let tex = quads[k].texture;
-                            let (w, h) = (tex.width as f64 - 0.5, tex.height as f64 - 0.5);
-                            if sn >= -0.5 * q && sn <= w * q && tn >= -0.5 * q && tn <= h * q {
-                                best = Some((c, sn, tn, q));
-                            }
+                        let best = nearest(quads, &here, &centre, u, u as f64);
+                        if ns > 1 {
+                            let c = id(best);
+                            edge[du] = top[u] != c || top[u + 1] != c || bottom[u] != c || bottom[u + 1] != c;
                         }
                         *dz = match best {
                             None => f64::INFINITY,
@@ -682,16 +744,34 @@ pub fn render_quads(
                         };
                     }
                     let n = run.len();
-                    if n == LOD_RUN && who.iter().all(|&c| c == who[0] && c != usize::MAX) {
+                    if n == LOD_RUN && !edge.contains(&true) && who.iter().all(|&c| c == who[0] && c != usize::MAX) {
                         let c = who[0];
                         sample(quads[here[c].0].texture, lods[c], &ss, &ts, run);
-                    } else {
-                        for du in 0..n {
-                            run[du] = match who[du] {
+                        continue;
+                    }
+                    for du in 0..n {
+                        let u = u_run + du;
+                        run[du] = if edge[du] {
+                            let mut sum = 0.0;
+                            for terms in &sub_terms {
+                                for i in 0..ns {
+                                    let uf = u as f64 - 0.5 + (i as f64 + 0.5) * step;
+                                    sum += match nearest(quads, &here, terms, u, uf) {
+                                        None => background,
+                                        Some((c, sn, tn, q)) => {
+                                            let inv = 1.0 / q;
+                                            quads[here[c].0].texture.sample_at(sn * inv, tn * inv, lods[c])
+                                        }
+                                    };
+                                }
+                            }
+                            sum / (ns * ns) as f64
+                        } else {
+                            match who[du] {
                                 usize::MAX => background,
                                 c => quads[here[c].0].texture.sample_at(ss[du], ts[du], lods[c]),
-                            };
-                        }
+                            }
+                        };
                     }
                 }
             });
@@ -760,7 +840,7 @@ mod tests {
             g: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
         };
         let mut depth = vec![0.0; 6];
-        assert!(render_quads(&[quad], 0.0, &opts(2, 3), &mut out, &mut depth).is_err());
+        assert!(render_quads(&[quad], 0.0, 1, &opts(2, 3), &mut out, &mut depth).is_err());
         // not clamped
     }
 
@@ -802,7 +882,7 @@ mod tests {
         let g_far = [0.5, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.5];
         let quads = [Quad { texture: &far, g: g_far }, Quad { texture: &near, g: g_near }];
         let (mut out, mut depth) = (vec![0.0; 64], vec![0.0; 64]);
-        render_quads(&quads, -1.0, &opts(8, 8), &mut out, &mut depth).unwrap();
+        render_quads(&quads, -1.0, 1, &opts(8, 8), &mut out, &mut depth).unwrap();
         assert_eq!((out[0], depth[0]), (1.0, 1.0));
         assert_eq!((out[2 * 8 + 2], depth[2 * 8 + 2]), (5.0, 2.0));
     }

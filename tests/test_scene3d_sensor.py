@@ -65,6 +65,31 @@ def test_quads_render_deterministically_and_match_the_plane_renderer_inside():
     np.testing.assert_array_equal(a[inner], b[inner])
 
 
+def test_edge_pixels_integrate_over_their_footprint():
+    # A white square on black, turned 7 deg, moved in steps of 0.0137 pixel: its centroid should
+    # move by the same amount each step. One sample per pixel moves it in jumps; 8 x 8 samples
+    # in the pixels an edge crosses make it nearly linear.
+    u = np.arange(CAM.width)[None, :]
+
+    def worst_step(edge_samples):
+        scene = sim.Scene3D([sim.Quad(np.ones((10, 10), np.float32), 0.5)], edge_samples=edge_samples)
+        xs = []
+        for k in range(41):
+            img = scene.render(CAM, sim.pose((k * 0.0137 / CAM.px, 0.0, 1.0), (0, 0, 7)))
+            xs.append((img * u).sum() / img.sum())
+        d = np.diff(xs)
+        return np.abs(d / 0.0137 - 1).max()
+
+    assert worst_step(1) > 0.3  # measured 0.46
+    assert worst_step(8) < 0.015  # measured 0.0099
+    # An edge through the pixel centres covers half of each pixel it crosses.
+    img = sim.Scene3D([sim.Quad(np.ones((10, 10), np.float32), 0.5)]).render(CAM, sim.pose((0, 0, 1.0)))
+    row = img[240]
+    assert row[120] == 0.5 and row[520] == 0.5 and row[119] == 0 and row[121] == 1
+    with pytest.raises(ValueError, match="edge_samples"):
+        sim.Scene3D([sim.Quad(np.ones((2, 2), np.float32), 0.5)], edge_samples=0)
+
+
 def test_sensor_quantizes_adds_noise_and_applies_lighting():
     rng = np.random.default_rng(1)
     img = rng.random((200, 300))

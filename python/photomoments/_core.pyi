@@ -147,6 +147,7 @@ def render_quads(
     background: float = 0.0,
     antialias: bool = True,
     bias: float = 0.0,
+    edge_samples: int = 1,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """(image, depth) of bounded quads (clamped textures), the nearest one per pixel; depth
-    inf where none is seen."""
+    inf where none is seen; pixels an edge crosses average edge_samples**2 samples."""

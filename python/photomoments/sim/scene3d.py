@@ -88,7 +88,10 @@ def box(center: Sequence[float], size: Sequence[float], intensity: float, *, tex
 
 class Scene3D:
     """Quads seen by a pinhole camera, on a uniform `background`. `blur`, `antialias` and
-    `lod_bias` as for PlanarScene; textures are clamped at the quads' edges."""
+    `lod_bias` as for PlanarScene; textures are clamped at the quads' edges. A pixel that an
+    occlusion edge or a quad's border crosses averages `edge_samples` x `edge_samples` samples
+    over its footprint, as a camera integrates over its pixels (1: the centre only, and the
+    image jumps by a pixel's contrast each time an edge crosses a pixel centre)."""
 
     def __init__(
         self,
@@ -98,6 +101,7 @@ class Scene3D:
         blur: float = 0.0,
         antialias: bool = True,
         lod_bias: float = LOD_BIAS,
+        edge_samples: int = 8,
     ) -> None:
         self.quads = list(quads)
         if not self.quads or not all(isinstance(q, Quad) for q in self.quads):
@@ -106,6 +110,9 @@ class Scene3D:
         self.blur = checks.real("blur (image pixels)", blur, non_negative=True)
         self.antialias = bool(antialias)
         self.lod_bias = checks.real("lod_bias", lod_bias)
+        if isinstance(edge_samples, bool) or not isinstance(edge_samples, int) or not 1 <= edge_samples <= 16:
+            raise ValueError(f"edge_samples must be an integer in 1..16, got {edge_samples!r}")
+        self.edge_samples = edge_samples
         self._mips = [_core.MipTexture(q.texture, self.background, True) for q in self.quads]
 
     def __repr__(self) -> str:
@@ -116,7 +123,14 @@ class Scene3D:
         is seen."""
         gs = np.stack([np.linalg.inv(q.homography(camera, cMo)) for q in self.quads])
         img, depth = _core.render_quads(
-            self._mips, gs, camera.width, camera.height, self.background, self.antialias, self.lod_bias
+            self._mips,
+            gs,
+            camera.width,
+            camera.height,
+            self.background,
+            self.antialias,
+            self.lod_bias,
+            self.edge_samples,
         )
         if self.blur > 0:
             import cv2
