@@ -1,0 +1,87 @@
+"""Agreement with ViSP 3.5 (benches/visp/peer.py feeds both the same images): moments,
+interaction matrices of the moments and of x_n, y_n, a_n, L_I, a render and one luminance
+control step. Skipped without ViSP (pkg-config `visp`) or a C++ compiler.
+
+The C++ side is built once (benches/visp/build/, keyed by a hash of the source and flags),
+the comparison runs once per session. Tolerances are at most ten times the differences
+measured (written next to each); docs/visp.md has the table.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+PEER = Path(__file__).resolve().parents[1] / "benches" / "visp" / "peer.py"
+
+
+def _load_peer():
+    spec = importlib.util.spec_from_file_location("visp_peer", PEER)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["visp_peer"] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+peer = _load_peer()
+_reason = peer.missing_reason()
+pytestmark = pytest.mark.skipif(_reason is not None, reason=_reason.splitlines()[0] if _reason else "")
+
+
+@pytest.fixture(scope="session")
+def values(tmp_path_factory):
+    res = peer.compare(tmp_path_factory.mktemp("visp"), timing=False)
+    return res["values"]
+
+
+def test_moments_agree(values):
+    # vpMomentObject(8).fromImage(I, cam, BLACK) = our uniform moments / 255.
+    assert values["moments"]["rel_by_order"] < 5e-13  # measured 9.0e-14
+    assert values["moments"]["rel_entry"] < 2e-12  # measured 2.3e-13
+
+
+def test_moment_interaction_matrices_agree(values):
+    # vpFeatureMomentBasic = eq. (23), every m_pq with p + q <= 3, on a plane tilted both ways.
+    A, B, C = values["L"]["plane"]
+    assert abs(A) > 0.1 and abs(B) > 0.1 and C > 0
+    assert values["L"]["rel_row"] < 5e-13  # measured 7.3e-14
+
+
+def test_normalized_centroid_agrees_but_for_visps_term(values):
+    # x_n, y_n, a_n agree; so does every entry of L[x_n], L[y_n], L[a_n] but one: ViSP's vx
+    # entry of L[x_n] reads -a_n C - A x_n - B y_n, the chain rule -a_n C - A x_n/2 - B y_n.
+    x = values["xn"]
+    assert x["rel_s"] < 2e-12  # measured 2.3e-13
+    assert x["rel_row_others"] < 3e-14  # measured 3.2e-15
+    assert x["worst_entry"] == [0, 0]
+    assert x["rel_row_all"] > 1e-3  # measured 2.2e-3: the gap shows on this plane
+    assert x["gap_vs_A_xn_over_2"] < 3e-12  # measured 2.8e-13: the gap is exactly A x_n / 2
+
+
+def test_luminance_interaction_agrees_with_its_filter(values):
+    # The same L_I = -∇Iᵀ L_x on both sides; only the gradient filters differ.
+    li = values["L_I"]
+    assert li["rel_visp_vs_numpy7"] < 3e-15  # measured 3.7e-16
+    assert li["rel_ours_vs_numpy5"] < 1e-15  # measured 0 (bit-identical); 1e-15 allows a reordered rounding
+    assert 0.1 < li["rel_raw_frobenius"] < 1.0  # measured 0.34: 5-point against 7-tap gradients
+
+
+def test_renders_agree(values):
+    # ViSP's COLORED mode (its default, the photometric example's) = grey(round(ours)).
+    assert values["render_color"]["pixels_off_model"] == 0  # measured 0 of 149268
+    # GRAY_SCALED (16-bit fixed point, truncated) = floor(ours).
+    assert values["render_gray"]["pixels_off_model"] <= 10  # measured 1 of 149268
+    assert values["render_gray"]["max_abs_minus_model"] <= 1  # measured 1
+    assert values["grey_levels_lost"] == 62  # (unsigned char)(0.2126 g + 0.7152 g + 0.0722 g) < g
+
+
+def test_luminance_step_follows_the_law(values):
+    # v = -λ L⁺ (I - I*) on both sides, each with its own gradient filter.
+    st = values["step"]
+    assert st["rel_visp_vs_numpy7"] < 9e-13  # measured 9.2e-14
+    assert st["rel_ours_vs_numpy5"] < 9e-11  # measured 9.3e-12 (normal equations against a pseudo-inverse)
+    assert 0.02 < st["rel"] < 0.5  # measured 0.10: the filters differ
