@@ -29,7 +29,7 @@ def _load_peer():
 
 peer = _load_peer()
 _reason = peer.missing_reason()
-pytestmark = pytest.mark.skipif(_reason is not None, reason=_reason.splitlines()[0] if _reason else "")
+pytestmark = pytest.mark.skipif(_reason is not None, reason=_reason or "")
 
 
 @pytest.fixture(scope="session")

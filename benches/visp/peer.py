@@ -45,11 +45,10 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 BUILD = HERE / "build"
 KLIMT = Path("/usr/share/visp-images-data/ViSP-images/Klimt/Klimt.pgm")
-INSTALL_HINT = (
-    "ViSP is not installed: this needs ViSP's C++ library (pkg-config name `visp`) and a C++ compiler.\n"
-    "On Debian or Ubuntu: sudo apt-get update && sudo apt-get install -y libvisp-dev g++\n"
-    "(ViSP 3.5 on Debian 12; the servo example also needs its images: sudo apt-get install visp-images-data).\n"
-    "Elsewhere: https://visp.inria.fr/install/"
+INSTALL = "install it with: sudo apt-get update && sudo apt-get install -y libvisp-dev g++"
+INSTALL_MORE = (
+    "(Debian 12 has ViSP 3.5; the servo example also needs its images: sudo apt-get install -y visp-images-data.\n"
+    "Elsewhere: https://visp.inria.fr/install/)"
 )
 
 # The set-up of the table: the project's default camera, the bundled texture on a 0.6 m plane
@@ -78,13 +77,13 @@ def compiler() -> str | None:
 
 
 def missing_reason() -> str | None:
-    """Why the ViSP programs cannot be built here (None if they can)."""
+    """Why the ViSP programs cannot be built here, in one line (None if they can)."""
     if shutil.which("pkg-config") is None:
-        return "pkg-config is not installed. " + INSTALL_HINT
+        return f"pkg-config is not installed, so ViSP (pkg-config name `visp`) cannot be found; {INSTALL}"
     if subprocess.run(["pkg-config", "--exists", "visp"], check=False).returncode != 0:
-        return INSTALL_HINT
+        return f"ViSP is not installed (pkg-config finds no `visp`); {INSTALL}"
     if compiler() is None:
-        return "no C++ compiler (g++, or $CXX) was found. " + INSTALL_HINT
+        return "no C++ compiler (g++, or $CXX) to build the ViSP programs; install it with: sudo apt-get install -y g++"
     return None
 
 
@@ -104,7 +103,7 @@ def build(name: str) -> Path:
     the binary's name carries a hash of the source, the flags and the compiler."""
     cxx = compiler()
     if cxx is None or (reason := missing_reason()):
-        raise RuntimeError(reason or INSTALL_HINT)
+        raise RuntimeError(reason or "no C++ compiler")
     src = HERE / f"{name}.cpp"
     flags = visp_flags()
     version = subprocess.run([cxx, "--version"], capture_output=True, text=True, check=True).stdout
@@ -621,6 +620,35 @@ def servo_example(texture: Path, steps: int) -> dict:
     return runs
 
 
+def servo_table(res: dict) -> str:
+    ex, rt = res["example"], res["run_through"]
+    st, end, t = rt["stop_test"], rt["end"], rt["time_us"]
+    last, a399 = res["last_50"], res["after_399"]
+    n = end["steps"]
+    lines = [
+        "| ViSP's photometric servoing example (equivalent, no display) | ViSP 3.5 |",
+        "|---|---|",
+        f"| start | {rt['start']['t_m']:.3f} m, {rt['start']['r_deg']:.2f}° from the goal |",
+        f"| stop test ‖e‖² <= 10⁴ first met at step | {st['step']} "
+        f"(the example stops there: step {ex['end']['steps']}) |",
+        f"| pose error there | {st['t_m']:.1e} m, {st['r_deg']:.1e}° |",
+    ]
+    if a399:
+        lines.append(
+            f"| after 399 steps (the example's `iter < 400` bound) | {a399['t_m']:.1e} m, {a399['r_deg']:.1e}° |"
+        )
+    lines += [
+        f"| after {n} steps | {end['t_m']:.1e} m, {end['r_deg']:.1e}° (‖e‖² = {end['e2']:.0f}) |",
+        f"| steps {n - 49} to {n}: range | {last['t_m'][0]:.1e} to {last['t_m'][1]:.1e} m, "
+        f"{last['r_deg'][0]:.1e} to {last['r_deg'][1]:.1e}° |",
+        f"| time per step, median (mean), one thread "
+        f"| {t['step_median'] / 1000:.1f} ms ({t['step_mean'] / 1000:.1f} ms): "
+        f"render {t['render_median'] / 1000:.1f}, `buildFrom` {t['feature_median'] / 1000:.2f}, "
+        f"`computeControlLaw` {t['law_median'] / 1000:.1f} ms |",
+    ]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
@@ -634,7 +662,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     if reason := missing_reason():
-        print(reason, file=sys.stderr)
+        print(f"{reason}\n{INSTALL_MORE}", file=sys.stderr)
         return 2
     if args.what == "servo":
         if not args.texture.is_file():
@@ -643,7 +671,8 @@ def main(argv: list[str] | None = None) -> int:
             )
             return 2
         res = servo_example(args.texture, args.steps)
-        print(json.dumps(res, indent=1))
+        print(f"Machine: {machine()}\n")
+        print(servo_table(res))
     else:
         with tempfile.TemporaryDirectory() as tmp:
             res = compare(Path(tmp), rounds=1 if args.quick else args.rounds, reps=QUICK_REPS if args.quick else REPS)
