@@ -136,12 +136,15 @@ pub struct FeatureOptions {
     /// paper's sqrt(m00), which carries the intensity unit; Some(d), d sqrt(m00 / m00*) in
     /// normalized coordinates, which does not (and scales with the image as the paper's does).
     pub shift: Option<f64>,
+    /// With `shift` Some(d): the points sit d from the centroid whatever m00 (a fixed length in
+    /// normalized coordinates), so that r_P1, r_P2 do not change with the lighting either.
+    pub shift_fixed: bool,
 }
 
 impl FeatureOptions {
     /// The paper's features.
     pub fn paper(set: FeatureSet) -> Self {
-        FeatureOptions { set, full_turn: false, shift: None }
+        FeatureOptions { set, full_turn: false, shift: None, shift_fixed: false }
     }
 }
 
@@ -285,6 +288,7 @@ pub fn features_with(
         FeatureSet::SixDof => {
             let radius = match opt.shift {
                 None => d[0][0].sqrt(),
+                Some(shift) if opt.shift_fixed => Dual::constant(shift),
                 Some(shift) => (d[0][0] / Dual::constant(m00_star)).sqrt() * shift,
             };
             let theta2 = alpha + Dual::constant(std::f64::consts::FRAC_PI_2);
@@ -355,9 +359,30 @@ mod tests {
     fn the_options_have_exact_jacobians_too() {
         let m = moments();
         for opt in [
-            FeatureOptions { set: FeatureSet::SixDof, full_turn: true, shift: None },
-            FeatureOptions { set: FeatureSet::SixDof, full_turn: false, shift: Some(0.3) },
-            FeatureOptions { set: FeatureSet::Scara, full_turn: true, shift: None },
+            FeatureOptions {
+                set: FeatureSet::SixDof,
+                full_turn: true,
+                shift: None,
+                shift_fixed: false,
+            },
+            FeatureOptions {
+                set: FeatureSet::SixDof,
+                full_turn: false,
+                shift: Some(0.3),
+                shift_fixed: false,
+            },
+            FeatureOptions {
+                set: FeatureSet::SixDof,
+                full_turn: false,
+                shift: Some(0.3),
+                shift_fixed: true,
+            },
+            FeatureOptions {
+                set: FeatureSet::Scara,
+                full_turn: true,
+                shift: None,
+                shift_fixed: false,
+            },
         ] {
             let f = features_with(&m, 5, opt, 1.7, 1.3).unwrap();
             for (k, (p, q)) in moment_indices(3).into_iter().enumerate() {
@@ -381,7 +406,12 @@ mod tests {
         // The blob's skew along its major axis is positive: α is the paper's; flipping the
         // odd moments (the image turned by π) gives α ± π.
         let m = moments();
-        let opt = FeatureOptions { set: FeatureSet::Scara, full_turn: true, shift: None };
+        let opt = FeatureOptions {
+            set: FeatureSet::Scara,
+            full_turn: true,
+            shift: None,
+            shift_fixed: false,
+        };
         let paper = features(&m, 5, FeatureSet::Scara, 1.0, 1.0).unwrap().s[3];
         let a = features_with(&m, 5, opt, 1.0, 1.0).unwrap().s[3];
         let mut turned = m.clone();
@@ -401,7 +431,12 @@ mod tests {
         // Intensities times 255: the paper's r_P1, r_P2 change, the scale-free ones do not.
         let m = moments();
         let m255: Vec<f64> = m.iter().map(|v| v * 255.0).collect();
-        let opt = FeatureOptions { set: FeatureSet::SixDof, full_turn: false, shift: Some(0.3) };
+        let opt = FeatureOptions {
+            set: FeatureSet::SixDof,
+            full_turn: false,
+            shift: Some(0.3),
+            shift_fixed: false,
+        };
         let (a, b) = (
             features_with(&m, 5, opt, 1.7, 1.3).unwrap(),
             features_with(&m255, 5, opt, 1.7 * 255.0, 1.3).unwrap(),
@@ -420,6 +455,34 @@ mod tests {
         );
         assert!((p.s[3] - q.s[3]).abs() > 1e-3 * p.s[3].abs());
         assert!(features_with(&m, 5, FeatureOptions { shift: Some(-1.0), ..opt }, 1.0, 1.0).is_err());
+    }
+
+    #[test]
+    fn a_fixed_shift_length_makes_r_independent_of_the_lighting() {
+        // The current image 1.3 times brighter, the desired m00* unchanged: the scaled shift
+        // points move (sqrt(1.3) farther), the fixed ones do not, so r_P1, r_P2 keep their values
+        // (x_n, y_n and a_n carry m00 through a_n, as in the paper).
+        let m = moments();
+        let bright: Vec<f64> = m.iter().map(|v| v * 1.3).collect();
+        let scaled = FeatureOptions {
+            set: FeatureSet::SixDof,
+            full_turn: false,
+            shift: Some(0.3),
+            shift_fixed: false,
+        };
+        let fixed = FeatureOptions { shift_fixed: true, ..scaled };
+        let r = |opt, m: &[f64]| features_with(m, 5, opt, 1.7, 1.3).unwrap().s;
+        let (a, b) = (r(fixed, &m), r(fixed, &bright));
+        for i in [3, 4, 5] {
+            assert!(
+                (a[i] - b[i]).abs() <= 1e-12 * a[i].abs().max(1.0),
+                "s{i}: {} vs {}",
+                a[i],
+                b[i]
+            );
+        }
+        let (c, d) = (r(scaled, &m), r(scaled, &bright));
+        assert!((c[3] - d[3]).abs() > 1e-3 * c[3].abs());
     }
 
     #[test]

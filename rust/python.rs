@@ -283,9 +283,11 @@ type FeaturesOut<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 
 /// Features of eq. (44) (six_dof) or eq. (33) and their Jacobian with respect to the moments
 /// m_pq, p + q <= 3: (s (k,), ds_dm (k, 10)). `full_turn`: α over (-π, π]; `shift`: the 6-dof
-/// shift length d (shift points d sqrt(m00 / m00*) from the centroid), None for sqrt(m00).
+/// shift length d (shift points d sqrt(m00 / m00*) from the centroid, or d with
+/// `shift_fixed`), None for sqrt(m00).
 #[pyfunction]
-#[pyo3(name = "features", signature = (m, six_dof, m00_star, z_star, full_turn=false, shift=None))]
+#[pyo3(name = "features", signature = (m, six_dof, m00_star, z_star, full_turn=false, shift=None, shift_fixed=false))]
+#[allow(clippy::too_many_arguments)] // mirrors the Python signature
 fn py_features<'py>(
     py: Python<'py>,
     m: PyReadonlyArray2<'py, f64>,
@@ -294,6 +296,7 @@ fn py_features<'py>(
     z_star: f64,
     full_turn: bool,
     shift: Option<f64>,
+    shift_fixed: bool,
 ) -> PyResult<FeaturesOut<'py>> {
     let v = m.as_array();
     let (r, c) = v.dim();
@@ -304,7 +307,7 @@ fn py_features<'py>(
     }
     let flat: Vec<f64> = v.iter().copied().collect();
     let set = if six_dof { FeatureSet::SixDof } else { FeatureSet::Scara };
-    let opt = crate::features::FeatureOptions { set, full_turn, shift };
+    let opt = crate::features::FeatureOptions { set, full_turn, shift, shift_fixed };
     let f = crate::features::features_with(&flat, r, opt, m00_star, z_star).map_err(value_error)?;
     let k = f.s.len();
     let jac = Array2::from_shape_vec((k, NM), f.ds_dm.into_iter().flatten().collect()).expect("k*10 entries");

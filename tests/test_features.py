@@ -147,3 +147,45 @@ def test_nothing_in_view():
         scara_features(np.ones((3, 3)), 1.0, 1.0)
     with pytest.raises(ValueError, match="Z"):
         scara_features(blob_moments(), 1.0, -1.0)
+
+
+def blob_image():
+    cam = pm.Camera.default()
+    x, y = cam.grid()
+    img = np.exp(-((((x - 0.03) / 0.12) ** 2 + ((y + 0.02) / 0.07) ** 2) ** 2)) * (
+        1 + 0.3 * np.sin(40 * x) * np.cos(25 * y)
+    )
+    img += 0.4 * np.exp(-(((x + 0.06) / 0.03) ** 2 + ((y - 0.05) / 0.04) ** 2))
+    return cam, img / img.max()  # peak 1: "auto" and "paper" give the same shift points
+
+
+@pytest.mark.filterwarnings("ignore::photomoments.BorderLeakWarning")
+@pytest.mark.parametrize("mode", ["scaled", "fixed"])
+def test_auto_shift_is_the_papers_at_peak_one_and_free_of_the_intensity_unit(mode):
+    cam, img = blob_image()
+    current = np.roll(img, (7, -11), axis=(0, 1))
+    auto = pm.MomentFeatures(cam, dof=6, weight=pm.UniformWeight(), shift="auto", shift_mode=mode)
+    paper = pm.MomentFeatures(cam, dof=6, weight=pm.UniformWeight(), shift="paper")
+
+    def r(feature, scale):  # r_P1, r_P2 of the current image against the desired one
+        desired = feature.measure(scale * img)
+        return feature.measure(scale * current, reference=desired).s[3:5]
+
+    # At the desired image both put P1, P2 sqrt(m00) from the centroid; the fixed mode keeps
+    # that length for the current image, whose m00 equals the desired one here (a shift).
+    assert np.allclose(r(auto, 1.0), r(paper, 1.0), rtol=1e-12, atol=0)  # measured 0 to rounding
+    for scale in (5.0, 255.0):
+        assert np.allclose(r(auto, scale), r(auto, 1.0), rtol=1e-12, atol=0)
+        assert not np.allclose(r(paper, scale), r(paper, 1.0), rtol=1e-3)  # the paper's moves
+
+
+@pytest.mark.filterwarnings("ignore::photomoments.BorderLeakWarning")
+def test_shift_options_are_checked():
+    cam = pm.Camera.default()
+    with pytest.raises(ValueError, match="shift"):
+        pm.MomentFeatures(cam, shift="far")
+    with pytest.raises(ValueError, match="dof=6"):
+        pm.MomentFeatures(cam, dof=4, shift=0.3)
+    with pytest.raises(ValueError, match='not "paper"'):
+        pm.MomentFeatures(cam, shift="paper", shift_mode="fixed")
+    assert "shift='paper'" in repr(pm.MomentFeatures(cam, shift="paper", weight=pm.UniformWeight()))

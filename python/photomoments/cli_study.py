@@ -10,6 +10,17 @@ from typing import Any, TextIO
 
 from .image import load_image
 
+
+def _shift(text: str) -> float | str:
+    """--shift: auto, paper, or a length."""
+    if text in ("auto", "paper"):
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected auto, paper or a number, got {text!r}") from None
+
+
 #: (flag, StudyConfig field, argparse keywords): every study option the command line knows.
 STUDY_OPTIONS: list[tuple[str, str, dict[str, Any]]] = [
     (
@@ -52,7 +63,23 @@ STUDY_OPTIONS: list[tuple[str, str, dict[str, Any]]] = [
     ("--max-tilt", "max_tilt_deg", dict(type=float, default=4.0, help="random starts: degrees about x and y")),
     ("--max-turn", "max_turn_deg", dict(type=float, default=10.0, help="random starts: degrees about z")),
     ("--orientation", "orientation", dict(default="paper", choices=["paper", "full-turn"], help="how alpha reads")),
-    ("--shift", "shift", dict(type=float, default=None, help="6-dof shift length d (default: the paper's sqrt(m00))")),
+    (
+        "--shift",
+        "shift",
+        dict(
+            type=_shift,
+            default="auto",
+            help="6-dof shift points: auto (default; sqrt(m00 / peak of the desired image)), paper (sqrt(m00)) or a "
+            "length d",
+        ),
+    ),
+    (
+        "--shift-mode",
+        "shift_mode",
+        dict(
+            default="scaled", choices=["scaled", "fixed"], help="shift points d sqrt(m00/m00*) or d from the centroid"
+        ),
+    ),
     ("--intensity-scale", "intensity_scale", dict(type=float, default=1.0, help="multiply the scene's intensities")),
     ("--lighting-gain", "lighting_gain", dict(type=float, default=1.0, help="gain of the current images only")),
     ("--lighting-offset", "lighting_offset", dict(type=float, default=0.0, help="offset of the current images only")),

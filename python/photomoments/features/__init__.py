@@ -40,17 +40,18 @@ def from_name(
     dof: int | None = None,
     border: int | None = None,
     orientation: str = "paper",
-    shift: float | None = None,
+    shift: float | Literal["auto", "paper"] = "auto",
+    shift_mode: Literal["scaled", "fixed"] = "scaled",
 ) -> VisualFeature:
     """The feature set `name` (one of FEATURE_NAMES) for `camera`, with the options that
-    apply to it (`orientation` and `shift`: see MomentFeatures); an option that does not
+    apply to it (`orientation`, `shift`, `shift_mode`: see MomentFeatures); an option that does not
     apply raises a ValueError."""
     if name not in FEATURE_NAMES:
         raise ValueError(f"unknown features {name!r}: choose one of {', '.join(FEATURE_NAMES)}")
     if dof not in (None, 4, 6):
         raise ValueError(f"dof must be 4 (vx, vy, vz, ωz) or 6, got {dof!r}")
     if name == "luminance":
-        if weight is not None or orientation != "paper" or shift is not None:
+        if weight is not None or orientation != "paper" or shift != "auto" or shift_mode != "scaled":
             raise ValueError("the luminance feature takes no weight, orientation or shift")
         return LuminanceFeature(camera, border=10 if border is None else border, dof=4 if dof == 4 else 6, depth=depth)
     if border is not None:
@@ -67,6 +68,7 @@ def from_name(
         depth=depth,
         orientation="full-turn" if orientation == "full-turn" else "paper",
         shift=shift,
+        shift_mode=shift_mode,
     )
 
 

@@ -13,7 +13,8 @@ moments m_pq (p + q <= 3), so ∂s/∂m is exact to rounding and Appendix A (whi
 docs/paper-notes.md) is never needed. L_s = (∂s/∂m) L_m (eq. 30).
 
 sqrt(m00) in eq. (43) carries the intensity scale: with intensities on a 0-255 scale the
-shift points sit about 16 times farther out than with intensities in [0, 1].
+shift points sit about 16 times farther out than with intensities in [0, 1]. The default
+shift="auto" divides m00 by the desired image's peak intensity (docs/features.md).
 """
 
 from __future__ import annotations
@@ -37,6 +38,9 @@ FEATURE_MOMENTS = moment_indices(3)
 
 #: How α is measured: the paper's (modulo π) or over a full turn.
 ORIENTATIONS: tuple[str, ...] = ("paper", "full-turn")
+#: Where the 6-dof shift points sit, besides a number d (MomentFeatures).
+SHIFTS: tuple[str, ...] = ("auto", "paper")
+SHIFT_MODES: tuple[str, ...] = ("scaled", "fixed")
 
 #: Below this fraction of the desired m00 the target counts as lost.
 LOST_FRACTION = 1e-12
@@ -93,12 +97,14 @@ def wrap_alpha(e: float, period: float = math.pi) -> float:
 @dataclass(frozen=True)
 class MomentMeasurement(Measurement):
     """Moment features of one image: `s`, their Jacobian `ds_dm` (k, 10), the moments `m`
-    (up to the order the interaction matrix reads) and the desired m00* used for a_n."""
+    (up to the order the interaction matrix reads), the desired m00* used for a_n and the
+    shift length d the 6-dof features used (None: the paper's sqrt(m00))."""
 
     s: np.ndarray
     ds_dm: np.ndarray
     m: np.ndarray
     m00_star: float
+    shift: float | None = None
 
     @property
     def m00(self) -> float:
@@ -117,9 +123,13 @@ class MomentFeatures(VisualFeature):
     Beyond the paper: `orientation="full-turn"` measures α over (-π, π] (the paper's α is
     defined modulo π; the sign of the third central moment along the major axis picks the
     direction), so that a task of more than 90 degrees about the optical axis reads its true
-    error. `shift=d` puts the 6-dof shift points P1, P2 (eq. 43) d sqrt(m00/m00*) from the
-    centroid, in normalized coordinates, instead of sqrt(m00), which carries the intensity unit
-    (docs/features.md).
+    error. The 6-dof shift points P1, P2 (eq. 43) sit sqrt(m00) from the centroid in the paper
+    (`shift="paper"`), a length that carries the intensity unit. The default, `shift="auto"`,
+    puts them sqrt(m00 / I*_max) from it, I*_max the brightest pixel of the desired image: the
+    paper's points for intensities that peak at 1, at any intensity scale. `shift=d` puts them
+    d sqrt(m00/m00*) from the centroid, in normalized coordinates; with `shift_mode="fixed"`,
+    d (or auto's length at the desired image) whatever m00, so that a change of lighting
+    between frames does not move them either (docs/features.md).
 
     >>> feat = MomentFeatures(Camera.default(), dof=4, weight=RadialWeight(a=2500.0), depth=1.0)
     >>> feat.names
@@ -134,7 +144,8 @@ class MomentFeatures(VisualFeature):
         weight: Weight | None = None,
         depth: float = 1.0,
         orientation: Literal["paper", "full-turn"] = "paper",
-        shift: float | None = None,
+        shift: float | Literal["auto", "paper"] = "auto",
+        shift_mode: Literal["scaled", "fixed"] = "scaled",
     ) -> None:
         if not isinstance(camera, Camera):
             raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
@@ -147,9 +158,17 @@ class MomentFeatures(VisualFeature):
         self.depth = checks.real("depth (Z*)", depth, positive=True)
         checks.one_of("orientation", orientation, ORIENTATIONS)
         self.orientation = orientation
-        self.shift = None if shift is None else checks.real("shift", shift, positive=True)
-        if self.shift is not None and dof != 6:
-            raise ValueError("shift places the 6-dof shift points: it needs dof=6")
+        if isinstance(shift, str):
+            checks.one_of("shift", shift, SHIFTS)
+            self.shift: float | str = shift
+        else:
+            self.shift = checks.real("shift", shift, positive=True)
+            if dof != 6:
+                raise ValueError("shift places the 6-dof shift points: it needs dof=6")
+        checks.one_of("shift_mode", shift_mode, SHIFT_MODES)
+        if shift_mode == "fixed" and self.shift == "paper":
+            raise ValueError('shift_mode="fixed" needs a length: shift="auto" or a number d, not "paper"')
+        self.shift_mode = shift_mode
         self.six_dof = dof == 6
         self.dof = ALL_DOF if self.six_dof else SCARA_DOF
         self.names = SIX_DOF_NAMES if self.six_dof else SCARA_NAMES
@@ -159,8 +178,10 @@ class MomentFeatures(VisualFeature):
         self.engine = MomentEngine(camera, _core.required_order(3, self._terms), weight)
 
     def __repr__(self) -> str:
-        extra = (f", orientation={self.orientation!r}" if self.orientation != "paper" else "") + (
-            f", shift={self.shift:g}" if self.shift is not None else ""
+        extra = (
+            (f", orientation={self.orientation!r}" if self.orientation != "paper" else "")
+            + (f", shift={self.shift!r}" if self.shift != "auto" else "")
+            + (f", shift_mode={self.shift_mode!r}" if self.shift_mode != "scaled" else "")
         )
         return f"MomentFeatures(dof={6 if self.six_dof else 4}, weight={self.weight!r}, depth={self.depth:g}{extra})"
 
@@ -170,14 +191,33 @@ class MomentFeatures(VisualFeature):
             if not m[0, 0] > 0:
                 raise TargetLost("the desired image has nothing in view (m00 <= 0)")
             m00_star = float(m[0, 0])
+            shift = self._shift_length(image, m00_star)
         else:
             if not isinstance(reference, MomentMeasurement):
                 raise TypeError(f"reference must be a MomentMeasurement, got {type(reference).__name__}")
             m00_star = reference.m00_star
             if not m[0, 0] > LOST_FRACTION * m00_star:
                 raise TargetLost(f"nothing in view: m00 = {m[0, 0]:.3g}, the desired image has {m00_star:.3g}")
-        s, jac = _core.features(m, self.six_dof, m00_star, self.depth, self.orientation == "full-turn", self.shift)
-        return MomentMeasurement(s, jac, m, m00_star)
+            shift = reference.shift
+        s, jac = _core.features(
+            m,
+            self.six_dof,
+            m00_star,
+            self.depth,
+            self.orientation == "full-turn",
+            shift,
+            self.shift_mode == "fixed",
+        )
+        return MomentMeasurement(s, jac, m, m00_star, shift)
+
+    def _shift_length(self, desired_image: np.ndarray, m00_star: float) -> float | None:
+        """The d of the shift points, fixed at the desired image (None: the paper's)."""
+        if not self.six_dof or self.shift == "paper":
+            return None
+        if self.shift != "auto":
+            return float(self.shift)
+        # m00* > 0 and the weights are positive, so some pixel is: the peak is positive.
+        return math.sqrt(m00_star / float(np.max(desired_image)))
 
     def error(self, current: Measurement, desired: Measurement) -> np.ndarray:
         e = current.s - desired.s

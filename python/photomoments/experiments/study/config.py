@@ -51,7 +51,8 @@ class StudyConfig:
 
     Beyond V-C: `starts="random"` draws `random_starts` starts (seeded by `seed`), each
     displaced from the desired pose by up to `max_offset_m` per axis, `max_tilt_deg` about x
-    and y and `max_turn_deg` about z (what a 6-dof study needs). `orientation` and `shift` are
+    and y and `max_turn_deg` about z (what a 6-dof study needs). `orientation`, `shift` and
+    `shift_mode` are
     the moment features' options; `intensity_scale` multiplies the scene's intensities (the
     paper's 6-dof features depend on it). `criterion="pose"` judges by SSD and pose alone.
     Robustness: `lighting_gain` and `lighting_offset` change the current images only (not the
@@ -90,7 +91,8 @@ class StudyConfig:
     max_tilt_deg: float = 4.0
     max_turn_deg: float = 10.0
     orientation: str = "paper"
-    shift: float | None = None
+    shift: float | str = "auto"
+    shift_mode: str = "scaled"
     intensity_scale: float = 1.0
     criterion: str = "paper"
     lighting_gain: float = 1.0
@@ -118,10 +120,20 @@ class StudyConfig:
             raise StudyConfigError("renderer", f"must be one of {', '.join(RENDERERS)}, got {self.renderer!r}")
         if self.sensor not in SENSORS:
             raise StudyConfigError("sensor", f"must be one of {', '.join(SENSORS)}, got {self.sensor!r}")
-        for name, choices in (("starts", STARTS), ("criterion", CRITERIA), ("orientation", ("paper", "full-turn"))):
+        for name, choices in (
+            ("starts", STARTS),
+            ("criterion", CRITERIA),
+            ("orientation", ("paper", "full-turn")),
+            ("shift_mode", ("scaled", "fixed")),
+        ):
             if getattr(self, name) not in choices:
                 raise StudyConfigError(name, f"must be one of {', '.join(choices)}, got {getattr(self, name)!r}")
-        if self.shift is not None:
+        if isinstance(self.shift, str):
+            if self.shift not in ("auto", "paper"):
+                raise StudyConfigError("shift", f"must be auto, paper or a length, got {self.shift!r}")
+            if self.shift == "paper" and self.shift_mode == "fixed":
+                raise StudyConfigError("shift_mode", "fixed needs a length (--shift auto or a number), not paper")
+        else:
             _check("shift", self.shift, positive=True)
         for name in ("intensity_scale", "lighting_gain", "hybrid_switch"):
             _check(name, getattr(self, name), positive=True)

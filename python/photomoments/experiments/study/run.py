@@ -48,7 +48,8 @@ def moment_feature(cfg: StudyConfig, method: str, camera: Camera) -> MomentFeatu
             weight=weight,
             depth=cfg.desired_depth,
             orientation="full-turn" if cfg.orientation == "full-turn" else "paper",
-            shift=cfg.shift,
+            shift=("paper" if cfg.shift == "paper" else "auto") if isinstance(cfg.shift, str) else cfg.shift,
+            shift_mode="fixed" if cfg.shift_mode == "fixed" else "scaled",
         )
 
 
