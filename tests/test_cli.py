@@ -89,6 +89,63 @@ def test_v_b_needs_alpha_over_a_full_turn(tmp_path):
     assert full["final_translation_error_m"] < 1.5e-10 and full["final_rotation_error_deg"] < 5e-8
 
 
+def test_iv_b1_uwpm_reaches_the_pose_on_a_dark_surround(tmp_path):
+    # A surround of 0.12, not black: the UWPM interaction matrix assumes I = 0 on the border,
+    # so UWPM converges, but slowly (1550 iterations); WPM, whose weight vanishes there, in 215.
+    from photomoments.experiments import run_experiment
+
+    s = run_experiment("iv-b1", tmp_path, figures=False)
+    uwpm, wpm = s["runs"]
+    assert uwpm["converged"] and uwpm["iterations"] == 1550
+    assert wpm["converged"] and wpm["iterations"] == 215
+    for r in (uwpm, wpm):  # measured 5.1e-11 and 6.0e-12 m; 1.1e-8 and 4.9e-9 deg
+        assert r["final_translation_error_m"] < 1e-10 and r["final_rotation_error_deg"] < 2e-8
+
+
+def test_iv_b2_uwpm6_from_the_papers_displacement(tmp_path):
+    from photomoments.experiments import run_experiment
+
+    s = run_experiment("iv-b2", tmp_path, figures=False)
+    (uwpm,) = s["runs"]
+    assert uwpm["converged"] and uwpm["iterations"] == 1236
+    # measured 1.8e-10 m and 2.0e-8 deg (the paper's real robot: 0.6 mm and 0.04 deg)
+    assert uwpm["final_translation_error_m"] < 2.5e-10 and uwpm["final_rotation_error_deg"] < 3e-8
+
+
+def test_v_d_on_a_table_of_boxes_ends_within_half_a_millimetre(tmp_path):
+    # Not a plane: edge pixels are 8 x 8 samples, so the image still changes in small steps
+    # as edges cross the samples, and ‖e‖ stops near 1e-6; the features' smallest singular
+    # value (about 3e-3) turns that into a few tenths of a millimetre.
+    from photomoments.experiments import run_experiment
+
+    s = run_experiment("v-d", tmp_path, figures=False)
+    (wpm,) = s["runs"]
+    assert wpm["status"] == "ok" and not wpm["converged"] and wpm["iterations"] == 300
+    assert wpm["final_translation_error_m"] == pytest.approx(4.27e-4, rel=0.01)
+    assert wpm["final_rotation_error_deg"] == pytest.approx(1.73e-2, rel=0.01)
+    assert wpm["final_error_norm"] < 1e-6  # measured 3.0e-7
+
+
+def test_v_e_needs_the_scale_free_shift(tmp_path):
+    # 6 dof, mean L, an 8-bit camera with noise of one code: the paper's shift points (sqrt(m00)
+    # from the centroid) leave the scene; d = 3 ends 5.7 mm and 0.61 deg from the pose (the
+    # paper's robot: 1.1 mm, 0.18 deg), and 0.023 mm, 0.0025 deg with an exact sensor.
+    from photomoments.experiments import run_experiment
+
+    s = run_experiment("v-e", tmp_path, figures=False)
+    paper, ours = s["runs"]
+    assert s["sensor"] == "8bit+noise"
+    assert paper["status"] == "left-scene" and paper["iterations"] == 7
+    assert ours["status"] == "ok" and ours["iterations"] == 1500
+    assert ours["final_translation_error_m"] == pytest.approx(5.73e-3, rel=0.01)
+    assert ours["final_rotation_error_deg"] == pytest.approx(0.609, rel=0.01)
+    s = run_experiment("v-e", tmp_path, figures=False, sensor="exact")
+    paper, ours = s["runs"]
+    assert paper["status"] == "left-scene" and paper["iterations"] == 28
+    assert ours["final_translation_error_m"] == pytest.approx(2.33e-5, rel=0.01)
+    assert ours["final_rotation_error_deg"] == pytest.approx(2.47e-3, rel=0.01)
+
+
 def test_the_opencv_renderer_gives_the_first_numbers(tmp_path):
     # IV-A as the first renderer ran it (cv2.warpPerspective): 243 iterations to 5.5e-8 m.
     from photomoments.experiments import run_experiment

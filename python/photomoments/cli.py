@@ -71,9 +71,10 @@ def _simulation_flags(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--sensor",
-        default="exact",
+        default=None,
         choices=list(SENSORS),
-        help="the camera's sensor: exact (default), 8bit, 8bit+noise, ... (docs/simulator.md)",
+        help="the camera's sensor: exact, 8bit, 8bit+noise, ... (docs/simulator.md); default: the "
+        "experiment's own (exact, but 8bit+noise for V-E)",
     )
     p.add_argument(
         "--velocity-limits",
@@ -98,13 +99,18 @@ def _experiment_command(name: str, out: str, args: argparse.Namespace) -> int:
     print(f"paper: {summary['paper']}")
     for run in summary["runs"]:
         if run["status"] != "left-scene":
-            t = ", ".join(f"{v:.3g}" for v in run["final_offset_mm"])
-            r = ", ".join(f"{v:.3g}" for v in run["final_thetau_deg"])
+            t = ", ".join(_small(v) for v in run["final_offset_mm"])
+            r = ", ".join(_small(v) for v in run["final_thetau_deg"])
             print(f"ours, {run['method']}: ({t}) mm and ({r}) deg (final camera in the desired frame, θu)")
     for note in summary["notes"]:
         print(f"note: {note}")
     print(f"figures and summary.json in {out}")
     return 0
+
+
+def _small(v: float) -> str:
+    """3 significant digits; 0 below 1e-3 (a micrometre, a thousandth of a degree), not -0 or 2e-06."""
+    return "0" if abs(v) < 1e-3 else f"{v:.3g}"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -4,15 +4,19 @@ servos to run from it. `runner.run_experiment` runs them."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
 
 from ..servo import Interaction
+from ..sim import pose
 from ..weights import RadialWeight, Weight
 
 
 @dataclass(frozen=True)
 class Run:
     """One servo of an experiment: a label, the feature set (`features.from_name`'s names,
-    with `weight`, `orientation`, `shift`) and the law's options; `true_depth` passes the true
+    with `weight`, `orientation`, `shift`, `shift_mode`) and the law's options; `true_depth` passes the true
     plane to the law at each step."""
 
     label: str
@@ -23,14 +27,15 @@ class Run:
     mu: float | None = None
     true_depth: bool = True
     orientation: str = "paper"
-    shift: float | None = None
+    shift: float | Literal["auto", "paper"] = "paper"  # the paper's experiments use its features
+    shift_mode: Literal["scaled", "fixed"] = "scaled"
 
 
 @dataclass(frozen=True)
 class Setup:
     """An experiment: the bundled `scene` (plane width from scenes.SCENES unless
-    `plane_width`), the desired pose fronto-parallel at `depth` (m), the start camera in the
-    desired frame (t in m, Rxyz in degrees), the runs, and what the paper reports."""
+    `plane_width`), the desired pose fronto-parallel at `depth` (m), the start (t in m, Rxyz
+    in degrees; see start_pose), the runs, the sensor, and what the paper reports."""
 
     name: str
     title: str
@@ -43,6 +48,14 @@ class Setup:
     paper: str = ""
     notes: tuple[str, ...] = field(default_factory=tuple)
     plane_width: float | None = None
+    sensor: str = "exact"
+    start_is_cMcd: bool = False
+
+    def start_pose(self, cdMo: np.ndarray) -> np.ndarray:
+        """cMo at the start: `start` is the start camera in the desired frame (c*Mc), or, with
+        `start_is_cMcd`, the desired camera in the start camera's frame (cMc*)."""
+        M = pose(*self.start)
+        return (M if self.start_is_cMcd else np.linalg.inv(M)) @ cdMo
 
 
 EXPERIMENTS: dict[str, Setup] = {
@@ -62,6 +75,47 @@ EXPERIMENTS: dict[str, Setup] = {
             "the paper gives |t| = (1, 1, 1) m and R = (25, 10, 55) deg without signs; "
             "t = (-1, 1, -1) keeps the target in view",
         ),
+    ),
+    "iv-b1": Setup(
+        "iv-b1",
+        "IV-B1: UWPM, SCARA, a target on a dark grey surround, its corners out of the initial view",
+        "target-dark",
+        0.6,
+        ((0.02, -0.01, 0.04), (0.0, 0.0, 20.0)),
+        (
+            Run("UWPM", "uwpm4", interaction="current", gain=1.5, true_depth=False),
+            Run("WPM", "wpm4", interaction="current", gain=1.5, true_depth=False),
+        ),
+        iterations=2000,
+        dt=0.067,
+        paper="UWPM: a purely exponential decrease but for a small blip at the start (the corners entering "
+        "the view), a straight camera path (real robot; no final error given)",
+        notes=(
+            "the photograph, 0.25 m wide, on a surround of 0.12 (not black); the camera 0.6 m away, L with "
+            "Z* = 0.6 m (the current moments, the desired depth), lambda = 1.5",
+            "the paper gives no displacement for IV-B1: (2, -1, 4) cm and 20 deg about z put the corners just "
+            "outside the initial view (6 % of the border pixels see the target)",
+            "dt = 0.067 s: 10 % of the error per step; the real robot ran at video rate",
+        ),
+    ),
+    "iv-b2": Setup(
+        "iv-b2",
+        "IV-B2: UWPM, 6 dof, a large displacement, L at the desired pose",
+        "target",
+        0.5,
+        ((0.26, 0.1325, -0.08), (7.0, -21.16, 17.10)),
+        (Run("UWPM", "uwpm6", interaction="desired", gain=0.2, true_depth=False),),
+        iterations=1500,
+        dt=0.1,
+        paper="(-0.56, -0.08, 0.14) mm and (-0.01, 0.04, -0.03) deg (real robot, Z* = 0.5 m, lambda = 0.2)",
+        notes=(
+            "the paper's displacement, read as the start camera in the desired frame (read the other way, "
+            "the target leaves the initial view and UWPM cannot start); rotation as Rxyz",
+            "the target on black, 0.2 m wide, 0.5 m away; L at the desired pose with Z* = 0.5 m",
+            "dt = 0.1 s (2 % of the error per step): with 10 % per step the first steps, 1.7 rad/s about x, "
+            "throw the target out of the view",
+        ),
+        plane_width=0.2,
     ),
     "v-a": Setup(
         "v-a",
@@ -110,5 +164,49 @@ EXPERIMENTS: dict[str, Setup] = {
             "alpha over a full turn (the third moment along the major axis picks the direction) reads "
             "-98.1 deg, the first velocity is (0.3, -0.4, -1.4, 0, 0, -3.1) and the camera reaches the pose",
         ),
+    ),
+    "v-d": Setup(
+        "v-d",
+        "V-D: WPM, 4 dof, a non-planar scene: five boxes on a table",
+        "table",
+        0.5,
+        ((0.015, 0.01, 0.08), (0.0, 0.0, -10.0)),
+        (Run("WPM", "wpm4", interaction="mean", gain=0.4, true_depth=False),),
+        iterations=300,
+        dt=0.25,
+        paper="0.6 mm and 0.15 deg on average (real robot, mean L, Z* = 0.5 m, no depth estimation, lambda = 0.4)",
+        notes=(
+            "five boxes of different sizes and intensities on a textured table, 0.5 m below the camera; "
+            "three of them are cut by the border of the initial image",
+            "the scene is not a plane: the law takes Z* = 0.5 m everywhere, the true Jacobian at the goal has "
+            "singular values 34.8, 0.74, 0.049 and 2.8e-3, so the error's floor near 1e-6 (pixels on a box's edge "
+            "average 8 x 8 samples) is a few tenths of a millimetre of pose",
+            "dt = 0.25 s: 10 % of the error per step",
+        ),
+    ),
+    "v-e": Setup(
+        "v-e",
+        "V-E: WPM, 6 dof, a poster whose left part enters the view, 8-bit camera with noise",
+        "photo",
+        0.5,
+        ((-0.0035, -0.0113, 0.0667), (0.33, 1.05, 12.82)),
+        (
+            Run("WPM, the paper's shift points", "wpm6", interaction="mean", gain=0.5, true_depth=False),
+            Run("WPM, shift points at d = 3", "wpm6", interaction="mean", gain=0.5, true_depth=False, shift=3.0),
+        ),
+        iterations=1500,
+        dt=0.04,
+        paper="(-0.05, 1.1, 0.08) mm and (0.18, 0.006, -0.019) deg (real robot, mean L, Z* = 0.5 m)",
+        notes=(
+            "the photograph on a 0.6 m plane, 0.5 m away; an 8-bit sensor with noise of one code",
+            "the paper's shift points sit sqrt(m00) from the centroid, about 0.3 in normalized units here; "
+            "d = 3 puts them ten times farther (docs/features.md)",
+            "dt = 0.04 s (2 % of the error per step)",
+            "a 1 % flicker (sensor 8bit+noise+flicker) makes every variant leave the scene: a_n = Z* sqrt(m00*/m00) "
+            "reads a 1 % gain as 0.5 % of depth, and through the inverse Jacobian at the goal (smallest singular "
+            "value 1.4e-4) that is 0.1 to 1 m of pose (docs/features.md)",
+        ),
+        plane_width=0.6,
+        sensor="8bit+noise",
     ),
 }

@@ -50,8 +50,11 @@ def quiet_servo(camera: Camera, desired: np.ndarray, depth: float, run: Run) -> 
     """The Servo of `run`, without the BorderLeakWarning of the paper's a = 650 (known)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", BorderLeakWarning)
+        options: dict[str, Any] = (
+            {} if run.features == "luminance" else dict(shift=run.shift, shift_mode=run.shift_mode)
+        )
         feature = from_name(
-            run.features, camera, weight=run.weight, depth=depth, orientation=run.orientation, shift=run.shift
+            run.features, camera, weight=run.weight, depth=depth, orientation=run.orientation, **options
         )
         return Servo(feature, desired, interaction=run.interaction, gain=run.gain, mu=run.mu)
 
@@ -63,22 +66,23 @@ def run_experiment(
     figures: bool = True,
     *,
     renderer: str = "exact",
-    sensor: str = "exact",
+    sensor: str | None = None,
     velocity_limits: bool = False,
 ) -> dict[str, Any]:
     """Run experiment `name` (a key of EXPERIMENTS); write summary.json and the figures into
     `out`; return the summary. `renderer` ("exact", "opencv") renders the scene, `sensor`
-    (a name of sim.SENSORS) captures every image the servos see, `velocity_limits` applies
-    ViSP's simulated camera's. The final SSD compares exact images."""
+    (a name of sim.SENSORS; None: the experiment's own) captures every image the servos see,
+    `velocity_limits` applies ViSP's simulated camera's. The final SSD compares exact images."""
     if name not in EXPERIMENTS:
         raise ValueError(f"unknown experiment {name!r}: choose one of {', '.join(EXPERIMENTS)}")
     setup = EXPERIMENTS[name]
+    sensor = setup.sensor if sensor is None else sensor
     camera_sensor = sim.sensor(sensor)
     folder = output_dir(out)
     cam = Camera.default()
     scene = bundled_scene(setup.scene, width_m=setup.plane_width, renderer=renderer)
     cdMo = sim.pose((0, 0, setup.depth))
-    start = np.linalg.inv(sim.pose(*setup.start)) @ cdMo
+    start = setup.start_pose(cdMo)
     desired = scene.render(cam, cdMo)
     initial = scene.render(cam, start)
     limits = sim.VISP_VELOCITY_LIMITS if velocity_limits else None
@@ -99,13 +103,13 @@ def run_experiment(
             velocity_limits=limits,
         )
         final = scene.render(cam, tr.poses[-1]) if tr.status != "left-scene" else None
-        results.append(_result(run, tr, final, desired, time.perf_counter() - t0))
+        results.append(_result(run, tr, final, desired, time.perf_counter() - t0, cdMo))
         trajs[run.label] = tr
     summary: dict[str, Any] = dict(
         experiment=setup.name,
         title=setup.title,
         scene=setup.scene,
-        plane_width_m=scene.width_m,
+        plane_width_m=getattr(scene, "width_m", None),
         renderer=renderer,
         sensor=sensor,
         velocity_limits=list(limits) if limits else None,
@@ -125,11 +129,26 @@ def run_experiment(
     return summary
 
 
-def _result(run: Run, tr: sim.Trajectory, final: np.ndarray | None, desired: np.ndarray, seconds: float) -> dict:
+def thetau(R: np.ndarray) -> np.ndarray:
+    """The rotation vector θu of R (radians)."""
+    c = (np.trace(R) - 1) / 2
+    w = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    s = float(np.linalg.norm(w))
+    angle = np.arctan2(s, c)
+    return w * (angle / s) if s > 1e-300 else np.zeros(3)
+
+
+def _result(
+    run: Run, tr: sim.Trajectory, final: np.ndarray | None, desired: np.ndarray, seconds: float, cdMo: np.ndarray
+) -> dict:
+    # The residual: the final camera in the desired camera's frame, as the paper reports it.
+    offset = cdMo @ np.linalg.inv(tr.poses[-1])
     return dict(
         method=run.label,
         features=run.features,
         orientation=run.orientation,
+        shift=run.shift,
+        shift_mode=run.shift_mode,
         interaction=run.interaction,
         gain=run.gain,
         iterations=tr.iterations,
@@ -138,6 +157,8 @@ def _result(run: Run, tr: sim.Trajectory, final: np.ndarray | None, desired: np.
         final_error_norm=number(tr.error_norms[-1]) if len(tr.error_norms) else None,
         final_translation_error_m=number(tr.final_translation_error),
         final_rotation_error_deg=number(tr.final_rotation_error_deg),
+        final_offset_mm=[round(1e3 * float(v), 6) for v in offset[:3, 3]],
+        final_thetau_deg=[round(float(v), 6) for v in np.degrees(thetau(offset[:3, :3]))],
         final_ssd=number(ssd(final, desired)) if final is not None else None,
         seconds=round(seconds, 3),
     )
