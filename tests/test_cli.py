@@ -213,6 +213,30 @@ def test_study_small_grid(tmp_path, capsys):
     assert json.loads((out / "config.json").read_text())["grid"] == 1
 
 
+def test_study_summary_statistics_are_over_the_converged_runs():
+    from photomoments.experiments.study.report import format_rates, study_summary
+
+    t = [1e-4, 3e-4, 2e-4, 9e-4, 5e-1]  # the last did not converge: left out
+    rows = [
+        dict(
+            method="wpm",
+            converged=i < 4,
+            outcome="converged" if i < 4 else "failed",
+            translation_error_m=v,
+            rotation_error_deg=10 * v,
+        )
+        for i, v in enumerate(t)
+    ] + [dict(method="luminance", converged=False, outcome="failed", translation_error_m=1.0, rotation_error_deg=1.0)]
+    s = study_summary(rows)
+    assert s["wpm"]["converged"] == 4 and s["wpm"]["rate"] == 0.8
+    assert s["wpm"]["median_translation_error_m"] == pytest.approx(2.5e-4, rel=1e-12)
+    assert s["wpm"]["p95_translation_error_m"] == pytest.approx(np.percentile(t[:4], 95), rel=1e-12)
+    assert s["wpm"]["max_rotation_error_deg"] == pytest.approx(9e-3, rel=1e-12)
+    assert s["luminance"]["median_translation_error_m"] is None
+    table = format_rates(s)
+    assert "0.00025 / 0.00081" in table and table.splitlines()[1].split()[0] == "luminance"
+
+
 def test_study_on_the_photograph_with_blur(tmp_path):
     out = tmp_path / "photo"
     args = [

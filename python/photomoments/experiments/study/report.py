@@ -8,6 +8,8 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
+import numpy as np
+
 from .run import ROW_FIELDS
 
 
@@ -38,8 +40,10 @@ class RowWriter:
 
 
 def study_summary(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
-    """{method: {"runs", "converged", "rate", "wrong_equilibrium", "above_threshold",
-    "max_translation_error_m", "max_rotation_error_deg"}} from the rows."""
+    """{method: {"runs", "converged", "rate", "wrong_equilibrium", "above_threshold", and the
+    max, median and 95th percentile of the converged runs' final translation (m) and rotation
+    (deg) errors: "max_translation_error_m", "median_translation_error_m",
+    "p95_translation_error_m", ... "_rotation_error_deg"}} from the rows."""
     out = {}
     for m in sorted({r["method"] for r in rows}):
         rs = [r for r in rows if r["method"] == m]
@@ -50,18 +54,31 @@ def study_summary(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
             rate=len(ok) / len(rs),
             wrong_equilibrium=sum(1 for r in rs if r["outcome"] == "wrong-equilibrium"),
             above_threshold=sum(1 for r in rs if r["outcome"] == "above-threshold"),
-            max_translation_error_m=max((r["translation_error_m"] for r in ok), default=None),
-            max_rotation_error_deg=max((r["rotation_error_deg"] for r in ok), default=None),
         )
+        for key in ("translation_error_m", "rotation_error_deg"):
+            errors = np.array([r[key] for r in ok], dtype=float)
+            for stat, value in (("max", 100.0), ("median", 50.0), ("p95", 95.0)):
+                out[m][f"{stat}_{key}"] = float(np.percentile(errors, value)) if len(errors) else None
     return out
 
 
 def format_rates(summary: dict[str, dict[str, Any]]) -> str:
     """The summary as a text table, one line per method."""
-    lines = [f"{'method':<12} {'runs':>5} {'converged':>10} {'rate':>8} {'at pose, ‖e‖ > thr.':>20} {'wrong eq.':>10}"]
+    lines = [
+        f"{'method':<12} {'runs':>5} {'converged':>10} {'rate':>8} {'at pose, ‖e‖ > thr.':>20} {'wrong eq.':>10}"
+        f"  {'t median / p95 (m)':>19}  {'R median / p95 (deg)':>19}"
+    ]
     for m, s in summary.items():
         lines.append(
             f"{m:<12} {s['runs']:>5} {s['converged']:>10} {100 * s['rate']:>7.1f}% "
             f"{s['above_threshold']:>20} {s['wrong_equilibrium']:>10}"
+            f"  {_pair(s, 'translation_error_m'):>19}  {_pair(s, 'rotation_error_deg'):>19}"
         )
     return "\n".join(lines)
+
+
+def _pair(s: dict[str, Any], key: str) -> str:
+    """'median / p95' of the converged runs, or '-' when none converged."""
+    if s.get(f"median_{key}") is None:
+        return "-"
+    return f"{s[f'median_{key}']:.2g} / {s[f'p95_{key}']:.2g}"
