@@ -7,7 +7,8 @@
 //! ```
 //!
 //! with 1/Z = A x + B y + C and the image gradient in normalized coordinates
-//! (`Ix = px ∂I/∂u`, `Iy = py ∂I/∂v`, five-point central differences).
+//! (`Ix = px ∂I/∂u`, `Iy = py ∂I/∂v`, five-point central differences, or ViSP's 7-tap
+//! derivative filter, `vpImageFilter::derivativeFilterX/Y`).
 //! `Luminance` holds L_I and H = L_Iᵀ L_I at the desired image (as in ViSP's photometric
 //! servoing example; H is a dense product over all the pixels, done by faer). Each step then
 //! needs only `L_Iᵀ (I - I*)`: since every column of L_I is a polynomial of degree <= 2 in
@@ -40,19 +41,43 @@ pub struct Luminance {
     h: [f64; 36],
 }
 
-/// Five-point derivative of a function sampled at unit spacing.
-#[inline(always)]
-fn d5(m2: f64, m1: f64, p1: f64, p2: f64) -> f64 {
-    (m2 - 8.0 * m1 + 8.0 * p1 - p2) / 12.0
+/// The image-gradient stencil of L_I.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stencil {
+    /// (I[-2] - 8 I[-1] + 8 I[+1] - I[+2]) / 12: exact on polynomials of degree <= 4.
+    FivePoint,
+    /// ViSP's (2047 (I[+1] - I[-1]) + 913 (I[+2] - I[-2]) + 112 (I[+3] - I[-3])) / 8418, a
+    /// smoothing derivative (vpImageFilter::derivativeFilterX/Y), for ViSP's numbers.
+    Visp7,
+}
+
+impl Stencil {
+    /// How many pixels on each side the stencil reads.
+    pub fn reach(self) -> usize {
+        match self {
+            Stencil::FivePoint => 2,
+            Stencil::Visp7 => 3,
+        }
+    }
+
+    /// The derivative at unit spacing from f(k), k = -3..=3 (f(0) unused).
+    #[inline(always)]
+    fn apply(self, f: impl Fn(isize) -> f64) -> f64 {
+        match self {
+            Stencil::FivePoint => (f(-2) - 8.0 * f(-1) + 8.0 * f(1) - f(2)) / 12.0,
+            Stencil::Visp7 => (2047.0 * (f(1) - f(-1)) + 913.0 * (f(2) - f(-2)) + 112.0 * (f(3) - f(-3))) / 8418.0,
+        }
+    }
 }
 
 impl Luminance {
-    /// `border`: pixels left out on each side (at least 2, for the gradient stencil).
+    /// `border`: pixels left out on each side (at least the stencil's reach).
     pub fn new<T: Pixel>(
         geom: Geometry,
         desired: ImageView<'_, T>,
         plane: [f64; 3],
         border: usize,
+        stencil: Stencil,
     ) -> Result<Self, Error> {
         geom.validate()?;
         if desired.rows() != geom.height || desired.cols() != geom.width {
@@ -61,9 +86,10 @@ impl Luminance {
                 got: (desired.rows(), desired.cols()),
             });
         }
-        if border < 2 {
+        if border < stencil.reach() {
             return Err(Error::BadParameter(format!(
-                "border must be at least 2 pixels (the gradient stencil), got {border}"
+                "border must be at least {} pixels (the gradient stencil), got {border}",
+                stencil.reach()
             )));
         }
         if 2 * border >= geom.width || 2 * border >= geom.height {
@@ -90,8 +116,8 @@ impl Luminance {
                 let x = (col as f64 - geom.u0) / geom.px;
                 let px = |dc: isize| desired.get(r, (col as isize + dc) as usize).to_f64();
                 let py = |dr: isize| desired.get((r as isize + dr) as usize, col).to_f64();
-                let ix = geom.px * d5(px(-2), px(-1), px(1), px(2));
-                let iy = geom.py * d5(py(-2), py(-1), py(1), py(2));
+                let ix = geom.px * stencil.apply(px);
+                let iy = geom.py * stencil.apply(py);
                 let iz = a * x + b * y + c;
                 let row = [
                     ix * iz,
@@ -232,13 +258,54 @@ mod tests {
     use super::*;
 
     #[test]
+    fn both_stencils_are_exact_on_a_ramp() {
+        // I = 3u + 2v: both stencils give Ix = 3 px, Iy = 2 py (their weights sum to one slope).
+        let g = Geometry { width: 12, height: 9, px: 100.0, py: 80.0, u0: 6.0, v0: 4.0 };
+        let img: Vec<f64> = (0..9)
+            .flat_map(|r| (0..12).map(move |c| 3.0 * c as f64 + 2.0 * r as f64))
+            .collect();
+        let view = ImageView::from_slice(&img, 9, 12).unwrap();
+        let five = Luminance::new(g, view, [0.1, -0.2, 1.5], 3, Stencil::FivePoint).unwrap();
+        let seven = Luminance::new(g, view, [0.1, -0.2, 1.5], 3, Stencil::Visp7).unwrap();
+        for (a, b) in five.interaction_rows().iter().zip(seven.interaction_rows()) {
+            for j in 0..6 {
+                assert!((a[j] - b[j]).abs() < 1e-12 * a[j].abs().max(1.0));
+            }
+        }
+    }
+
+    #[test]
+    fn the_visp_stencil_is_visps_formula() {
+        // On I = u³ the stencils differ: 5-point is exact (3 u²), ViSP's smooths.
+        let g = Geometry { width: 12, height: 9, px: 1.0, py: 1.0, u0: 0.0, v0: 0.0 };
+        let img: Vec<f64> = (0..9).flat_map(|_| (0..12).map(|c| (c as f64).powi(3))).collect();
+        let view = ImageView::from_slice(&img, 9, 12).unwrap();
+        let five = Luminance::new(g, view, [0.0, 0.0, 1.0], 3, Stencil::FivePoint).unwrap();
+        let seven = Luminance::new(g, view, [0.0, 0.0, 1.0], 3, Stencil::Visp7).unwrap();
+        let c = 5.0f64; // interior pixel (row 3, column 5): index 2 of the interior row
+        let f = |k: f64| (c + k).powi(3);
+        let visp = (2047.0 * (f(1.0) - f(-1.0)) + 913.0 * (f(2.0) - f(-2.0)) + 112.0 * (f(3.0) - f(-3.0))) / 8418.0;
+        // Column 0 of L_I is Ix/Z with 1/Z = 1.
+        assert!((five.interaction_rows()[2][0] - 3.0 * c * c).abs() < 1e-12);
+        assert!((seven.interaction_rows()[2][0] - visp).abs() < 1e-12);
+        assert!((visp - 3.0 * c * c).abs() > 0.5);
+    }
+
+    #[test]
     fn rows_follow_eq11_for_a_linear_ramp() {
         // I = 3u + 2v: Ix = 3 px, Iy = 2 py exactly (the stencil is exact on polynomials).
         let g = Geometry { width: 12, height: 9, px: 100.0, py: 80.0, u0: 6.0, v0: 4.0 };
         let img: Vec<f64> = (0..9)
             .flat_map(|r| (0..12).map(move |c| 3.0 * c as f64 + 2.0 * r as f64))
             .collect();
-        let lum = Luminance::new(g, ImageView::from_slice(&img, 9, 12).unwrap(), [0.1, -0.2, 1.5], 2).unwrap();
+        let lum = Luminance::new(
+            g,
+            ImageView::from_slice(&img, 9, 12).unwrap(),
+            [0.1, -0.2, 1.5],
+            2,
+            Stencil::FivePoint,
+        )
+        .unwrap();
         let rows = lum.interaction_rows();
         assert_eq!(rows.len(), 8 * 5);
         let (r, c) = (3usize, 7usize); // pixel -> index in the interior
@@ -288,10 +355,11 @@ mod tests {
         let g = Geometry { width: 12, height: 9, px: 100.0, py: 80.0, u0: 6.0, v0: 4.0 };
         let img = vec![1.0; 108];
         let v = ImageView::from_slice(&img, 9, 12).unwrap();
-        assert!(Luminance::new(g, v, [0.0, 0.0, 1.0], 1).is_err());
-        assert!(Luminance::new(g, v, [0.0, 0.0, 1.0], 5).is_err());
-        assert!(Luminance::new(g, v, [0.0, f64::NAN, 1.0], 2).is_err());
-        let lum = Luminance::new(g, v, [0.0, 0.0, 1.0], 2).unwrap();
+        assert!(Luminance::new(g, v, [0.0, 0.0, 1.0], 1, Stencil::FivePoint).is_err());
+        assert!(Luminance::new(g, v, [0.0, 0.0, 1.0], 2, Stencil::Visp7).is_err()); // reaches 3
+        assert!(Luminance::new(g, v, [0.0, 0.0, 1.0], 5, Stencil::FivePoint).is_err());
+        assert!(Luminance::new(g, v, [0.0, f64::NAN, 1.0], 2, Stencil::FivePoint).is_err());
+        let lum = Luminance::new(g, v, [0.0, 0.0, 1.0], 2, Stencil::FivePoint).unwrap();
         let mut bad = img.clone();
         bad[50] = f64::NAN;
         assert_eq!(

@@ -8,7 +8,7 @@ use crate::error::Error;
 use crate::features::{FeatureSet, NM};
 use crate::image::{ImageView, Pixel};
 use crate::interaction::{self, GradientTerm};
-use crate::luminance::Luminance;
+use crate::luminance::{Luminance, Stencil};
 use crate::moments::{Geometry, MomentEngine};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3};
@@ -187,9 +187,10 @@ fn luminance_new<T: Pixel + Element>(
     a: &Bound<'_, PyArray2<T>>,
     plane: [f64; 3],
     border: usize,
+    stencil: Stencil,
 ) -> PyResult<Luminance> {
     let ro = a.try_readonly()?;
-    Luminance::new(geom, view2(&ro), plane, border).map_err(value_error)
+    Luminance::new(geom, view2(&ro), plane, border, stencil).map_err(value_error)
 }
 
 fn luminance_project<T: Pixel + Element>(
@@ -205,7 +206,7 @@ fn luminance_project<T: Pixel + Element>(
 #[pymethods]
 impl PyLuminance {
     #[new]
-    #[pyo3(signature = (width, height, px, py, u0, v0, desired, plane, border))]
+    #[pyo3(signature = (width, height, px, py, u0, v0, desired, plane, border, stencil = "5-point"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         width: usize,
@@ -217,10 +218,22 @@ impl PyLuminance {
         desired: &Bound<'_, PyAny>,
         plane: (f64, f64, f64),
         border: usize,
+        stencil: &str,
     ) -> PyResult<Self> {
         let geom = Geometry { width, height, px, py, u0, v0 };
         let plane = [plane.0, plane.1, plane.2];
-        let inner = with_image!(desired, "desired image", |a| luminance_new(geom, a, plane, border))?;
+        let stencil = match stencil {
+            "5-point" => Stencil::FivePoint,
+            "visp-7-tap" => Stencil::Visp7,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "stencil must be '5-point' or 'visp-7-tap', got {other:?}"
+                )))
+            }
+        };
+        let inner = with_image!(desired, "desired image", |a| luminance_new(
+            geom, a, plane, border, stencil
+        ))?;
         Ok(PyLuminance { inner })
     }
 

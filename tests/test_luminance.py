@@ -13,14 +13,26 @@ PLANE = (0.1, -0.05, 0.8)
 BORDER = 5
 
 
-def numpy_luminance_rows(img, cam, plane, border):
-    """Eq. (11) transcribed: L_I rows for the interior pixels, 5-point gradients."""
+def numpy_luminance_rows(img, cam, plane, border, stencil="5-point"):
+    """Eq. (11) transcribed: L_I rows for the interior pixels, 5-point gradients or ViSP's
+    7-tap filter (vpImageFilter::derivativeFilterX: 2047, 913, 112 over 8418)."""
     im = img.astype(np.float64)
-    du = (im[:, :-4] - 8 * im[:, 1:-3] + 8 * im[:, 3:-1] - im[:, 4:]) / 12  # at columns 2..w-3
-    dv = (im[:-4, :] - 8 * im[1:-3, :] + 8 * im[3:-1, :] - im[4:, :]) / 12
     b = border
-    ix = cam.px * du[b:-b, b - 2 : cam.width - b - 2]
-    iy = cam.py * dv[b - 2 : cam.height - b - 2, b:-b]
+    rows, cols = slice(b, cam.height - b), slice(b, cam.width - b)
+
+    def shifted(k, axis):  # I[. + k] at the interior pixels
+        r = slice(b + k, cam.height - b + k) if axis == 0 else rows
+        c = slice(b + k, cam.width - b + k) if axis == 1 else cols
+        return im[r, c]
+
+    def deriv(axis):
+        f = lambda k: shifted(k, axis)  # noqa: E731
+        if stencil == "5-point":
+            return (f(-2) - 8 * f(-1) + 8 * f(1) - f(2)) / 12
+        return (2047 * (f(1) - f(-1)) + 913 * (f(2) - f(-2)) + 112 * (f(3) - f(-3))) / 8418
+
+    ix = cam.px * deriv(1)
+    iy = cam.py * deriv(0)
     x, y = cam.grid()
     x, y = x[b:-b, b:-b], y[b:-b, b:-b]
     A, B, C = plane
@@ -44,12 +56,15 @@ def images():
     return desired, current
 
 
-def test_interaction_matches_numpy(images):
+@pytest.mark.parametrize("stencil", ["5-point", "visp-7-tap"])
+def test_interaction_matches_numpy(images, stencil):
     desired, _ = images
-    feat = pm.LuminanceFeature(CAM, border=BORDER)
-    L = numpy_luminance_rows(desired, CAM, PLANE, BORDER)
+    feat = pm.LuminanceFeature(CAM, border=BORDER, stencil=stencil)
+    L = numpy_luminance_rows(desired, CAM, PLANE, BORDER, stencil)
     got = feat.interaction(feat.measure(desired), PLANE)
     np.testing.assert_array_equal(got, L)  # the same operations in the same order: bit-identical
+    if stencil != "5-point":  # and the stencil matters
+        assert np.abs(got - numpy_luminance_rows(desired, CAM, PLANE, BORDER)).max() > 0.1 * np.abs(L).max()
 
 
 @pytest.mark.parametrize("interaction", ["desired", "current", "mean"])
@@ -131,6 +146,7 @@ def test_luminance_bad_input():
         (dict(border=2.5), TypeError),
         (dict(dof=5), ValueError),
         (dict(stencil="sobel"), ValueError),
+        (dict(stencil="visp-7-tap", border=2), ValueError),  # the 7-tap filter reaches 3 pixels
     ):
         with pytest.raises(exc, match=r"border|dof|stencil"):
             pm.LuminanceFeature(cam, **kw)

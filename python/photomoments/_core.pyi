@@ -54,7 +54,8 @@ class MomentKernel:
 
 @final
 class Luminance:
-    """Pure-luminance feature of a desired image: L_I (eq. 11) and H = L_Iᵀ L_I there."""
+    """Pure-luminance feature of a desired image: L_I (eq. 11) and H = L_Iᵀ L_I there;
+    `stencil` "5-point" or "visp-7-tap" (ViSP's derivative filter)."""
 
     def __new__(
         cls,
@@ -67,6 +68,7 @@ class Luminance:
         desired: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64],
         plane: tuple[float, float, float],
         border: int,
+        stencil: str = "5-point",
     ) -> Luminance: ...
     def project(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> tuple[npt.NDArray[np.float64], float]:
         """(L_Iᵀ (I - I*) (6,), Σ (I - I*)²); releases the GIL."""

@@ -42,10 +42,11 @@ def from_name(
     orientation: str = "paper",
     shift: float | Literal["auto", "paper"] = "auto",
     shift_mode: Literal["scaled", "fixed"] = "scaled",
+    stencil: Literal["5-point", "visp-7-tap"] | None = None,
 ) -> VisualFeature:
     """The feature set `name` (one of FEATURE_NAMES) for `camera`, with the options that
-    apply to it (`orientation`, `shift`, `shift_mode`: see MomentFeatures); an option that does not
-    apply raises a ValueError."""
+    apply to it (`orientation`, `shift`, `shift_mode`: see MomentFeatures; `border`,
+    `stencil`: see LuminanceFeature); an option that does not apply raises a ValueError."""
     if name not in FEATURE_NAMES:
         raise ValueError(f"unknown features {name!r}: choose one of {', '.join(FEATURE_NAMES)}")
     if dof not in (None, 4, 6):
@@ -53,9 +54,15 @@ def from_name(
     if name == "luminance":
         if weight is not None or orientation != "paper" or shift != "auto" or shift_mode != "scaled":
             raise ValueError("the luminance feature takes no weight, orientation or shift")
-        return LuminanceFeature(camera, border=10 if border is None else border, dof=4 if dof == 4 else 6, depth=depth)
-    if border is not None:
-        raise ValueError(f"border is an option of the luminance feature, not of {name!r}")
+        return LuminanceFeature(
+            camera,
+            border=10 if border is None else border,
+            dof=4 if dof == 4 else 6,
+            depth=depth,
+            stencil="5-point" if stencil is None else stencil,
+        )
+    if border is not None or stencil is not None:
+        raise ValueError(f"border and stencil are options of the luminance feature, not of {name!r}")
     n = int(name[-1])
     if dof is not None and dof != n:
         raise ValueError(f"features {name!r} control {n} dof, not {dof}")

@@ -21,8 +21,11 @@ from ..checks import Plane
 from ..image import as_image, describe_non_finite
 from .base import ALL_DOF, SCARA_DOF, DenseFeature, Measurement, Term
 
-#: Gradient stencils the core implements.
-STENCILS = ("5-point",)
+#: Gradient stencils the core implements: a five-point central difference (exact on
+#: polynomials of degree <= 4), and ViSP's 7-tap smoothing derivative
+#: (vpImageFilter::derivativeFilterX/Y), to reproduce ViSP's numbers.
+STENCILS = ("5-point", "visp-7-tap")
+_REACH = {"5-point": 2, "visp-7-tap": 3}
 
 
 class LuminanceMeasurement(Measurement):
@@ -35,8 +38,9 @@ class LuminanceMeasurement(Measurement):
 
 
 class LuminanceFeature(DenseFeature):
-    """Every pixel's intensity, minus `border` pixels on each side (at least 2, for the
-    gradient stencil). `dof` 6 or 4 (vx, vy, vz, ωz); `depth` (m) sets the default plane
+    """Every pixel's intensity, minus `border` pixels on each side (at least the gradient
+    stencil's reach: 2 for "5-point", 3 for "visp-7-tap"; `stencil`: STENCILS). `dof` 6 or 4
+    (vx, vy, vz, ωz); `depth` (m) sets the default plane
     (0, 0, 1/Z*). Asks the law for Levenberg-Marquardt with μ = 0.01 by default (`damping`),
     as ViSP's photometric example does. `Step.error` of a luminance servo is the
     one-element ‖I - I*‖ over the interior pixels, in the image's intensity units.
@@ -52,13 +56,13 @@ class LuminanceFeature(DenseFeature):
         border: int = 10,
         dof: Literal[4, 6] = 6,
         depth: float = 1.0,
-        stencil: Literal["5-point"] = "5-point",
+        stencil: Literal["5-point", "visp-7-tap"] = "5-point",
     ) -> None:
         if not isinstance(camera, Camera):
             raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
         checks.one_of("dof", dof, (4, 6))
         checks.one_of("stencil", stencil, STENCILS)
-        self.border = checks.integer("border", border, minimum=2)
+        self.border = checks.integer("border", border, minimum=_REACH[stencil])
         if 2 * self.border >= min(camera.width, camera.height):
             raise ValueError(
                 f"a border of {self.border} pixels leaves nothing of a {camera.width}x{camera.height} image"
@@ -70,7 +74,8 @@ class LuminanceFeature(DenseFeature):
         self.default_plane = (0.0, 0.0, 1.0 / self.depth)
 
     def __repr__(self) -> str:
-        return f"LuminanceFeature(border={self.border}, dof={len(self.dof)}, depth={self.depth:g})"
+        extra = f", stencil={self.stencil!r}" if self.stencil != "5-point" else ""
+        return f"LuminanceFeature(border={self.border}, dof={len(self.dof)}, depth={self.depth:g}{extra})"
 
     def measure(self, image: np.ndarray, *, reference: Measurement | None = None) -> LuminanceMeasurement:
         """The image, validated. A desired image (no `reference`) is checked for NaN and
@@ -89,7 +94,9 @@ class LuminanceFeature(DenseFeature):
         if pl not in m._native:
             cam = self.camera
             m._native[pl] = _guarded(
-                lambda: _core.Luminance(cam.width, cam.height, cam.px, cam.py, cam.u0, cam.v0, m.s, pl, self.border),
+                lambda: _core.Luminance(
+                    cam.width, cam.height, cam.px, cam.py, cam.u0, cam.v0, m.s, pl, self.border, self.stencil
+                ),
                 m.s,
             )
         return m._native[pl]
