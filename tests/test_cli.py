@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from photomoments import cli, cli_study
+from photomoments import cli, cli_study, scenes
 from photomoments.experiments import EXPERIMENTS, StudyConfig, run_study
 
 
@@ -34,7 +34,20 @@ def test_demo_writes_table_figures_and_json(tmp_path, capsys):
     assert set(summary["figures"]) == {"errors.png", "velocities.png", "trajectory.png", "images.png"}
 
 
-@pytest.mark.parametrize("name", sorted(EXPERIMENTS))
+def _klimt_missing() -> bool:
+    try:
+        scenes.visp_klimt()
+    except FileNotFoundError:
+        return True
+    return False
+
+
+needs_klimt = pytest.mark.skipif(_klimt_missing(), reason="ViSP's Klimt image: apt-get install visp-images-data")
+
+
+@pytest.mark.parametrize(
+    "name", [pytest.param(n, marks=needs_klimt) if n == "visp-photometric" else n for n in sorted(EXPERIMENTS)]
+)
 def test_each_experiment_runs(tmp_path, name, capsys):
     out = tmp_path / name
     assert cli.main(["experiment", name, "--out", str(out), "--iterations", "8"]) == 0
@@ -146,6 +159,28 @@ def test_v_e_needs_the_scale_free_shift(tmp_path):
     assert ours["final_rotation_error_deg"] == pytest.approx(2.47e-3, rel=0.01)
 
 
+@needs_klimt
+def test_visps_photometric_example(tmp_path):
+    # ViSP's example (docs/visp.md): its stop test at step 271, 5.0e-6 m after 399 steps, the
+    # error wandering 3.6e-6 to 1.3e-5 m from step 350 on, as 8-bit images stop resolving it.
+    from photomoments.experiments import run_experiment
+
+    s = run_experiment("visp-photometric", tmp_path, figures=False)
+    seven, five, wpm, wpm_fitted = s["runs"]
+    assert seven["status"] == "ok" and seven["iterations"] == 400 and seven["first_below"]["iteration"] == 145
+    assert seven["final_translation_error_m"] == pytest.approx(1.95e-5, rel=0.01)
+    # The 5-point gradient reaches a pose where the 8-bit image equals the desired one.
+    assert five["converged"] and five["iterations"] == 239 and five["final_translation_error_m"] < 2e-7
+    for r in (wpm, wpm_fitted):  # measured 1.16 m and 0.23 m away
+        assert r["status"] == "ok" and r["final_translation_error_m"] > 0.2
+
+
+def test_scene_without_its_data_says_how_to_get_it(monkeypatch, tmp_path):
+    monkeypatch.setenv("PHOTOMOMENTS_VISP_IMAGES", str(tmp_path))
+    with pytest.raises(FileNotFoundError, match="visp-images-data"):
+        scenes.scene("klimt")
+
+
 def test_the_opencv_renderer_gives_the_first_numbers(tmp_path):
     # IV-A as the first renderer ran it (cv2.warpPerspective): 243 iterations to 5.5e-8 m.
     from photomoments.experiments import run_experiment
@@ -222,19 +257,45 @@ def test_study_summary_statistics_are_over_the_converged_runs():
             method="wpm",
             converged=i < 4,
             outcome="converged" if i < 4 else "failed",
+            status="ok",
             translation_error_m=v,
             rotation_error_deg=10 * v,
         )
         for i, v in enumerate(t)
-    ] + [dict(method="luminance", converged=False, outcome="failed", translation_error_m=1.0, rotation_error_deg=1.0)]
+    ]
+    rows.append(dict(rows[-1], status="left-scene", translation_error_m=3.5))  # not in the in-scene group
+    rows.append(
+        dict(
+            method="luminance",
+            converged=False,
+            outcome="failed",
+            status="ok",
+            translation_error_m=1.0,
+            rotation_error_deg=1.0,
+        )
+    )
     s = study_summary(rows)
-    assert s["wpm"]["converged"] == 4 and s["wpm"]["rate"] == 0.8
+    assert s["wpm"]["converged"] == 4 and s["wpm"]["rate"] == 4 / 6
     assert s["wpm"]["median_translation_error_m"] == pytest.approx(2.5e-4, rel=1e-12)
     assert s["wpm"]["p95_translation_error_m"] == pytest.approx(np.percentile(t[:4], 95), rel=1e-12)
     assert s["wpm"]["max_rotation_error_deg"] == pytest.approx(9e-3, rel=1e-12)
     assert s["luminance"]["median_translation_error_m"] is None
+    assert s["wpm"]["in_scene_max_translation_error_m"] == 0.5  # the run that did not converge
+    assert s["luminance"]["in_scene_median_translation_error_m"] == 1.0
     table = format_rates(s)
     assert "0.00025 / 0.00081" in table and table.splitlines()[1].split()[0] == "luminance"
+
+
+def test_each_study_run_has_its_own_sensor_noise():
+    from photomoments.experiments.study.scene import current_sensor
+
+    cfg = StudyConfig(sensor="8bit+noise", grid=1)
+    a, b = list(cfg.start_poses())[:2]
+    img = np.full((480, 640), 0.5)
+    frame = current_sensor(cfg, a).capture(img, frame=3)
+    assert np.array_equal(frame, current_sensor(cfg, a).capture(img, frame=3))  # reproducible
+    assert not np.array_equal(frame, current_sensor(cfg, b).capture(img, frame=3))
+    assert current_sensor(StudyConfig(), a) is None  # exact: no sensor at all
 
 
 def test_study_on_the_photograph_with_blur(tmp_path):

@@ -9,13 +9,17 @@
 * `target_on_black`: a textured target fading to a black surround, for UWPM (Section IV-A).
 * `photograph`: a real photograph that an installed dependency ships (matplotlib's sample
   image of Grace Hopper, a public-domain U.S. Navy portrait), as grey levels.
+* `visp_klimt`: the Klimt image of ViSP's photometric servoing example, read from Debian's
+  `visp-images-data` (not bundled; `apt-get install visp-images-data`).
 * `SCENES` maps the names the command line knows to a `SceneSpec` (texture and plane width).
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -67,6 +71,23 @@ def target_on_black(size: int = 400) -> np.ndarray:
     tex += (150 / 255) * np.exp(-(((xx - 0.15) / 0.06) ** 2 + ((yy + 0.1) / 0.08) ** 2))
     tex[win < 1e-6] = 0.0
     return tex.astype(np.float32)
+
+
+#: Where Debian's visp-images-data puts ViSP's images; PHOTOMOMENTS_VISP_IMAGES overrides it.
+VISP_IMAGES = Path("/usr/share/visp-images-data/ViSP-images")
+
+
+def visp_klimt() -> np.ndarray:
+    """ViSP's `Klimt/Klimt.pgm` (558 x 560), float32 in [0, 1], from visp-images-data."""
+    from .image import load_image
+
+    path = Path(os.environ.get("PHOTOMOMENTS_VISP_IMAGES", VISP_IMAGES)) / "Klimt" / "Klimt.pgm"
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"ViSP's Klimt image is not at {path}: install it with `apt-get install visp-images-data` "
+            "(Debian, Ubuntu), or set PHOTOMOMENTS_VISP_IMAGES to a folder that holds Klimt/Klimt.pgm"
+        )
+    return load_image(path).astype(np.float32) / 255
 
 
 def photograph() -> np.ndarray:
@@ -122,6 +143,7 @@ class SceneSpec:
     description: str
     background: float = 0.0
     builder: Callable[[], Scene3D] | None = None
+    height_m: float | None = None  # None: from the texture's aspect
 
     def build(
         self, *, width_m: float | None = None, blur: float = 0.0, renderer: str = "exact"
@@ -133,8 +155,10 @@ class SceneSpec:
             scene = self.builder()
             scene.blur = blur
             return scene
-        width = self.width_m if width_m is None else width_m
-        return PlanarScene(self.texture(), width, background=self.background, blur=blur, renderer=renderer)
+        width, height = (self.width_m, self.height_m) if width_m is None else (width_m, None)
+        return PlanarScene(
+            self.texture(), width, height_m=height, background=self.background, blur=blur, renderer=renderer
+        )
 
 
 #: The bundled scenes by the names the command line knows: the one source of their widths.
@@ -146,6 +170,13 @@ SCENES: dict[str, SceneSpec] = {
         SceneSpec("texture", bundled_texture, 3.2, "the bundled procedural texture (smooth random blobs)"),
         SceneSpec("target", target_on_black, 0.8, "a textured target on a black surround (Section IV-A)"),
         SceneSpec("target-dark", photograph, 0.25, "the photograph on a dark grey surround (Section IV-B1)", 0.12),
+        SceneSpec(
+            "klimt",
+            visp_klimt,
+            0.6,
+            "ViSP's Klimt image on a 0.6 m x 0.43 m plane, as in ViSP's photometric example (visp-images-data)",
+            height_m=0.43,
+        ),
         SceneSpec(
             "table",
             bundled_texture,

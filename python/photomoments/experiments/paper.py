@@ -10,7 +10,15 @@ import numpy as np
 
 from ..servo import Interaction
 from ..sim import pose
+from ..sim.se3 import exp_se3
 from ..weights import RadialWeight, Weight
+
+
+def pose_thetau(t: tuple[float, float, float], thetau: np.ndarray) -> np.ndarray:
+    """The 4x4 pose of translation t (m) and rotation vector θu (rad)."""
+    M = exp_se3(np.r_[0.0, 0.0, 0.0, thetau])  # the rotation exp([θu]x); no translation
+    M[:3, 3] = t
+    return M
 
 
 @dataclass(frozen=True)
@@ -29,13 +37,17 @@ class Run:
     orientation: str = "paper"
     shift: float | Literal["auto", "paper"] = "paper"  # the paper's experiments use its features
     shift_mode: Literal["scaled", "fixed"] = "scaled"
+    stencil: Literal["5-point", "visp-7-tap"] = "5-point"  # luminance only
 
 
 @dataclass(frozen=True)
 class Setup:
     """An experiment: the bundled `scene` (plane width from scenes.SCENES unless
     `plane_width`), the desired pose fronto-parallel at `depth` (m), the start (t in m, Rxyz
-    in degrees; see start_pose), the runs, the sensor, and what the paper reports."""
+    in degrees; see start_pose), the runs, the sensor, and what the paper reports. `camera`
+    (width, height, px, py, u0, v0; None: Camera.default()), `velocity_limits` (ViSP's
+    simulated camera's) and `stop_below` (report the first iteration whose error norm is
+    below it, as a stop test would stop there) serve ViSP's example."""
 
     name: str
     title: str
@@ -49,13 +61,18 @@ class Setup:
     notes: tuple[str, ...] = field(default_factory=tuple)
     plane_width: float | None = None
     sensor: str = "exact"
-    start_is_cMcd: bool = False
+    start_frame: Literal["cdMc", "cMo"] = "cdMc"
+    camera: tuple[int, int, float, float, float, float] | None = None
+    velocity_limits: bool = False
+    stop_below: float | None = None
 
     def start_pose(self, cdMo: np.ndarray) -> np.ndarray:
-        """cMo at the start: `start` is the start camera in the desired frame (c*Mc), or, with
-        `start_is_cMcd`, the desired camera in the start camera's frame (cMc*)."""
-        M = pose(*self.start)
-        return (M if self.start_is_cMcd else np.linalg.inv(M)) @ cdMo
+        """cMo at the start: `start` is the start camera in the desired frame (c*Mc, rotation
+        Rxyz in degrees), or, with start_frame "cMo", cMo itself with the rotation as θu in
+        degrees (ViSP's vpHomogeneousMatrix::buildFrom(tx, ty, tz, θux, θuy, θuz))."""
+        if self.start_frame == "cMo":
+            return pose_thetau(self.start[0], np.radians(self.start[1]))
+        return np.linalg.inv(pose(*self.start)) @ cdMo
 
 
 EXPERIMENTS: dict[str, Setup] = {
@@ -96,6 +113,9 @@ EXPERIMENTS: dict[str, Setup] = {
             "the paper gives no displacement for IV-B1: (2, -1, 4) cm and 20 deg about z put the corners just "
             "outside the initial view (6 % of the border pixels see the target)",
             "dt = 0.067 s: 10 % of the error per step; the real robot ran at video rate",
+            "UWPM's alpha overshoots (to -0.015 rad) and ‖e‖ decays in 1550 iterations, not as a pure "
+            "exponential: the grey surround crosses the image border, where eq. (23) assumes I = 0; WPM, "
+            "whose weight vanishes there, decays exponentially in 215",
         ),
     ),
     "iv-b2": Setup(
@@ -208,5 +228,55 @@ EXPERIMENTS: dict[str, Setup] = {
         ),
         plane_width=0.6,
         sensor="8bit+noise",
+    ),
+    "visp-photometric": Setup(
+        "visp-photometric",
+        "ViSP's photometric servoing example: pure luminance, 6 dof, the Klimt image, current L",
+        "klimt",
+        1.0,
+        ((0.0, 0.0, 1.2), (15.0, -5.0, 20.0)),
+        (
+            Run(
+                "luminance, ViSP's 7-tap gradient",
+                "luminance",
+                interaction="current",
+                gain=30.0,
+                mu=0.0,
+                true_depth=False,
+                stencil="visp-7-tap",
+            ),
+            Run("luminance, 5-point gradient", "luminance", interaction="current", gain=30.0, mu=0.0, true_depth=False),
+            Run("WPM, a = 650 (the paper's)", "wpm6", interaction="current", gain=30.0, true_depth=False, shift="auto"),
+            Run(
+                "WPM, a = 19734 (leak 1e-3 on this camera)",
+                "wpm6",
+                interaction="current",
+                gain=30.0,
+                true_depth=False,
+                shift="auto",
+                weight=RadialWeight(19734.5),
+            ),
+        ),
+        iterations=400,
+        dt=0.04,
+        paper="ViSP 3.5, its example run here (docs/visp.md): stop test (‖e‖² <= 1e4 on the 0-255 scale) at "
+        "step 271, 2.9e-4 m and 1.6e-2 deg; after 399 steps 5.0e-6 m and 2.8e-4 deg; 24.3 ms a step",
+        notes=(
+            "ViSP's set-up: Klimt.pgm of visp-images-data on a 0.6 m x 0.43 m plane, a 320x240 camera, "
+            "px = py = 870; desired 1 m in front, start cMo = (0, 0, 1.2 m) with θu = (15, -5, 20) deg; "
+            "L at the current image with Z = 1, lambda = 30, dt = 0.04 s, ViSP's velocity limits, 8-bit images",
+            "first_below in summary.json: the step at which ViSP's stop test would stop each luminance run",
+            "WPM does not reach the pose from this start with either weight, with lambda from 1 to 30 and the "
+            "current, mean or desired L: the velocity limits hold it, and it stalls 0.36 m and 22 deg away (a fitted "
+            "to the camera) or runs to a wrong equilibrium (a = 650)",
+            "the paper's a = 650 was chosen for 640x480 at px = 800: on this camera the weight keeps 0.80 of its "
+            "peak on the border; RadialWeight.vanishing_on(camera, 1e-3) gives a = 19734",
+            "not a paper experiment: the example users of ViSP know, for comparison",
+        ),
+        sensor="8bit",
+        start_frame="cMo",
+        camera=(320, 240, 870.0, 870.0, 160.0, 120.0),
+        velocity_limits=True,
+        stop_below=100 / 255,
     ),
 }

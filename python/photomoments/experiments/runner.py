@@ -51,11 +51,11 @@ def quiet_servo(camera: Camera, desired: np.ndarray, depth: float, run: Run) -> 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", BorderLeakWarning)
         options: dict[str, Any] = (
-            {} if run.features == "luminance" else dict(shift=run.shift, shift_mode=run.shift_mode)
+            dict(stencil=run.stencil)
+            if run.features == "luminance"
+            else dict(shift=run.shift, shift_mode=run.shift_mode, orientation=run.orientation)
         )
-        feature = from_name(
-            run.features, camera, weight=run.weight, depth=depth, orientation=run.orientation, **options
-        )
+        feature = from_name(run.features, camera, weight=run.weight, depth=depth, **options)
         return Servo(feature, desired, interaction=run.interaction, gain=run.gain, mu=run.mu)
 
 
@@ -79,13 +79,13 @@ def run_experiment(
     sensor = setup.sensor if sensor is None else sensor
     camera_sensor = sim.sensor(sensor)
     folder = output_dir(out)
-    cam = Camera.default()
+    cam = Camera.default() if setup.camera is None else Camera(*setup.camera)
     scene = bundled_scene(setup.scene, width_m=setup.plane_width, renderer=renderer)
     cdMo = sim.pose((0, 0, setup.depth))
     start = setup.start_pose(cdMo)
     desired = scene.render(cam, cdMo)
     initial = scene.render(cam, start)
-    limits = sim.VISP_VELOCITY_LIMITS if velocity_limits else None
+    limits = sim.VISP_VELOCITY_LIMITS if velocity_limits or setup.velocity_limits else None
     n_iter = setup.iterations if iterations is None else int(iterations)
     results, trajs = [], {}
     for run in setup.runs:
@@ -103,7 +103,7 @@ def run_experiment(
             velocity_limits=limits,
         )
         final = scene.render(cam, tr.poses[-1]) if tr.status != "left-scene" else None
-        results.append(_result(run, tr, final, desired, time.perf_counter() - t0, cdMo))
+        results.append(_result(run, tr, final, desired, time.perf_counter() - t0, cdMo, setup.stop_below))
         trajs[run.label] = tr
     summary: dict[str, Any] = dict(
         experiment=setup.name,
@@ -139,7 +139,13 @@ def thetau(R: np.ndarray) -> np.ndarray:
 
 
 def _result(
-    run: Run, tr: sim.Trajectory, final: np.ndarray | None, desired: np.ndarray, seconds: float, cdMo: np.ndarray
+    run: Run,
+    tr: sim.Trajectory,
+    final: np.ndarray | None,
+    desired: np.ndarray,
+    seconds: float,
+    cdMo: np.ndarray,
+    stop_below: float | None = None,
 ) -> dict:
     # The residual: the final camera in the desired camera's frame, as the paper reports it.
     offset = cdMo @ np.linalg.inv(tr.poses[-1])
@@ -161,7 +167,25 @@ def _result(
         final_thetau_deg=[round(float(v), 6) for v in np.degrees(thetau(offset[:3, :3]))],
         final_ssd=number(ssd(final, desired)) if final is not None else None,
         seconds=round(seconds, 3),
+        ms_per_step=round(1e3 * seconds / max(tr.iterations, 1), 3),
+        # A stop test on ‖I - I*‖ means something for luminance only.
+        **(
+            dict(first_below=_first_below(tr, stop_below, cdMo))
+            if stop_below is not None and run.features == "luminance"
+            else {}
+        ),
     )
+
+
+def _first_below(tr: sim.Trajectory, bound: float, cdMo: np.ndarray) -> dict | None:
+    """The first iteration (from 1) whose error norm is below `bound`, and the pose error
+    after its step, or None: where a stop test (ViSP's example: after the move) would stop."""
+    below = np.flatnonzero(np.asarray(tr.error_norms) < bound)
+    if not len(below):
+        return None
+    k = int(below[0])
+    t, r = sim.pose_error(tr.poses[k + 1], cdMo)
+    return dict(iteration=k + 1, translation_error_m=number(t), rotation_error_deg=number(r))
 
 
 def format_table(summary: dict[str, Any]) -> str:

@@ -30,8 +30,9 @@ LOD_BIAS = 0.0
 
 
 class PlanarScene:
-    """A textured plane `width_m` metres wide (height from the texture's aspect), on a uniform
-    `background` intensity outside the texture.
+    """A textured plane `width_m` metres wide and `height_m` high (None: from the texture's
+    aspect; another height stretches the texture, as ViSP's vpImageSimulator does to fit a
+    quad), on a uniform `background` intensity outside the texture.
 
     `blur` > 0 models the camera's optics: each image is smoothed by a Gaussian of that
     standard deviation, in image pixels. `antialias` filters the texture where the view
@@ -45,6 +46,7 @@ class PlanarScene:
         texture: np.ndarray,
         width_m: float,
         *,
+        height_m: float | None = None,
         background: float = 0.0,
         blur: float = 0.0,
         antialias: bool = True,
@@ -61,8 +63,11 @@ class PlanarScene:
             raise ValueError("texture must be finite everywhere (it holds NaN or inf)")
         checks.one_of("renderer", renderer, RENDERERS)
         self.width_m = checks.real("width_m", width_m, positive=True)
-        self.pixel_m = self.width_m / tex.shape[1]
-        self.height_m = self.pixel_m * tex.shape[0]
+        self.pixel_m = self.width_m / tex.shape[1]  # a texel's width and height, in metres
+        self.pixel_height_m = (
+            self.pixel_m if height_m is None else checks.real("height_m", height_m, positive=True) / tex.shape[0]
+        )
+        self.height_m = self.pixel_height_m * tex.shape[0]
         self.background = checks.real("background", background)
         self.blur = checks.real("blur (image pixels)", blur, non_negative=True)
         self.antialias = bool(antialias)
@@ -88,8 +93,8 @@ class PlanarScene:
         """Texel (column, row) -> image pixel homography H, with H (s, t, 1) = Z (u, v, 1)."""
         K = np.array([[camera.px, 0, camera.u0], [0, camera.py, camera.v0], [0, 0, 1.0]])
         h, w = self.texture.shape
-        s = self.pixel_m
-        S = np.array([[s, 0, -s * (w - 1) / 2], [0, s, -s * (h - 1) / 2], [0, 0, 1.0]])
+        s, t = self.pixel_m, self.pixel_height_m
+        S = np.array([[s, 0, -s * (w - 1) / 2], [0, t, -t * (h - 1) / 2], [0, 0, 1.0]])
         G = np.column_stack([cMo[:3, 0], cMo[:3, 1], cMo[:3, 3]])
         return K @ G @ S
 

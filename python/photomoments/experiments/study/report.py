@@ -39,26 +39,34 @@ class RowWriter:
         self._csv_file.close()
 
 
+ERRORS = ("translation_error_m", "rotation_error_deg")
+
+
 def study_summary(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
     """{method: {"runs", "converged", "rate", "wrong_equilibrium", "above_threshold", and the
     max, median and 95th percentile of the converged runs' final translation (m) and rotation
     (deg) errors: "max_translation_error_m", "median_translation_error_m",
-    "p95_translation_error_m", ... "_rotation_error_deg"}} from the rows."""
+    "p95_translation_error_m", ... "_rotation_error_deg"}, and the same three prefixed
+    "in_scene_" over every run that ended in the scene, converged or not (where a noisy sensor
+    leaves the moments a few millimetres from the pose, beyond the 1 mm of "converged")} from
+    the rows."""
     out = {}
     for m in sorted({r["method"] for r in rows}):
         rs = [r for r in rows if r["method"] == m]
         ok = [r for r in rs if r["converged"]]
-        out[m] = dict(
+        out[m] = summary = dict[str, Any](
             runs=len(rs),
             converged=len(ok),
             rate=len(ok) / len(rs),
             wrong_equilibrium=sum(1 for r in rs if r["outcome"] == "wrong-equilibrium"),
             above_threshold=sum(1 for r in rs if r["outcome"] == "above-threshold"),
         )
-        for key in ("translation_error_m", "rotation_error_deg"):
-            errors = np.array([r[key] for r in ok], dtype=float)
-            for stat, value in (("max", 100.0), ("median", 50.0), ("p95", 95.0)):
-                out[m][f"{stat}_{key}"] = float(np.percentile(errors, value)) if len(errors) else None
+        in_scene = [r for r in rs if r.get("status") not in ("left-scene", "lost") and r[ERRORS[0]] is not None]
+        for prefix, group in (("", ok), ("in_scene_", in_scene)):
+            for key in ERRORS:
+                errors = np.array([r[key] for r in group], dtype=float)
+                for stat, value in (("max", 100.0), ("median", 50.0), ("p95", 95.0)):
+                    summary[f"{prefix}{stat}_{key}"] = float(np.percentile(errors, value)) if len(errors) else None
     return out
 
 

@@ -66,20 +66,21 @@ def desired_image(cfg: StudyConfig, *, sensed: bool = True) -> np.ndarray:
 
 
 def current_sensor(cfg: StudyConfig, start: Start) -> sim.Sensor | None:
-    """The sensor of a run's current images: the study's, with its lighting change and an
-    occlusion placed by a seed drawn from the start (so each run has its own); None if exact."""
+    """The sensor of a run's current images: the study's, with its lighting change and
+    occlusion, and a seed drawn from the start, so that each run has its own noise and
+    occlusion (with one seed for all, every run would see the same noise in its k-th frame,
+    and runs that reach the pose would end at the same spot); None if exact."""
     s = base_sensor(cfg)
-    if cfg.lighting_gain != 1.0 or cfg.lighting_offset != 0.0 or cfg.occlusion:
-        seed = zlib.crc32(repr((cfg.seed, start)).encode())
-        s = dataclasses.replace(
-            s,
-            gain=s.gain * cfg.lighting_gain,
-            offset=s.offset + cfg.lighting_offset * cfg.intensity_scale,
-            occlusion=cfg.occlusion,
-            occlusion_value=0.5 * cfg.intensity_scale,
-            seed=seed,
-        )
-    return None if s.exact else s
+    if s.exact and cfg.lighting_gain == 1.0 and cfg.lighting_offset == 0.0 and not cfg.occlusion:
+        return None
+    return dataclasses.replace(
+        s,
+        gain=s.gain * cfg.lighting_gain,
+        offset=s.offset + cfg.lighting_offset * cfg.intensity_scale,
+        occlusion=cfg.occlusion,
+        occlusion_value=0.5 * cfg.intensity_scale,
+        seed=zlib.crc32(repr((cfg.seed, start)).encode()),
+    )
 
 
 def check_scene_fills_view(cfg: StudyConfig) -> None:
