@@ -84,7 +84,11 @@ STUDY_OPTIONS: list[tuple[str, str, dict[str, Any]]] = [
     ("--lighting-gain", "lighting_gain", dict(type=float, default=1.0, help="gain of the current images only")),
     ("--lighting-offset", "lighting_offset", dict(type=float, default=0.0, help="offset of the current images only")),
     ("--occlusion", "occlusion", dict(type=float, default=0.0, help="fraction of each current image hidden")),
-    ("--hybrid-switch", "hybrid_switch", dict(type=float, default=1e-2, help="moment error where hybrid switches")),
+    (
+        "--hybrid-switch",
+        "hybrid_switch",
+        dict(type=float, default=1e-3, help="moment error below which hybrid switches to luminance (default 1e-3)"),
+    ),
     ("--renderer", "renderer", dict(default="exact", choices=["exact", "opencv"])),
     ("--sensor", "sensor", dict(default="exact", help="the camera's sensor: exact, 8bit, 8bit+noise, ...")),
     ("--velocity-limits", "velocity_limits", dict(action="store_true", help="ViSP's 0.2 m/s and 0.7 rad/s")),

@@ -58,7 +58,8 @@ class StudyConfig:
     Robustness: `lighting_gain` and `lighting_offset` change the current images only (not the
     desired one); `occlusion` hides that fraction of each current image under a grey patch,
     placed at random for each run. `hybrid_switch` is the moment error below which the hybrid
-    hands over to luminance.
+    hands over to luminance (1e-3: on V-C's photograph at 1.8 m, 1e-2 is crossed while the
+    camera is still 0.3 m away, as the moment error dips; docs/features.md).
     """
 
     methods: tuple[str, ...] = DEFAULT_METHODS
@@ -98,7 +99,7 @@ class StudyConfig:
     lighting_gain: float = 1.0
     lighting_offset: float = 0.0
     occlusion: float = 0.0
-    hybrid_switch: float = 1e-2
+    hybrid_switch: float = 1e-3
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "methods", tuple(self.methods))
