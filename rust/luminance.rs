@@ -9,8 +9,9 @@
 //! with 1/Z = A x + B y + C and the image gradient in normalized coordinates
 //! (`Ix = px ∂I/∂u`, `Iy = py ∂I/∂v`, five-point central differences, or ViSP's 7-tap
 //! derivative filter, `vpImageFilter::derivativeFilterX/Y`).
-//! `Luminance` holds L_I and H = L_Iᵀ L_I at the desired image (as in ViSP's photometric
-//! servoing example; H is a dense product over all the pixels, done by faer). Each step then
+//! `Luminance` holds I*, its gradient and H = L_Iᵀ L_I at the desired image (as in ViSP's
+//! photometric servoing example; H is a dense product over all the pixels, done by faer
+//! over blocks of rows of L_I, so that L_I itself, N x 6, is never held). Each step then
 //! needs only `L_Iᵀ (I - I*)`: since every column of L_I is a polynomial of degree <= 2 in
 //! (x, y) times Ix or Iy, it is a combination of the order-2 moments of `e Ix` and `e Iy`,
 //! summed in one pass over I, I*, Ix and Iy (28 bytes a pixel instead of the 48 of a row of
@@ -35,10 +36,26 @@ pub struct Luminance {
     xs2: Vec<f64>,
     /// The plane of L_I.
     plane: [f64; 3],
-    /// L_I at the desired image, N x 6.
-    l: Mat<f64>,
     /// H = L_Iᵀ L_I, 6 x 6 row-major.
     h: [f64; 36],
+}
+
+/// Pixels per block of the H product: L_I is built and multiplied a block at a time (1.5 MB).
+const H_BLOCK: usize = 32 * 1024;
+
+/// The row of L_I (eq. 11) at normalized (x, y) for the gradient (ix, iy) and the plane.
+#[inline(always)]
+fn l_row(plane: [f64; 3], x: f64, y: f64, ix: f64, iy: f64) -> [f64; 6] {
+    let [a, b, c] = plane;
+    let iz = a * x + b * y + c;
+    [
+        ix * iz,
+        iy * iz,
+        -(x * ix + y * iy) * iz,
+        -x * y * ix - (1.0 + y * y) * iy,
+        (1.0 + x * x) * ix + x * y * iy,
+        -y * ix + x * iy,
+    ]
 }
 
 /// The image-gradient stencil of L_I.
@@ -107,49 +124,21 @@ impl Luminance {
         let n = (w - 2 * border) * (h - 2 * border);
         let mut i_star = Vec::with_capacity(n);
         let (mut gx, mut gy) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        let mut l = Mat::<f64>::zeros(n, 6);
-        let [a, b, c] = plane;
-        let mut k = 0;
         for r in border..h - border {
-            let y = (r as f64 - geom.v0) / geom.py;
             for col in border..w - border {
-                let x = (col as f64 - geom.u0) / geom.px;
                 let px = |dc: isize| desired.get(r, (col as isize + dc) as usize).to_f64();
                 let py = |dr: isize| desired.get((r as isize + dr) as usize, col).to_f64();
-                let ix = geom.px * stencil.apply(px);
-                let iy = geom.py * stencil.apply(py);
-                let iz = a * x + b * y + c;
-                let row = [
-                    ix * iz,
-                    iy * iz,
-                    -(x * ix + y * iy) * iz,
-                    -x * y * ix - (1.0 + y * y) * iy,
-                    (1.0 + x * x) * ix + x * y * iy,
-                    -y * ix + x * iy,
-                ];
-                for (j, v) in row.into_iter().enumerate() {
-                    l[(k, j)] = v;
-                }
+                gx.push(geom.px * stencil.apply(px));
+                gy.push(geom.py * stencil.apply(py));
                 i_star.push(px(0));
-                gx.push(ix);
-                gy.push(iy);
-                k += 1;
             }
         }
-        if i_star.iter().any(|v| !v.is_finite()) || (0..6).any(|j| l.col(j).iter().any(|v| !v.is_finite())) {
+        if i_star.iter().chain(&gx).chain(&gy).any(|v| !v.is_finite()) {
             return Err(Error::NonFinite);
-        }
-        let mut hm = Mat::<f64>::zeros(6, 6);
-        matmul(hm.as_mut(), Accum::Replace, l.transpose(), l.as_ref(), 1.0, Par::Seq);
-        let mut hh = [0.0; 36];
-        for i in 0..6 {
-            for j in 0..6 {
-                hh[i * 6 + j] = hm[(i, j)];
-            }
         }
         let xs: Vec<f64> = (border..w - border).map(|c| (c as f64 - geom.u0) / geom.px).collect();
         let xs2 = xs.iter().map(|x| x * x).collect();
-        Ok(Luminance {
+        let mut lum = Luminance {
             geom,
             border,
             i_star,
@@ -158,9 +147,40 @@ impl Luminance {
             xs,
             xs2,
             plane,
-            l,
-            h: hh,
-        })
+            h: [0.0; 36],
+        };
+        lum.h = lum.hessian_sum();
+        if lum.h.iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite);
+        }
+        Ok(lum)
+    }
+
+    /// Calls `f(k, rows)` for consecutive blocks of rows of L_I, k the first one's index.
+    fn for_each_block(&self, block: usize, mut f: impl FnMut(usize, &[[f64; 6]])) {
+        let inner = self.xs.len();
+        let mut rows = Vec::with_capacity(block.min(self.len()));
+        let mut first = 0;
+        for k in 0..self.len() {
+            let r = self.border + k / inner;
+            let y = (r as f64 - self.geom.v0) / self.geom.py;
+            rows.push(l_row(self.plane, self.xs[k % inner], y, self.ix[k], self.iy[k]));
+            if rows.len() == block || k + 1 == self.len() {
+                f(first, &rows);
+                first = k + 1;
+                rows.clear();
+            }
+        }
+    }
+
+    /// H = L_Iᵀ L_I, by faer's product, block by block.
+    fn hessian_sum(&self) -> [f64; 36] {
+        let mut hm = Mat::<f64>::zeros(6, 6);
+        self.for_each_block(H_BLOCK, |_, rows| {
+            let l = faer::MatRef::from_row_major_slice(rows.as_flattened(), rows.len(), 6);
+            matmul(hm.as_mut(), Accum::Add, l.transpose(), l, 1.0, Par::Seq);
+        });
+        core::array::from_fn(|i| hm[(i / 6, i % 6)])
     }
 
     /// H = L_Iᵀ L_I at the desired image, row-major 6 x 6.
@@ -245,11 +265,12 @@ impl Luminance {
         Ok((g, ssd))
     }
 
-    /// L_I as rows (N x 6), for tests and inspection.
+    /// L_I as rows (N x 6), built on request (tests, inspection, and the (N, 6) array the
+    /// Python layer asks for).
     pub fn interaction_rows(&self) -> Vec<[f64; 6]> {
-        (0..self.l.nrows())
-            .map(|k| core::array::from_fn(|j| self.l[(k, j)]))
-            .collect()
+        let mut out = Vec::with_capacity(self.len());
+        self.for_each_block(H_BLOCK, |_, rows| out.extend_from_slice(rows));
+        out
     }
 }
 
