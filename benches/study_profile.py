@@ -129,9 +129,10 @@ def main() -> int:
     ax1.plot(pixels, [r for _, r, _ in sizes], "o-", label="render")
     ax1.plot(pixels, [s for _, _, s in sizes], "s-", label="control step (WPM, 4 dof)")
     ax1.plot(pixels, [r + s for _, r, s in sizes], "^-", label="one iteration")
-    for p, (name, _, _) in zip(pixels, sizes, strict=True):
-        ax1.annotate(name, (p, 0), textcoords="offset points", xytext=(0, 4), ha="center", fontsize=8)
+    for p, (name, r, st) in zip(pixels, sizes, strict=True):
+        ax1.annotate(name, (p, r + st), textcoords="offset points", xytext=(0, 8), ha="center", fontsize=8)
     ax1.set(xlabel="pixels", ylabel="ms (one thread)", title="one iteration by image size")
+    ax1.set_ylim(0, 1.15 * max(r + st for _, r, st in sizes))
     ax1.legend()
     ax2.plot([s for s, _ in starts], [t for _, t in starts], "o-")
     ax2.set(xlabel="runs (starts, WPM)", ylabel="wall time (s, 2 cores)", title="study time by number of starts")

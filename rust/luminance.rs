@@ -22,6 +22,7 @@ use crate::image::{ImageView, Pixel};
 use crate::moments::Geometry;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
+use pulp::{Arch, Simd, WithSimd};
 
 /// The desired image's luminance feature: its interior pixels, L_I and H.
 pub struct Luminance {
@@ -56,6 +57,57 @@ fn l_row(plane: [f64; 3], x: f64, y: f64, ix: f64, iy: f64) -> [f64; 6] {
         (1.0 + x * x) * ix + x * y * iy,
         -y * ix + x * iy,
     ]
+}
+
+/// One row's S[p] = Σ x^p e Ix, T[p] = Σ x^p e Iy (p <= 2) and Σ e², e = I - I*, in SIMD
+/// lanes (the width `pulp` picks at run time), then the scalar tail.
+struct RowSums<'a> {
+    row: &'a [f64],
+    is: &'a [f64],
+    ix: &'a [f64],
+    iy: &'a [f64],
+    xs: &'a [f64],
+    xs2: &'a [f64],
+}
+
+impl WithSimd for RowSums<'_> {
+    type Output = ([f64; 3], [f64; 3], f64);
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
+        let (rv, rt) = S::as_simd_f64s(self.row);
+        let (sv, _) = S::as_simd_f64s(self.is);
+        let (gxv, _) = S::as_simd_f64s(self.ix);
+        let (gyv, _) = S::as_simd_f64s(self.iy);
+        let (xv, _) = S::as_simd_f64s(self.xs);
+        let (x2v, _) = S::as_simd_f64s(self.xs2);
+        let mut acc = [simd.splat_f64s(0.0); 7];
+        for (k, &i) in rv.iter().enumerate() {
+            let e = simd.sub_f64s(i, sv[k]);
+            let (ex, ey) = (simd.mul_f64s(e, gxv[k]), simd.mul_f64s(e, gyv[k]));
+            acc[0] = simd.add_f64s(acc[0], ex);
+            acc[1] = simd.mul_add_f64s(ex, xv[k], acc[1]);
+            acc[2] = simd.mul_add_f64s(ex, x2v[k], acc[2]);
+            acc[3] = simd.add_f64s(acc[3], ey);
+            acc[4] = simd.mul_add_f64s(ey, xv[k], acc[4]);
+            acc[5] = simd.mul_add_f64s(ey, x2v[k], acc[5]);
+            acc[6] = simd.mul_add_f64s(e, e, acc[6]);
+        }
+        let mut out: [f64; 7] = core::array::from_fn(|j| simd.reduce_sum_f64s(acc[j]));
+        for k in self.row.len() - rt.len()..self.row.len() {
+            let e = self.row[k] - self.is[k];
+            let (ex, ey) = (e * self.ix[k], e * self.iy[k]);
+            let (x, x2) = (self.xs[k], self.xs2[k]);
+            out[0] += ex;
+            out[1] += ex * x;
+            out[2] += ex * x2;
+            out[3] += ey;
+            out[4] += ey * x;
+            out[5] += ey * x2;
+            out[6] += e * e;
+        }
+        ([out[0], out[1], out[2]], [out[3], out[4], out[5]], out[6])
+    }
 }
 
 /// The image-gradient stencil of L_I.
@@ -209,6 +261,7 @@ impl Luminance {
         let (mut mx, mut my) = ([0.0f64; 6], [0.0f64; 6]); // [00, 10, 01, 20, 11, 02]
         let mut ssd = 0.0;
         let mut row_buf = vec![0.0f64; inner];
+        let arch = Arch::new();
         for (j, r) in (b..h - b).enumerate() {
             match img.row_slice(r) {
                 Some(row) => {
@@ -224,19 +277,14 @@ impl Luminance {
             }
             let range = j * inner..(j + 1) * inner;
             let (is, ixs, iys) = (&self.i_star[range.clone()], &self.ix[range.clone()], &self.iy[range]);
-            let (mut s, mut t, mut sq) = ([0.0f64; 3], [0.0f64; 3], 0.0);
-            for k in 0..inner {
-                let e = row_buf[k] - is[k];
-                let (ex, ey) = (e * ixs[k], e * iys[k]);
-                let (x, x2) = (self.xs[k], self.xs2[k]);
-                s[0] += ex;
-                s[1] += ex * x;
-                s[2] += ex * x2;
-                t[0] += ey;
-                t[1] += ey * x;
-                t[2] += ey * x2;
-                sq += e * e;
-            }
+            let (s, t, sq) = arch.dispatch(RowSums {
+                row: &row_buf,
+                is,
+                ix: ixs,
+                iy: iys,
+                xs: &self.xs,
+                xs2: &self.xs2,
+            });
             let y = (r as f64 - self.geom.v0) / self.geom.py;
             for (m, u) in [(&mut mx, &s), (&mut my, &t)] {
                 m[0] += u[0];

@@ -129,7 +129,25 @@ def test_scene_registry_is_the_one_source_of_widths():
         "target": 0.8,
         "target-dark": 0.25,
         "table": 1.2,
+        "klimt": 0.6,
     }
+    assert scenes.SCENES["klimt"].height_m == 0.43  # ViSP's quad: the texture stretched to it
     assert scenes.scene("photo").width_m == 3.2 and scenes.scene("photo", width_m=1.6).width_m == 1.6
     with pytest.raises(ValueError, match="unknown scene"):
         scenes.scene("moon")
+
+
+def test_a_plane_of_its_own_height_stretches_the_texture():
+    tex = np.zeros((40, 80), np.float32)
+    tex[:, 40:] = 1.0  # right half white
+    cam = pm.Camera(200, 200, 400.0, 400.0, 99.5, 99.5)
+    at = sim.pose((0, 0, 1.0))
+    free = sim.PlanarScene(tex, 0.4)  # 0.4 x 0.2 m
+    tall = sim.PlanarScene(tex, 0.4, height_m=0.4)  # 0.4 x 0.4 m
+    assert free.height_m == pytest.approx(0.2) and tall.height_m == pytest.approx(0.4)
+    rows_free = np.flatnonzero(free.render(cam, at)[:, 150] > 0.5)
+    rows_tall = np.flatnonzero(tall.render(cam, at)[:, 150] > 0.5)
+    # 0.2 m and 0.4 m tall at 1 m with px = 400: 80 and 160 image rows of white
+    assert abs(len(rows_free) - 80) <= 2 and abs(len(rows_tall) - 160) <= 2
+    with pytest.raises(ValueError, match="height_m"):
+        sim.PlanarScene(tex, 0.4, height_m=-1.0)

@@ -65,6 +65,9 @@ def _on_dask(tasks: list[Task], scheduler: str) -> Iterator[dict[str, Any]]:
     except (OSError, TimeoutError) as e:
         raise ValueError(f"cannot reach the Dask scheduler at {scheduler}: {e}") from None
     try:
+        # One render thread per task, as in the local pool: a worker's threads already share
+        # its cores (takes effect in a worker whose core has not rendered yet).
+        client.run(_one_thread_each)
         futures = client.map(run_task, tasks, pure=False)
         for fut in as_completed(futures):
             yield fut.result()
