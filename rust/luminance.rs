@@ -326,13 +326,19 @@ impl Luminance {
 mod tests {
     use super::*;
 
+    /// A 12 x 9 camera and the ramp I = 3u + 2v on it.
+    fn ramp() -> (Geometry, Vec<f64>) {
+        let g = Geometry { width: 12, height: 9, px: 100.0, py: 80.0, u0: 6.0, v0: 4.0 };
+        let img = (0..9)
+            .flat_map(|r| (0..12).map(move |c| 3.0 * c as f64 + 2.0 * r as f64))
+            .collect();
+        (g, img)
+    }
+
     #[test]
     fn both_stencils_are_exact_on_a_ramp() {
         // I = 3u + 2v: both stencils give Ix = 3 px, Iy = 2 py (their weights sum to one slope).
-        let g = Geometry { width: 12, height: 9, px: 100.0, py: 80.0, u0: 6.0, v0: 4.0 };
-        let img: Vec<f64> = (0..9)
-            .flat_map(|r| (0..12).map(move |c| 3.0 * c as f64 + 2.0 * r as f64))
-            .collect();
+        let (g, img) = ramp();
         let view = ImageView::from_slice(&img, 9, 12).unwrap();
         let five = Luminance::new(g, view, [0.1, -0.2, 1.5], 3, Stencil::FivePoint).unwrap();
         let seven = Luminance::new(g, view, [0.1, -0.2, 1.5], 3, Stencil::Visp7).unwrap();
@@ -363,10 +369,7 @@ mod tests {
     #[test]
     fn rows_follow_eq11_for_a_linear_ramp() {
         // I = 3u + 2v: Ix = 3 px, Iy = 2 py exactly (the stencil is exact on polynomials).
-        let g = Geometry { width: 12, height: 9, px: 100.0, py: 80.0, u0: 6.0, v0: 4.0 };
-        let img: Vec<f64> = (0..9)
-            .flat_map(|r| (0..12).map(move |c| 3.0 * c as f64 + 2.0 * r as f64))
-            .collect();
+        let (g, img) = ramp();
         let lum = Luminance::new(
             g,
             ImageView::from_slice(&img, 9, 12).unwrap(),

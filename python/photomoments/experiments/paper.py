@@ -10,15 +10,8 @@ import numpy as np
 
 from ..servo import Interaction
 from ..sim import pose
-from ..sim.se3 import exp_se3
+from ..sim.se3 import pose_thetau
 from ..weights import RadialWeight, Weight
-
-
-def pose_thetau(t: tuple[float, float, float], thetau: np.ndarray) -> np.ndarray:
-    """The 4x4 pose of translation t (m) and rotation vector θu (rad)."""
-    M = exp_se3(np.r_[0.0, 0.0, 0.0, thetau])  # the rotation exp([θu]x); no translation
-    M[:3, 3] = t
-    return M
 
 
 @dataclass(frozen=True)

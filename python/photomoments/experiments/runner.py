@@ -129,15 +129,6 @@ def run_experiment(
     return summary
 
 
-def thetau(R: np.ndarray) -> np.ndarray:
-    """The rotation vector θu of R (radians)."""
-    c = (np.trace(R) - 1) / 2
-    w = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    s = float(np.linalg.norm(w))
-    angle = np.arctan2(s, c)
-    return w * (angle / s) if s > 1e-300 else np.zeros(3)
-
-
 def _result(
     run: Run,
     tr: sim.Trajectory,
@@ -164,7 +155,7 @@ def _result(
         final_translation_error_m=number(tr.final_translation_error),
         final_rotation_error_deg=number(tr.final_rotation_error_deg),
         final_offset_mm=[round(1e3 * float(v), 6) for v in offset[:3, 3]],
-        final_thetau_deg=[round(float(v), 6) for v in np.degrees(thetau(offset[:3, :3]))],
+        final_thetau_deg=[round(float(v), 6) for v in np.degrees(sim.thetau(offset[:3, :3]))],
         final_ssd=number(ssd(final, desired)) if final is not None else None,
         seconds=round(seconds, 3),
         ms_per_step=round(1e3 * seconds / max(tr.iterations, 1), 3),

@@ -10,7 +10,18 @@ closed loop (loop).
 from .loop import Scene, Trajectory, simulate
 from .planar import RENDERERS, PlanarScene
 from .scene3d import Quad, Scene3D, box, frame
-from .se3 import VISP_VELOCITY_LIMITS, exp_se3, move, pose, pose_error, rotation_xyz, saturate, skew
+from .se3 import (
+    VISP_VELOCITY_LIMITS,
+    exp_se3,
+    move,
+    pose,
+    pose_error,
+    pose_thetau,
+    rotation_xyz,
+    saturate,
+    skew,
+    thetau,
+)
 from .sensor import SENSORS, Sensor, sensor
 
 __all__ = [
@@ -29,9 +40,11 @@ __all__ = [
     "move",
     "pose",
     "pose_error",
+    "pose_thetau",
     "rotation_xyz",
     "saturate",
     "sensor",
     "simulate",
     "skew",
+    "thetau",
 ]

@@ -69,6 +69,32 @@ def pose_error(cMo: np.ndarray, cdMo: np.ndarray) -> tuple[float, float]:
     return t, math.degrees(math.atan2(s, c))
 
 
+def thetau(R: np.ndarray) -> np.ndarray:
+    """The rotation vector θu (radians) of the rotation matrix R, for any angle in [0, π]."""
+    c = (np.trace(R) - 1) / 2
+    w = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    s = float(np.linalg.norm(w))
+    angle = math.atan2(s, c)
+    if s > 1e-6 or c > 0:  # away from π (near 0, w / s * angle -> w: no loss)
+        return w * (angle / s) if s > 0 else np.zeros(3)
+    # Near π the antisymmetric part vanishes: the axis from the symmetric part,
+    # (R + Rᵀ)/2 + I = 2 u uᵀ + O(s²).
+    B = ((R + R.T) / 2 + np.eye(3)) / 2
+    k = int(np.argmax(np.diag(B)))
+    u = B[:, k] / math.sqrt(B[k, k])
+    if w @ u < 0:  # keep the sign the residual antisymmetric part gives
+        u = -u
+    return u * angle
+
+
+def pose_thetau(t, thetau_rad) -> np.ndarray:
+    """The 4x4 pose of translation t (m) and rotation vector θu (rad), as ViSP's
+    vpHomogeneousMatrix::buildFrom(tx, ty, tz, θux, θuy, θuz)."""
+    M = exp_se3(np.r_[0.0, 0.0, 0.0, np.asarray(thetau_rad, dtype=np.float64)])
+    M[:3, 3] = t
+    return M
+
+
 #: ViSP's simulated camera (vpSimulatorCamera): no translation above 0.2 m/s, no rotation
 #: above 0.7 rad/s.
 VISP_VELOCITY_LIMITS = (0.2, 0.7)
