@@ -139,3 +139,43 @@ def test_weight_that_overflows_on_camera_is_an_error():
 def test_weight_map_of_wrong_shape():
     with pytest.raises(ValueError, match="shape"):
         pm.MomentEngine(pm.Camera.default(), 2, pm.WeightMap(np.ones((10, 10))))
+
+
+def test_the_papers_a_follows_the_camera():
+    default = pm.Camera.default()
+    assert pm.RadialWeight.for_camera(default).a == 650.0  # exactly the paper's on its camera
+    leak = pm.RadialWeight(650.0).border_leak(default)  # 5.64e-3
+    for cam in (pm.Camera(320, 240, 870.0, 870.0, 160.0, 120.0), pm.Camera(1920, 1080, 1400.0, 1400.0, 950.0, 545.0)):
+        w = pm.RadialWeight.for_camera(cam)
+        assert w.border_leak(cam) == pytest.approx(leak, rel=1e-12)
+    # ViSP's example camera: the paper's a = 650 keeps 0.80 of the peak on its border
+    visp = pm.Camera(320, 240, 870.0, 870.0, 160.0, 120.0)
+    assert pm.RadialWeight(650.0).border_leak(visp) == pytest.approx(0.7965, abs=1e-4)
+    assert pm.RadialWeight.for_camera(visp).a == pytest.approx(14792.2, rel=1e-5)
+    # The WPM features take it by default, and warn of its leak as of a = 650's on 640x480
+    with pytest.warns(pm.BorderLeakWarning, match="0.0056"):
+        assert pm.MomentFeatures(visp, dof=4).weight.a == pm.RadialWeight.for_camera(visp).a
+
+
+@pytest.mark.parametrize("level,fraction", [(0.5, 0.4), (0.01, 0.9), (0.5, 0.21)])
+def test_the_papers_rule_covers_the_fraction_asked(level, fraction):
+    cam = pm.Camera.default()
+    w = pm.RadialWeight.covering(cam, level=level, fraction=fraction)
+    assert w.coverage(cam, level) == pytest.approx(fraction, abs=1e-4)  # measured 4.9e-5 at most (ties)
+    with pytest.raises(ValueError, match="level and fraction"):
+        pm.RadialWeight.covering(cam, level=1.5)
+
+
+def test_the_papers_two_fractions_and_a_leak_bound_do_not_hold_together():
+    # Measured at the default camera (README, "Choosing the weight"): the rule's two fractions hold
+    # together (a = 186 gives 40.0 % above 0.5 and 88.7 % above 0.01), but then 0.23 of the
+    # peak sits on the border; a leak of 1e-3 needs a >= 867, which keeps 18.5 % and 47.7 %.
+    cam = pm.Camera.default()
+    rule = pm.RadialWeight.covering(cam, 0.5, 0.4)
+    assert rule.a == pytest.approx(185.6, abs=0.1) and rule.coverage(cam, 0.01) == pytest.approx(0.887, abs=1e-3)
+    assert rule.border_leak(cam) == pytest.approx(0.228, abs=1e-3)
+    tight = pm.RadialWeight.vanishing_on(cam, 1e-3)
+    assert tight.a == pytest.approx(867.2, abs=0.1)
+    assert tight.coverage(cam, 0.5) == pytest.approx(0.185, abs=1e-3) and tight.coverage(cam, 0.01) == pytest.approx(
+        0.477, abs=1e-3
+    )

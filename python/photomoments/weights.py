@@ -6,8 +6,8 @@
 * `PolynomialWeight(terms, k)`: w = k exp(-P(x, y)) for any polynomial P = Σ c_ij x^i y^j,
   the family of eq. (24). Its derivatives are -P_x w and -P_y w, so its interaction matrix is
   again a closed form in the moments (see `interaction.py`).
-* `WeightMap(array)`: any per-pixel weight. Moments work; a closed-form interaction matrix
-  does not exist for it and asking for one raises `ClosedFormError`.
+* `WeightMap(array)` (in `weight_map.py`): any per-pixel weight. Moments work; a closed-form
+  interaction matrix does not exist for it and asking for one raises `ClosedFormError`.
 
 The closed forms drop the contour integral of Green's theorem (eqs. 19-20): they hold only
 where w·I vanishes on the image border. `border_max(camera)` reports the largest weight on
@@ -216,12 +216,22 @@ class PolynomialWeight(Weight):
         return hash((frozenset(self.terms.items()), self.k))
 
 
+def _border_r2(camera: Camera) -> float:
+    """The smallest x² + y² on the image border (ValueError if the principal point is on it)."""
+    bx, by = camera.border()
+    r2 = float(np.min(bx * bx + by * by))
+    if r2 <= 0.0:
+        raise ValueError("the principal point lies on the image border: no radial weight vanishes there")
+    return r2
+
+
 class RadialWeight(PolynomialWeight):
     """w = k exp(-a (x² + y²)²), eq. (25): the paper's weighted moments (WPM), eq. (28).
 
     The paper uses a = 650 at 640x480, px = 800; that leaves w = 0.005 on the middle of the
     top and bottom edges (docs/paper-notes.md), enough to bias the interaction matrix where bright
-    content meets the border. `RadialWeight.vanishing_on(camera)` picks a from a target leak.
+    content meets the border. `for_camera` carries a = 650 to another camera (the default of the
+    WPM features), `vanishing_on` picks a from a target leak, `covering` from the paper's rule.
     """
 
     def __init__(self, a: float = 650.0, k: float = 1.0):
@@ -237,11 +247,29 @@ class RadialWeight(PolynomialWeight):
         leak = checks.real("leak", leak)
         if not 0.0 < leak < 1.0:
             raise ValueError(f"leak must be in (0, 1), got {leak}")
-        bx, by = camera.border()
-        r2 = float(np.min(bx * bx + by * by))
-        if r2 <= 0.0:
-            raise ValueError("the principal point lies on the image border: no radial weight vanishes there")
+        r2 = _border_r2(camera)
         return cls(a=-math.log(leak) / (r2 * r2), k=k)
+
+    @classmethod
+    def for_camera(cls, camera: Camera, k: float = 1.0) -> RadialWeight:
+        """The paper's a = 650 (chosen for 640x480 at px = 800) carried to `camera`: the same
+        leak on the border, a = 650 (r*/r)⁴ with r the border's nearest normalized radius
+        (r* the default camera's). Exactly 650 on Camera.default()."""
+        return cls(a=650.0 * (_border_r2(Camera.default()) / _border_r2(camera)) ** 2, k=k)
+
+    @classmethod
+    def covering(cls, camera: Camera, level: float = 0.5, fraction: float = 0.4, k: float = 1.0) -> RadialWeight:
+        """The paper's rule (Section V): the RadialWeight with `fraction` of the pixels of
+        `camera` above `level` times its peak (the paper asks for 40 % above 0.5 and 90 % above
+        0.01). It says nothing of the border: check `border_leak`."""
+        level, fraction = checks.real("level", level), checks.real("fraction", fraction)
+        if not (0.0 < level < 1.0 and 0.0 < fraction < 1.0):
+            raise ValueError(f"level and fraction must be in (0, 1), got {level} and {fraction}")
+        x, y = camera.grid()
+        r4 = float(np.quantile(((x * x + y * y) ** 2).ravel(), fraction))
+        if r4 <= 0.0:
+            raise ValueError(f"{fraction:.0%} of the pixels sit at the principal point: no radial weight covers them")
+        return cls(a=-math.log(level) / r4, k=k)
 
     def evaluate(self, x, y) -> np.ndarray:
         x = np.asarray(x, dtype=np.float64)
@@ -254,52 +282,5 @@ class RadialWeight(PolynomialWeight):
         return f"RadialWeight(a={self.a:g}, k={self.k:g})"
 
 
-class WeightMap(Weight):
-    """A user-supplied weight per pixel, a (height, width) array of finite values.
-
-    Moments work as with any weight; the interaction matrix has no closed form (eqs. 19-20
-    need ∂w/∂x and ∂w/∂y as functions of w), so asking for one raises ClosedFormError.
-    """
-
-    closed_form = False
-
-    def __init__(self, weights):
-        w = np.asarray(weights)
-        if w.dtype.kind not in "uif" or w.dtype == np.bool_:
-            raise TypeError(f"weight map must hold real numbers, got dtype {w.dtype}")
-        w = np.ascontiguousarray(w, dtype=np.float64)
-        if w.ndim != 2:
-            raise ValueError(f"weight map must be 2-D (height, width), got shape {w.shape}")
-        if w.size == 0:
-            raise ValueError("weight map is empty")
-        if not np.all(np.isfinite(w)):
-            raise ValueError("weight map must be finite everywhere (it holds NaN or inf)")
-        w.setflags(write=False)
-        self.weights = w
-
-    def _check(self, camera: Camera) -> None:
-        if self.weights.shape != camera.shape:
-            raise ValueError(
-                f"weight map has shape {self.weights.shape}, the camera takes {camera.shape} (height, width) images"
-            )
-
-    def evaluate(self, x, y) -> np.ndarray:
-        raise ClosedFormError("a WeightMap is defined on pixels only: use weight_map(camera)")
-
-    def weight_map(self, camera: Camera) -> np.ndarray:
-        self._check(camera)
-        return self.weights
-
-    def _border_max(self, camera: Camera) -> float:
-        self._check(camera)
-        w = np.abs(self.weights)
-        return float(max(w[0].max(), w[-1].max(), w[:, 0].max(), w[:, -1].max()))
-
-    def polynomial_terms(self) -> list[tuple[int, int, float]]:
-        raise ClosedFormError(
-            "a WeightMap has no closed-form interaction matrix: eqs. (19)-(20) need dw/dx and "
-            "dw/dy as functions of w; use UniformWeight, RadialWeight or PolynomialWeight"
-        )
-
-    def __repr__(self) -> str:
-        return f"WeightMap(shape={self.weights.shape})"
+# A per-pixel weight map lives in its own module; it needs Weight and ClosedFormError above.
+from .weight_map import WeightMap  # noqa: E402, F401  (re-exported: photomoments.weights.WeightMap)

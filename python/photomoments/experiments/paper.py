@@ -239,7 +239,15 @@ EXPERIMENTS: dict[str, Setup] = {
                 stencil="visp-7-tap",
             ),
             Run("luminance, 5-point gradient", "luminance", interaction="current", gain=30.0, mu=0.0, true_depth=False),
-            Run("WPM, a = 650 (the paper's)", "wpm6", interaction="current", gain=30.0, true_depth=False, shift="auto"),
+            Run(
+                "WPM, a = 650 (the paper's)",
+                "wpm6",
+                interaction="current",
+                gain=30.0,
+                true_depth=False,
+                shift="auto",
+                weight=RadialWeight(650.0),
+            ),
             Run(
                 "WPM, a = 19734 (leak 1e-3 on this camera)",
                 "wpm6",

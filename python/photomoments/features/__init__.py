@@ -67,7 +67,7 @@ def from_name(
     if dof is not None and dof != n:
         raise ValueError(f"features {name!r} control {n} dof, not {dof}")
     if weight is None:
-        weight = RadialWeight(a=650.0) if name.startswith("wpm") else UniformWeight()
+        weight = RadialWeight.for_camera(camera) if name.startswith("wpm") else UniformWeight()
     return MomentFeatures(
         camera,
         dof=4 if n == 4 else 6,

@@ -116,7 +116,8 @@ class MomentFeatures(VisualFeature):
     """The paper's photometric moment features: eq. (44) for 6 dof, eq. (33) for 4 dof
     (vx, vy, vz, ωz), of moments weighted by `weight`.
 
-    `weight`: RadialWeight(a) gives WPM (eq. 28; default a = 650, the paper's), UniformWeight
+    `weight`: RadialWeight(a) gives WPM (eq. 28; default RadialWeight.for_camera(camera), the
+    paper's a = 650 on the default camera and the same border leak on any other), UniformWeight
     UWPM (eq. 23), any PolynomialWeight its own closed form. `depth` is Ẑ* (m), the desired
     depth that scales a_n, and also the default plane (0, 0, 1/Ẑ*) of `interaction`.
 
@@ -150,7 +151,7 @@ class MomentFeatures(VisualFeature):
         if not isinstance(camera, Camera):
             raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
         checks.one_of("dof", dof, (4, 6))
-        weight = RadialWeight(a=650.0) if weight is None else weight
+        weight = RadialWeight.for_camera(camera) if weight is None else weight
         if not isinstance(weight, Weight):
             raise TypeError(f"weight must be a photomoments weight, got {weight!r}")
         self.camera = camera
