@@ -6,6 +6,7 @@ z forward; v = (vx, vy, vz, ωx, ωy, ωz); intrinsics (px, py, u0, v0).
 
 The pipeline, one module or package per step:
     camera        Camera: size, intrinsics, pixel <-> normalized coordinates
+    calibration   Calibration: a real camera (OpenCV/ROS files, grey, undistorted frames)
     image         images in: validation, files, bundled images
     weights       UniformWeight (UWPM), RadialWeight (WPM), PolynomialWeight, WeightMap
     moments       MomentEngine: all moments up to an order in one pass (Rust, SIMD)
@@ -15,13 +16,14 @@ The pipeline, one module or package per step:
     hybrid        HybridServo: moments far from the goal, luminance near it
     sim/          SE(3), the planar scene renderer, the closed loop (simulate)
     scenes        the bundled scenes and their plane widths
-    experiments/  the paper's experiments (IV-A, V-A, V-B) and the V-C study
-    figures, cli  plots, and the photomoments command
+    experiments/  the paper's experiments (IV-A to V-E, ViSP's example) and the studies
+    figures, cli  plots, and the photomoments command (cli_study, cli_servo)
 """
 
 from importlib.metadata import PackageNotFoundError, version
 
 from . import _core, features, sim
+from .calibration import Calibration
 from .camera import Camera
 from .features import (
     DenseFeature,
@@ -64,6 +66,7 @@ def simd_level() -> str:
 __all__ = [
     "BORDER_LEAK_TOLERANCE",
     "BorderLeakWarning",
+    "Calibration",
     "Camera",
     "ClosedFormError",
     "DenseFeature",

@@ -13,6 +13,7 @@ import sys
 import warnings
 
 from .camera import Camera
+from .cli_servo import add_servo_parser, servo_command
 from .cli_study import add_study_parser, study_command
 from .image import bundled_image, load_image
 from .moments import MomentEngine, moment_indices
@@ -134,6 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--iterations", type=int, default=None)
     _simulation_flags(e)
     add_study_parser(sub)
+    add_servo_parser(sub)
     args = parser.parse_args(argv)
     try:
         if args.command == "moments":
@@ -146,6 +148,8 @@ def main(argv: list[str] | None = None) -> int:
             return _experiment_command(args.name, args.out or f"photomoments-{args.name}", args)
         if args.command == "study":
             return study_command(args)
+        if args.command == "servo":
+            return servo_command(args)
     except BrokenPipeError:
         return 0
     except (OSError, ValueError, TypeError) as e:
