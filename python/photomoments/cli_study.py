@@ -101,7 +101,13 @@ def add_study_parser(sub: Any) -> None:
         s.add_argument(flag, dest=field, **kw)
     s.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
     s.add_argument("--scheduler", default=None, help="address of a Dask scheduler (tcp://host:8786)")
-    s.add_argument("--out", default="photomoments-study")
+    s.add_argument("--out", default=None, help="output folder (default ./photomoments-study)")
+    s.add_argument(
+        "--resume",
+        default=None,
+        metavar="DIR",
+        help="finish the interrupted study in DIR: run only its missing starts (give the same options)",
+    )
 
 
 def flag_of(option: str) -> str:
@@ -138,15 +144,26 @@ def study_command(args: argparse.Namespace) -> int:
         raise ValueError(f"{flag_of(e.option)} {e.reason}") from None
     if args.texture_path:
         load_image(args.texture_path)  # a clear error now rather than in every worker
+    if args.resume and args.out and args.out != args.resume:
+        raise ValueError(f"--resume {args.resume} writes there: drop --out {args.out}")
+    out = args.resume or args.out or "photomoments-study"
     try:
-        summary = run_study(cfg, args.out, workers=args.workers, scheduler=args.scheduler, progress=ProgressBar())
+        summary = run_study(
+            cfg,
+            out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=ProgressBar(),
+            resume=args.resume is not None,
+        )
     except KeyboardInterrupt:
         print(
-            f"\nphotomoments: interrupted; the rows already run are in {args.out}/rows.jsonl and rows.csv",
+            f"\nphotomoments: interrupted; the rows already run are in {out}/rows.jsonl and rows.csv "
+            f"(--resume {out} with the same options runs the rest)",
             file=sys.stderr,
         )
         return 130
     print(file=sys.stderr)
     print(format_rates(summary))
-    print(f"rows, summary.json and convergence_map.png in {args.out}")
+    print(f"rows, summary.json and convergence_map.png in {out}")
     return 0

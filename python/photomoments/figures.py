@@ -4,6 +4,7 @@ notebook leaves its session alone. PNG files are written with Figure.savefig."""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -200,5 +201,9 @@ def convergence_map(path: Path, rows: Sequence[Mapping[str, Any]], cfg: StudyCon
 
 
 def _save(fig: Figure, path: Path) -> str:
-    fig.savefig(path, dpi=110)
+    """Write the PNG atomically: a temporary file beside it, then a rename, so that a kill
+    leaves the old figure or the new one, never half of one."""
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    fig.savefig(tmp, dpi=110)
+    os.replace(tmp, path)
     return str(path)

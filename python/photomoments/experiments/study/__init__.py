@@ -18,7 +18,7 @@ from typing import Any
 from ..runner import output_dir
 from .config import METHODS, StudyConfig, StudyConfigError
 from .execute import Task, execute
-from .report import RowWriter, format_rates, study_summary
+from .report import RowWriter, atomic_write_text, format_rates, read_rows, study_summary
 from .run import ROW_FIELDS, classify, study_run
 from .scene import check_scene_fills_view, scene_of
 
@@ -32,33 +32,69 @@ def run_study(
     workers: int | None = None,
     scheduler: str | None = None,
     progress: Progress | None = None,
+    resume: bool = False,
 ) -> dict[str, Any]:
     """Run the V-C protocol for every method in `cfg`, on `workers` local processes or the
-    Dask cluster at `scheduler`; write rows.jsonl and rows.csv as runs finish, then
-    summary.json, config.json and convergence_map.png into `out`. `progress(done, total)`
-    is called after each run. Returns the summary. A KeyboardInterrupt (or any exception)
-    keeps the rows already written and propagates."""
+    Dask cluster at `scheduler`; write config.json first, rows.jsonl and rows.csv as runs
+    finish, then summary.json, config.json (with the time) and convergence_map.png into
+    `out`, each file atomically. `progress(done, total)` is called after each run. Returns
+    the summary. A KeyboardInterrupt (or any exception, or a kill) keeps the rows already
+    written; `resume=True` then runs only the missing starts of the study in `out` (a
+    ValueError if its config.json differs from `cfg`), and ends with the summary an
+    uninterrupted run gives."""
     folder = output_dir(out)
     if cfg.surround:
         scene_of(cfg)  # still a clear error now for a bad texture
     else:
         check_scene_fills_view(cfg)
     tasks: list[Task] = [(cfg, m, s) for m in cfg.methods for s in cfg.start_poses()]
+    done: list[dict[str, Any]] = []
+    if resume:
+        check_same_config(folder, cfg)
+        keys = {_key(m, s) for _, m, s in tasks}
+        done = [r for r in read_rows(folder) if _row_key(r) in keys]
+        have = {_row_key(r) for r in done}
+        tasks = [t for t in tasks if _key(t[1], t[2]) not in have]
+    else:
+        atomic_write_text(folder / "config.json", json.dumps(cfg.as_dict(), indent=2))
     t0 = time.perf_counter()
-    with RowWriter(folder) as writer:
+    total = len(done) + len(tasks)
+    with RowWriter(folder, done) as writer:
         for row in execute(tasks, workers=workers, scheduler=scheduler):
             writer.write(row)
             if progress is not None:
-                progress(len(writer.rows), len(tasks))
+                progress(len(writer.rows), total)
     summary = study_summary(writer.rows)
-    (folder / "summary.json").write_text(json.dumps(summary, indent=2))
+    atomic_write_text(folder / "summary.json", json.dumps(summary, indent=2))
     config = cfg.as_dict()
     config["seconds"] = round(time.perf_counter() - t0, 1)
-    (folder / "config.json").write_text(json.dumps(config, indent=2))
+    atomic_write_text(folder / "config.json", json.dumps(config, indent=2))
     from ...figures import convergence_map
 
     convergence_map(folder / "convergence_map.png", writer.rows, cfg)
     return summary
+
+
+def _key(method: str, start: tuple[float, ...]) -> tuple[Any, ...]:
+    return (method, *start)
+
+
+def _row_key(row: dict[str, Any]) -> tuple[Any, ...]:
+    return (row["method"], row["x"], row["y"], row["depth"], row["rx"], row["ry"], row["rz"])
+
+
+def check_same_config(folder: Path, cfg: StudyConfig) -> None:
+    """A ValueError naming the options in which the study in `folder` differs from `cfg`."""
+    path = folder / "config.json"
+    if not path.is_file():
+        raise ValueError(f"nothing to resume in {folder}: no config.json (the study never started there)")
+    saved = json.loads(path.read_text())
+    saved.pop("seconds", None)
+    now = cfg.as_dict()
+    diff = sorted(k for k in set(saved) | set(now) if saved.get(k) != now.get(k))
+    if diff:
+        shown = ", ".join(f"{k} = {saved.get(k)!r} there, {now.get(k)!r} now" for k in diff)
+        raise ValueError(f"the study in {folder} was run with other options: {shown}")
 
 
 __all__ = [

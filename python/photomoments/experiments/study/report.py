@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
+import os
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -13,16 +15,51 @@ import numpy as np
 from .run import ROW_FIELDS
 
 
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write `text` to `path` through a temporary file and a rename: a kill at any moment
+    leaves the old file or the new one."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "w") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def read_rows(folder: Path) -> list[dict[str, Any]]:
+    """The rows of rows.jsonl in `folder`, without a last line cut short by a kill."""
+    rows: list[dict[str, Any]] = []
+    path = folder / "rows.jsonl"
+    if not path.is_file():
+        return rows
+    lines = path.read_text().split("\n")
+    for i, line in enumerate(lines):
+        if not line:
+            continue
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError:
+            if i < len(lines) - 1:  # a broken line before the end: not a kill, a damaged file
+                raise ValueError(f"{path}, line {i + 1}: not a row: {line[:60]!r}") from None
+    return rows
+
+
 class RowWriter:
     """Writes each row to rows.jsonl and rows.csv in `folder` at once (flushed), so an
-    interrupted study keeps every row already run."""
+    interrupted study keeps every row already run. `rows`: the rows of an interrupted study
+    to keep (the files are rewritten with them, atomically, then appended to)."""
 
-    def __init__(self, folder: Path) -> None:
-        self._jsonl = open(folder / "rows.jsonl", "w")  # noqa: SIM115 - closed in __exit__
-        self._csv_file = open(folder / "rows.csv", "w", newline="")  # noqa: SIM115
+    def __init__(self, folder: Path, rows: list[dict[str, Any]] | None = None) -> None:
+        self.rows: list[dict[str, Any]] = list(rows or [])
+        atomic_write_text(folder / "rows.jsonl", "".join(json.dumps(r) + "\n" for r in self.rows))
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=list(ROW_FIELDS))
+        w.writeheader()
+        w.writerows(self.rows)
+        atomic_write_text(folder / "rows.csv", buf.getvalue())
+        self._jsonl = open(folder / "rows.jsonl", "a")  # noqa: SIM115 - closed in __exit__
+        self._csv_file = open(folder / "rows.csv", "a", newline="")  # noqa: SIM115
         self._csv = csv.DictWriter(self._csv_file, fieldnames=list(ROW_FIELDS))
-        self._csv.writeheader()
-        self.rows: list[dict[str, Any]] = []
 
     def write(self, row: dict[str, Any]) -> None:
         self.rows.append(row)

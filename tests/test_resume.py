@@ -1,0 +1,83 @@
+"""A study killed at any point resumes (`study --resume DIR`) to the rows and summary of an
+uninterrupted run; its files are written atomically."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from photomoments import cli
+
+STUDY = ["study", "--grid", "3", "--iterations", "25", "--method", "wpm", "uwpm", "--workers", "1"]
+
+
+def _rows(folder):
+    return sorted((folder / "rows.jsonl").read_text().splitlines())
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    out = tmp_path_factory.mktemp("whole") / "study"
+    assert cli.main([*STUDY, "--out", str(out)]) == 0
+    return out
+
+
+def _kill_after(out, n_rows: int) -> None:
+    """Start the study in a child process and kill it (SIGKILL: no clean-up) once rows.jsonl
+    holds n_rows lines (0: as soon as config.json exists)."""
+    code = f"import sys; from photomoments import cli; sys.exit(cli.main({[*STUDY, '--out', str(out)]!r}))"
+    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and proc.poll() is None:
+            rows = out / "rows.jsonl"
+            if (out / "config.json").is_file() and (
+                n_rows == 0 or (rows.is_file() and rows.read_text().count("\n") >= n_rows)
+            ):
+                break
+            time.sleep(0.005)
+        assert proc.poll() is None, "the study finished before it could be killed"
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+
+
+@pytest.mark.parametrize("n_rows", [0, 1, 17, 50])
+def test_a_killed_study_resumes_to_the_uninterrupted_rows(tmp_path, uninterrupted, n_rows):
+    out = tmp_path / "study"
+    _kill_after(out, n_rows)
+    assert not (out / "summary.json").exists()
+    assert cli.main([*STUDY, "--resume", str(out)]) == 0
+    assert _rows(out) == _rows(uninterrupted)  # bit for bit, in another order
+    assert json.loads((out / "summary.json").read_text()) == json.loads((uninterrupted / "summary.json").read_text())
+    assert (out / "rows.csv").read_text().count("\n") == 1 + 54  # the header, 27 starts x 2 methods
+    assert not list(out.glob(".*tmp*"))  # no temporary file left behind
+
+
+def test_a_half_written_last_row_is_dropped(tmp_path, uninterrupted):
+    out = tmp_path / "study"
+    out.mkdir()
+    (out / "config.json").write_text((uninterrupted / "config.json").read_text())
+    lines = (uninterrupted / "rows.jsonl").read_text().splitlines()
+    (out / "rows.jsonl").write_text("\n".join(lines[:5]) + "\n" + lines[5][:40])  # killed mid-line
+    assert cli.main([*STUDY, "--resume", str(out)]) == 0
+    assert _rows(out) == _rows(uninterrupted)
+
+
+def test_resume_refuses_another_configuration(tmp_path, uninterrupted, capsys):
+    assert cli.main([*STUDY[:-2], "--workers", "1", "--gain", "2", "--resume", str(uninterrupted)]) == 2
+    err = capsys.readouterr().err
+    assert "other options" in err and "gain = 1.0 there, 2.0 now" in err
+    assert cli.main([*STUDY, "--resume", str(tmp_path / "empty")]) == 2
+    assert "nothing to resume" in capsys.readouterr().err
+    assert cli.main([*STUDY, "--resume", str(uninterrupted), "--out", str(tmp_path)]) == 2
+    # A finished study resumes to itself: nothing left to run, the same rows
+    before = _rows(uninterrupted)
+    assert cli.main([*STUDY, "--resume", str(uninterrupted)]) == 0
+    assert _rows(uninterrupted) == before
