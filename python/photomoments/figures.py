@@ -24,6 +24,7 @@ COLOURS = {
     "above-threshold": (0.6, 0.85, 0.55),
     "wrong-equilibrium": (0.95, 0.6, 0.1),
     "failed": (0.8, 0.15, 0.15),
+    "error": (0.45, 0.45, 0.45),
 }
 
 

@@ -9,14 +9,19 @@ from collections.abc import Iterable, Iterator
 from typing import Any
 
 from .config import Start, StudyConfig
-from .run import study_run
+from .run import error_row, study_run
 
 Task = tuple[StudyConfig, str, Start]
 
 
 def run_task(task: Task) -> dict[str, Any]:
-    """One (config, method, start) task: its row."""
-    return study_run(*task)
+    """One (config, method, start) task: its row; a run that raises gives a row with outcome
+    "error" and the message, and the study goes on (an interrupt still stops it)."""
+    cfg, method, start = task
+    try:
+        return study_run(cfg, method, start)
+    except Exception as e:
+        return error_row(method, start, e)
 
 
 def execute(tasks: list[Task], *, workers: int | None = None, scheduler: str | None = None) -> Iterator[dict[str, Any]]:

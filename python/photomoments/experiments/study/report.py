@@ -97,6 +97,7 @@ def study_summary(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
             rate=len(ok) / len(rs),
             wrong_equilibrium=sum(1 for r in rs if r["outcome"] == "wrong-equilibrium"),
             above_threshold=sum(1 for r in rs if r["outcome"] == "above-threshold"),
+            errors=sum(1 for r in rs if r["outcome"] == "error"),
         )
         in_scene = [r for r in rs if r.get("status") not in ("left-scene", "lost") and r[ERRORS[0]] is not None]
         for prefix, group in (("", ok), ("in_scene_", in_scene)):

@@ -115,6 +115,28 @@ def study_run(cfg: StudyConfig, method: str, start: Start) -> dict[str, Any]:
     )
 
 
+def error_row(method: str, start: Start, error: BaseException) -> dict[str, Any]:
+    """The row of a start whose run raised: outcome "error", the message in `status`."""
+    x, y, z, rx, ry, rz = start
+    return dict(
+        method=method,
+        x=x,
+        y=y,
+        depth=z,
+        rx=rx,
+        ry=ry,
+        rz=rz,
+        iterations=0,
+        converged=False,
+        outcome="error",
+        status=f"error: {type(error).__name__}: {error}"[:300],
+        final_error_norm=None,
+        final_ssd=None,
+        translation_error_m=None,
+        rotation_error_deg=None,
+    )
+
+
 def classify(
     cfg: StudyConfig,
     ok_status: bool,
