@@ -13,6 +13,9 @@ import numpy as np
 
 from . import checks
 
+#: The largest image side a Camera takes (a 65536 x 65536 float64 image is 32 GiB).
+MAX_SIDE = 65536
+
 
 @dataclass(frozen=True)
 class Camera:
@@ -33,6 +36,9 @@ class Camera:
     def __post_init__(self) -> None:
         object.__setattr__(self, "width", checks.integer("width", self.width, minimum=1))
         object.__setattr__(self, "height", checks.integer("height", self.height, minimum=1))
+        for name in ("width", "height"):
+            if getattr(self, name) > MAX_SIDE:
+                raise ValueError(f"{name} must be at most {MAX_SIDE} pixels, got {getattr(self, name)}")
         object.__setattr__(self, "px", checks.real("px", self.px, positive=True))
         object.__setattr__(self, "py", checks.real("py", self.py, positive=True))
         object.__setattr__(self, "u0", checks.real("u0", self.u0))

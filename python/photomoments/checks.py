@@ -28,6 +28,20 @@ def real(name: str, value: object, *, positive: bool = False, non_negative: bool
     return v
 
 
+#: The depths (m) a feature accepts for Z*: beyond these the interaction matrices overflow or
+#: lose every digit, and no camera works there.
+DEPTH_RANGE = (1e-6, 1e6)
+
+
+def depth(name: str, value: object) -> float:
+    """`value` as a depth in metres within DEPTH_RANGE, or an error naming `name`."""
+    v = real(name, value, positive=True)
+    lo, hi = DEPTH_RANGE
+    if not lo <= v <= hi:
+        raise ValueError(f"{name} must be between {lo:g} and {hi:g} m, got {v:g}")
+    return v
+
+
 def integer(name: str, value: object, *, minimum: int | None = None) -> int:
     """`value` as an int (Python or NumPy integer, not a bool), or an error naming `name`."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):

@@ -19,8 +19,9 @@ def interaction_matrix(m, order: int, plane, weight: Weight) -> np.ndarray:
     `moment_indices(order)` order, for moments `m` computed with `weight` and a scene plane
     `plane = (A, B, C)`, 1/Z = A x + B y + C (a fronto-parallel plane at depth Z: (0, 0, 1/Z)).
 
-    Raises ValueError naming the order needed if `m` does not reach it, and ClosedFormError
-    for a weight without a closed form (WeightMap).
+    Raises ValueError naming the order needed if `m` does not reach it, or if the result
+    overflows (moments or plane too large for float64), and ClosedFormError for a weight
+    without a closed form (WeightMap).
     """
     if not isinstance(weight, Weight):
         raise TypeError(f"weight must be a photomoments weight, got {weight!r}")
@@ -32,4 +33,7 @@ def interaction_matrix(m, order: int, plane, weight: Weight) -> np.ndarray:
         raise ValueError(f"moments must be a square (k+1, k+1) array as MomentEngine returns, got shape {m.shape}")
     order = checks.order("order", order)
     terms = weight.polynomial_terms()
-    return _core.interaction_matrix(m, order, checks.plane(plane), terms)
+    L = _core.interaction_matrix(m, order, checks.plane(plane), terms)
+    if not np.isfinite(L).all():
+        raise ValueError("the interaction matrix overflows float64: the moments or the plane are too large")
+    return L

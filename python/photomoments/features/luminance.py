@@ -69,7 +69,7 @@ class LuminanceFeature(DenseFeature):
             )
         self.camera = camera
         self.stencil = stencil
-        self.depth = checks.real("depth (Z*)", depth, positive=True)
+        self.depth = checks.depth("depth (Z*)", depth)
         self.dof = ALL_DOF if dof == 6 else SCARA_DOF
         self.default_plane = (0.0, 0.0, 1.0 / self.depth)
 

@@ -156,7 +156,7 @@ class MomentFeatures(VisualFeature):
             raise TypeError(f"weight must be a photomoments weight, got {weight!r}")
         self.camera = camera
         self.weight = weight
-        self.depth = checks.real("depth (Z*)", depth, positive=True)
+        self.depth = checks.depth("depth (Z*)", depth)
         checks.one_of("orientation", orientation, ORIENTATIONS)
         self.orientation = orientation
         if isinstance(shift, str):
@@ -209,6 +209,14 @@ class MomentFeatures(VisualFeature):
             shift,
             self.shift_mode == "fixed",
         )
+        if reference is None and not (np.isfinite(s).all() and np.isfinite(jac).all()):
+            # A current image's undefined features are the law's to report (status non-finite);
+            # a desired one's would make every later step meaningless.
+            bad = ", ".join(n for n, v in zip(self.names, s, strict=True) if not math.isfinite(v)) or "their Jacobian"
+            raise ValueError(
+                f"the desired image's features are undefined ({bad}): too little structure in view "
+                "for the moments (for example one bright pixel, or a symmetric pattern)"
+            )
         return MomentMeasurement(s, jac, m, m00_star, shift)
 
     def _shift_length(self, desired_image: np.ndarray, m00_star: float) -> float | None:

@@ -1,0 +1,192 @@
+"""Fuzzing the public surface with hypothesis: random shapes, dtypes, values and parameters.
+The only outcomes allowed are a correct result (finite, of the right shape) or a ValueError /
+TypeError with a message; never a crash, a panic across the FFI, another exception or a NaN
+velocity. CI runs a bounded number of examples; more with
+
+    PHOTOMOMENTS_FUZZ_EXAMPLES=2000 python -m pytest tests/test_fuzz.py
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+import photomoments as pm
+
+EXAMPLES = int(os.environ.get("PHOTOMOMENTS_FUZZ_EXAMPLES", "40"))
+FUZZ = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+CAM = pm.Camera(24, 18, 30.0, 30.0, 11.5, 8.5)  # small: many examples per second
+
+# Numbers from the ordinary to the absurd.
+ANY_FLOAT = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([0.0, -0.0, 5e-324, 1e-308, 1e300, -1e300, 1.0, -1.0]),
+)
+ANY_NUMBER = st.one_of(ANY_FLOAT, st.integers(-(2**70), 2**70), st.booleans(), st.none(), st.text(max_size=3))
+DTYPES = st.sampled_from(
+    [
+        np.uint8,
+        np.uint16,
+        np.float32,
+        np.float64,
+        np.bool_,
+        np.int8,
+        np.int64,
+        np.complex128,
+        np.float16,
+        object,
+        np.dtype(">f8"),
+        np.dtype(">u2"),
+    ]
+)
+
+
+def allowed(call):
+    """Run `call`; a ValueError or TypeError with a message is an allowed answer."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return call(), None
+    except (ValueError, TypeError) as e:
+        if not str(e):
+            pytest.fail(f"{type(e).__name__} without a message")
+        return None, e
+
+
+@st.composite
+def images(draw, shape=CAM.shape):
+    """Arrays of the camera's shape (mostly) or another, any dtype, any values, maybe strided."""
+    dtype = draw(DTYPES)
+    shp = shape if draw(st.booleans()) else draw(hnp.array_shapes(min_dims=0, max_dims=4, min_side=0, max_side=30))
+    if np.dtype(dtype) == np.dtype(object):
+        return np.full(shp, draw(ANY_NUMBER), dtype=object)
+    elems = None
+    if np.dtype(dtype).kind == "f":
+        elems = st.floats(allow_nan=True, allow_infinity=True, width=min(64, 8 * np.dtype(dtype).itemsize))
+    arr = draw(hnp.arrays(dtype, shp, elements=elems))
+    if arr.ndim == 2 and arr.shape == shape and draw(st.booleans()):  # a strided view of a bigger one
+        big = np.zeros((shape[0], 2 * shape[1]), dtype=arr.dtype)
+        big[:, ::2] = arr
+        arr = big[:, ::2]
+    return arr
+
+
+@FUZZ
+@given(st.tuples(ANY_NUMBER, ANY_NUMBER, ANY_NUMBER, ANY_NUMBER, ANY_NUMBER, ANY_NUMBER))
+def test_camera(params):
+    cam, _ = allowed(lambda: pm.Camera(*params))
+    if cam is not None:
+        x, y = cam.grid()
+        assert x.shape == (cam.height, cam.width) and np.isfinite(x).all() and np.isfinite(y).all()
+
+
+@FUZZ
+@given(ANY_NUMBER, ANY_NUMBER)
+def test_radial_weight(a, k):
+    w, _ = allowed(lambda: pm.RadialWeight(a, k))
+    if w is not None:
+        leak, _ = allowed(lambda: w.border_leak(CAM))
+        assert leak is None or 0 <= leak <= 1
+
+
+@FUZZ
+@given(st.dictionaries(st.tuples(st.integers(-2, 9), st.integers(-2, 9)), ANY_FLOAT, max_size=4), ANY_NUMBER)
+def test_polynomial_weight(terms, k):
+    allowed(lambda: pm.PolynomialWeight(terms, k))
+
+
+@FUZZ
+@given(images())
+def test_weight_map(arr):
+    w, _ = allowed(lambda: pm.WeightMap(arr))
+    if w is not None:
+        allowed(lambda: pm.MomentEngine(CAM, 3, w).moments(np.ones(CAM.shape)))
+
+
+@FUZZ
+@given(images(), st.integers(-2, 14), st.sampled_from(["uniform", "radial", "poly"]))
+def test_moments(img, order, kind):
+    weight = {
+        "uniform": pm.UniformWeight(),
+        "radial": pm.RadialWeight(2500.0),
+        "poly": pm.PolynomialWeight({(2, 0): 3.0}),
+    }
+    engine, _ = allowed(lambda: pm.MomentEngine(CAM, order, weight[kind]))
+    if engine is None:
+        return
+    m, _ = allowed(lambda: engine.moments(img))
+    if m is not None:
+        assert m.shape == (order + 1, order + 1) and np.isfinite(m).all()
+
+
+@FUZZ
+@given(
+    hnp.arrays(np.float64, st.tuples(st.integers(0, 12), st.integers(0, 12)), elements=ANY_FLOAT),
+    st.integers(-1, 6),
+    st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT),
+)
+def test_interaction_matrix(m, order, plane):
+    L, _ = allowed(lambda: pm.interaction_matrix(m, order, plane, pm.RadialWeight(650.0)))
+    if L is not None:
+        assert L.ndim == 2 and L.shape[1] == 6 and np.isfinite(L).all()
+
+
+@FUZZ
+@given(images(), images(), st.sampled_from(["wpm4", "wpm6", "uwpm4", "uwpm6", "luminance"]), ANY_NUMBER)
+def test_servo_step(desired, current, features, depth):
+    servo, _ = allowed(
+        lambda: pm.Servo(CAM, desired, features=features, depth=depth, border=2 if features == "luminance" else None)
+    )
+    if servo is None:
+        return
+    step, _ = allowed(lambda: servo.step(current))
+    if step is not None:
+        assert step.velocity.shape == (6,) and np.isfinite(step.velocity).all()  # never a NaN velocity
+        assert step.status in set(pm.Status)
+        assert step.status == "ok" or not step.velocity.any()  # a failed step commands no motion
+
+
+@FUZZ
+@given(images(), st.sampled_from([4, 6]), ANY_NUMBER, st.sampled_from(["auto", "paper", 0.3, -1.0, "far"]))
+def test_moment_features(img, dof, depth, shift):
+    feat, _ = allowed(lambda: pm.MomentFeatures(CAM, dof=dof, depth=depth, shift=shift, weight=pm.RadialWeight(2500.0)))
+    if feat is None:
+        return
+    try:
+        meas, _ = allowed(lambda: feat.measure(img))
+    except pm.TargetLost:  # nothing in view: an explicit, documented outcome
+        return
+    if meas is not None:
+        assert meas.s.shape == (dof,) and np.isfinite(meas.s).all()
+        L, _ = allowed(lambda: feat.interaction(meas))
+        assert L is None or (L.shape == (dof, 6) and np.isfinite(L).all())
+
+
+@pytest.mark.parametrize("bad", [np.zeros((0, 0)), np.zeros(CAM.shape, dtype=complex), np.zeros((*CAM.shape, 3))])
+def test_a_few_fixed_bad_images_name_the_problem(bad):
+    _, err = allowed(lambda: pm.MomentEngine(CAM, 3, pm.UniformWeight()).moments(bad))
+    assert err is not None and any(w in str(err) for w in ("image", "dtype", "colour", "empty"))
+
+
+def test_what_the_fuzzing_found_stays_fixed():
+    # Each was a silent wrong answer or a numpy crash before the check that now names it.
+    with pytest.raises(ValueError, match="width must be at most 65536"):
+        pm.Camera(2**60, 1, 1.0, 1.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match=r"depth \(Z\*\) must be between"):
+        pm.MomentFeatures(CAM, depth=1.75e249)  # its L overflowed to inf
+    img = np.zeros(CAM.shape)
+    img[0, 1], img[9, 6] = 1.0, 5e-324  # a bright pixel and a denormal: r_P1 = 0/0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", pm.BorderLeakWarning)
+        feature = pm.MomentFeatures(CAM, dof=6, weight=pm.RadialWeight(2500.0))
+    with pytest.raises(ValueError, match=r"desired image's features are undefined \(rP1\)"):
+        feature.measure(img)
+    m = np.full((6, 6), 3.15e130)
+    with pytest.raises(ValueError, match="overflows"):
+        pm.interaction_matrix(m, 0, (1e180, 1e180, 1e180), pm.RadialWeight(650.0))
