@@ -190,3 +190,83 @@ def test_what_the_fuzzing_found_stays_fixed():
     m = np.full((6, 6), 3.15e130)
     with pytest.raises(ValueError, match="overflows"):
         pm.interaction_matrix(m, 0, (1e180, 1e180, 1e180), pm.RadialWeight(650.0))
+
+
+@FUZZ
+@given(st.lists(images(), min_size=0, max_size=3), st.sampled_from([0, 2, 8]))
+def test_moments_batch(imgs, order):
+    engine = pm.MomentEngine(CAM, order, pm.RadialWeight(2500.0))
+    stack = np.array(imgs) if imgs and len({(a.shape, a.dtype) for a in imgs}) == 1 else np.zeros((0, *CAM.shape))
+    ms, _ = allowed(lambda: engine.moments_batch(stack))
+    if ms is not None:
+        assert ms.shape == (len(stack), order + 1, order + 1) and np.isfinite(ms).all()
+
+
+@FUZZ
+@given(
+    hnp.arrays(np.float64, st.tuples(st.integers(0, 6), st.integers(0, 6)), elements=ANY_FLOAT), ANY_NUMBER, ANY_NUMBER
+)
+def test_feature_functions(m, m00_star, z_star):
+    for fn in (pm.scara_features, pm.six_dof_features):
+        f, _ = allowed(lambda fn=fn: fn(m, m00_star, z_star))
+        if f is not None:
+            assert f.s.shape == (len(f.names),) and f.ds_dm.shape == (len(f.names), 10)
+
+
+@FUZZ
+@given(images(), images(), ANY_NUMBER, st.sampled_from(["5-point", "visp-7-tap", "sobel"]), st.integers(-1, 12))
+def test_luminance_feature(desired, current, depth, stencil, border):
+    feat, _ = allowed(lambda: pm.LuminanceFeature(CAM, depth=depth, stencil=stencil, border=border))
+    if feat is None:
+        return
+    d, _ = allowed(lambda: feat.measure(desired))
+    if d is None:
+        return
+    c, _ = allowed(lambda: feat.measure(current, reference=d))
+    if c is not None:
+        out, _ = allowed(lambda: feat.normal_equations(c, d, [(1.0, d, None)]))
+        if out is not None:
+            H, g, norm = out
+            assert np.isfinite(norm) and norm >= 0
+            assert H.shape == (6, 6) and g.shape == (6,) and np.isfinite(H).all() and np.isfinite(g).all()
+
+
+@FUZZ
+@given(
+    st.dictionaries(
+        st.sampled_from(["bits", "noise", "gain", "offset", "flicker", "full_scale", "seed", "occlusion"]),
+        ANY_NUMBER,
+        max_size=3,
+    ),
+    images(),
+)
+def test_sensor(params, img):
+    sensor, _ = allowed(lambda: pm.sim.Sensor(**params))
+    if sensor is not None:
+        out, _ = allowed(lambda: sensor.capture(img, frame=1))
+        if out is not None:
+            assert out.shape == np.shape(img)
+
+
+@FUZZ
+@given(images(shape=(8, 10)), ANY_NUMBER, st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT))
+def test_planar_scene(texture, width, t):
+    scene, _ = allowed(lambda: pm.sim.PlanarScene(texture, width))
+    if scene is None:
+        return
+    pose, _ = allowed(lambda: pm.sim.pose(t))
+    if pose is not None:
+        img, _ = allowed(lambda: scene.render(CAM, pose))
+        assert img is None or (img.shape == CAM.shape and np.isfinite(img).all())
+
+
+@FUZZ
+@given(
+    hnp.arrays(np.float64, st.tuples(st.integers(1, 4), st.integers(1, 4)), elements=ANY_FLOAT),
+    st.tuples(ANY_NUMBER, ANY_NUMBER),
+    st.one_of(st.none(), hnp.arrays(np.float64, st.integers(0, 15), elements=ANY_FLOAT)),
+)
+def test_calibration(K, size, dist):
+    calib, _ = allowed(lambda: pm.Calibration.from_opencv(K, size, dist))
+    if calib is not None:
+        assert calib.camera.width >= 1 and (calib.distortion is None or np.isfinite(calib.distortion).all())
