@@ -47,15 +47,20 @@ DTYPES = st.sampled_from(
 )
 
 
-def allowed(call):
-    """Run `call`; a ValueError or TypeError with a message is an allowed answer."""
+IMAGE = ("image", "stack", "shape", "dtype", "frame", "texture", "pixel")
+
+
+def allowed(call, names=()):
+    """Run `call`; a ValueError or TypeError is an allowed answer when its message names one
+    of `names` (the arguments of the call; any message if none are given)."""
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             return call(), None
     except (ValueError, TypeError) as e:
-        if not str(e):
-            pytest.fail(f"{type(e).__name__} without a message")
+        msg = str(e)
+        if not msg or (names and not any(n in msg for n in names)):
+            pytest.fail(f"{type(e).__name__} that names none of {names}: {msg!r}")
         return None, e
 
 
@@ -80,8 +85,8 @@ def images(draw, shape=CAM.shape):
 @FUZZ
 @given(st.tuples(ANY_NUMBER, ANY_NUMBER, ANY_NUMBER, ANY_NUMBER, ANY_NUMBER, ANY_NUMBER))
 def test_camera(params):
-    cam, _ = allowed(lambda: pm.Camera(*params))
-    if cam is not None:
+    cam, _ = allowed(lambda: pm.Camera(*params), ("width", "height", "px", "py", "u0", "v0"))
+    if cam is not None and cam.width * cam.height <= 10**6:  # a valid 16384 x 16384 grid is 2 GiB
         x, y = cam.grid()
         assert x.shape == (cam.height, cam.width) and np.isfinite(x).all() and np.isfinite(y).all()
 
@@ -89,7 +94,7 @@ def test_camera(params):
 @FUZZ
 @given(ANY_NUMBER, ANY_NUMBER)
 def test_radial_weight(a, k):
-    w, _ = allowed(lambda: pm.RadialWeight(a, k))
+    w, _ = allowed(lambda: pm.RadialWeight(a, k), ("a ", "a must", "k "))
     if w is not None:
         leak, _ = allowed(lambda: w.border_leak(CAM))
         assert leak is None or 0 <= leak <= 1
@@ -98,13 +103,13 @@ def test_radial_weight(a, k):
 @FUZZ
 @given(st.dictionaries(st.tuples(st.integers(-2, 9), st.integers(-2, 9)), ANY_FLOAT, max_size=4), ANY_NUMBER)
 def test_polynomial_weight(terms, k):
-    allowed(lambda: pm.PolynomialWeight(terms, k))
+    allowed(lambda: pm.PolynomialWeight(terms, k), ("term", "exponent", "coefficient", "k ", "weight"))
 
 
 @FUZZ
 @given(images())
 def test_weight_map(arr):
-    w, _ = allowed(lambda: pm.WeightMap(arr))
+    w, _ = allowed(lambda: pm.WeightMap(arr), ("weight map",))
     if w is not None:
         allowed(lambda: pm.MomentEngine(CAM, 3, w).moments(np.ones(CAM.shape)))
 
@@ -117,10 +122,10 @@ def test_moments(img, order, kind):
         "radial": pm.RadialWeight(2500.0),
         "poly": pm.PolynomialWeight({(2, 0): 3.0}),
     }
-    engine, _ = allowed(lambda: pm.MomentEngine(CAM, order, weight[kind]))
+    engine, _ = allowed(lambda: pm.MomentEngine(CAM, order, weight[kind]), ("order",))
     if engine is None:
         return
-    m, _ = allowed(lambda: engine.moments(img))
+    m, _ = allowed(lambda: engine.moments(img), IMAGE)
     if m is not None:
         assert m.shape == (order + 1, order + 1) and np.isfinite(m).all()
 
@@ -132,7 +137,10 @@ def test_moments(img, order, kind):
     st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT),
 )
 def test_interaction_matrix(m, order, plane):
-    L, _ = allowed(lambda: pm.interaction_matrix(m, order, plane, pm.RadialWeight(650.0)))
+    L, _ = allowed(
+        lambda: pm.interaction_matrix(m, order, plane, pm.RadialWeight(650.0)),
+        ("moments", "order", "plane", "overflows"),
+    )
     if L is not None:
         assert L.ndim == 2 and L.shape[1] == 6 and np.isfinite(L).all()
 
@@ -145,7 +153,7 @@ def test_servo_step(desired, current, features, depth):
     )
     if servo is None:
         return
-    step, _ = allowed(lambda: servo.step(current))
+    step, _ = allowed(lambda: servo.step(current), IMAGE)
     if step is not None:
         assert step.velocity.shape == (6,) and np.isfinite(step.velocity).all()  # never a NaN velocity
         assert step.status in set(pm.Status)
@@ -176,7 +184,7 @@ def test_a_few_fixed_bad_images_name_the_problem(bad):
 
 def test_what_the_fuzzing_found_stays_fixed():
     # Each was a silent wrong answer or a numpy crash before the check that now names it.
-    with pytest.raises(ValueError, match="width must be at most 65536"):
+    with pytest.raises(ValueError, match="width must be at most 16384"):
         pm.Camera(2**60, 1, 1.0, 1.0, 0.0, 0.0)
     with pytest.raises(ValueError, match=r"depth \(Z\*\) must be between"):
         pm.MomentFeatures(CAM, depth=1.75e249)  # its L overflowed to inf
@@ -197,7 +205,7 @@ def test_what_the_fuzzing_found_stays_fixed():
 def test_moments_batch(imgs, order):
     engine = pm.MomentEngine(CAM, order, pm.RadialWeight(2500.0))
     stack = np.array(imgs) if imgs and len({(a.shape, a.dtype) for a in imgs}) == 1 else np.zeros((0, *CAM.shape))
-    ms, _ = allowed(lambda: engine.moments_batch(stack))
+    ms, _ = allowed(lambda: engine.moments_batch(stack), IMAGE)
     if ms is not None:
         assert ms.shape == (len(stack), order + 1, order + 1) and np.isfinite(ms).all()
 
@@ -216,13 +224,15 @@ def test_feature_functions(m, m00_star, z_star):
 @FUZZ
 @given(images(), images(), ANY_NUMBER, st.sampled_from(["5-point", "visp-7-tap", "sobel"]), st.integers(-1, 12))
 def test_luminance_feature(desired, current, depth, stencil, border):
-    feat, _ = allowed(lambda: pm.LuminanceFeature(CAM, depth=depth, stencil=stencil, border=border))
+    feat, _ = allowed(
+        lambda: pm.LuminanceFeature(CAM, depth=depth, stencil=stencil, border=border), ("depth", "stencil", "border")
+    )
     if feat is None:
         return
-    d, _ = allowed(lambda: feat.measure(desired))
+    d, _ = allowed(lambda: feat.measure(desired), IMAGE)
     if d is None:
         return
-    c, _ = allowed(lambda: feat.measure(current, reference=d))
+    c, _ = allowed(lambda: feat.measure(current, reference=d), IMAGE)
     if c is not None:
         out, _ = allowed(lambda: feat.normal_equations(c, d, [(1.0, d, None)]))
         if out is not None:
@@ -251,10 +261,10 @@ def test_sensor(params, img):
 @FUZZ
 @given(images(shape=(8, 10)), ANY_NUMBER, st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT))
 def test_planar_scene(texture, width, t):
-    scene, _ = allowed(lambda: pm.sim.PlanarScene(texture, width))
+    scene, _ = allowed(lambda: pm.sim.PlanarScene(texture, width), ("texture", "width_m"))
     if scene is None:
         return
-    pose, _ = allowed(lambda: pm.sim.pose(t))
+    pose, _ = allowed(lambda: pm.sim.pose(t), ("t", "pose", "translation"))
     if pose is not None:
         img, _ = allowed(lambda: scene.render(CAM, pose))
         assert img is None or (img.shape == CAM.shape and np.isfinite(img).all())
@@ -267,6 +277,9 @@ def test_planar_scene(texture, width, t):
     st.one_of(st.none(), hnp.arrays(np.float64, st.integers(0, 15), elements=ANY_FLOAT)),
 )
 def test_calibration(K, size, dist):
-    calib, _ = allowed(lambda: pm.Calibration.from_opencv(K, size, dist))
+    calib, _ = allowed(
+        lambda: pm.Calibration.from_opencv(K, size, dist),
+        ("camera matrix", "image_size", "width", "height", "distortion"),
+    )
     if calib is not None:
         assert calib.camera.width >= 1 and (calib.distortion is None or np.isfinite(calib.distortion).all())

@@ -13,8 +13,8 @@ import numpy as np
 
 from . import checks
 
-#: The largest image side a Camera takes (a 65536 x 65536 float64 image is 32 GiB).
-MAX_SIDE = 65536
+#: The largest image side a Camera takes (a 16384 x 16384 float64 image is 2 GiB).
+MAX_SIDE = 16384
 
 
 @dataclass(frozen=True)

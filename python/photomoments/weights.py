@@ -236,8 +236,8 @@ class RadialWeight(PolynomialWeight):
 
     def __init__(self, a: float = 650.0, k: float = 1.0):
         a = checks.real("a", a)
-        if a < 0:
-            raise ValueError(f"a must be >= 0 (a = 0 is the uniform weight), got {a}")
+        if not 0 <= a <= 1e300:  # 2a, the x² y² coefficient, must stay finite
+            raise ValueError(f"a must be in [0, 1e300] (a = 0 is the uniform weight), got {a}")
         super().__init__({(4, 0): a, (2, 2): 2.0 * a, (0, 4): a}, k)
         self.a = a
 
