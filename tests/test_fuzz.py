@@ -20,7 +20,15 @@ from hypothesis.extra import numpy as hnp
 import photomoments as pm
 
 EXAMPLES = int(os.environ.get("PHOTOMOMENTS_FUZZ_EXAMPLES", "40"))
-FUZZ = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# The same examples in every ordinary run (CI must not pass or fail by the draw); a longer run
+# set by the variable draws new ones each time.
+FUZZ = settings(
+    max_examples=EXAMPLES,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+    derandomize="PHOTOMOMENTS_FUZZ_EXAMPLES" not in os.environ,
+    database=None,
+)
 CAM = pm.Camera(24, 18, 30.0, 30.0, 11.5, 8.5)  # small: many examples per second
 
 # Numbers from the ordinary to the absurd.
@@ -283,3 +291,57 @@ def test_calibration(K, size, dist):
     )
     if calib is not None:
         assert calib.camera.width >= 1 and (calib.distortion is None or np.isfinite(calib.distortion).all())
+
+
+@FUZZ
+@given(images(), ANY_NUMBER, ANY_NUMBER)
+def test_hybrid_servo(current, below, above):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        desired = np.random.default_rng(0).random(CAM.shape)
+        moments = pm.Servo(CAM, desired, features="wpm4")
+        luminance = pm.Servo(CAM, desired, features="luminance", border=2, dof=4)
+    law, _ = allowed(
+        lambda: pm.HybridServo(moments, luminance, switch_below=below, switch_back_above=above), ("switch",)
+    )
+    if law is not None:
+        step, _ = allowed(lambda: law.step(current), IMAGE)
+        assert step is None or (np.isfinite(step.velocity).all() and (step.status == "ok" or not step.velocity.any()))
+
+
+@FUZZ
+@given(images(shape=(6, 6)), ANY_NUMBER, st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT), ANY_NUMBER)
+def test_scene3d(texture, width, t, edge_samples):
+    quad, _ = allowed(lambda: pm.sim.Quad(texture, width, pm.sim.pose(t)), ("texture", "width_m", "t", "pose", "oMq"))
+    if quad is None:
+        return
+    scene, _ = allowed(lambda: pm.sim.Scene3D([quad], edge_samples=edge_samples), ("edge_samples", "quad"))
+    if scene is not None:
+        out, _ = allowed(lambda: scene.render_with_depth(CAM, pm.sim.pose((0, 0, 1.0))))
+        if out is not None:
+            img, depth = out
+            assert img.shape == CAM.shape and np.isfinite(img).all() and not np.isnan(depth).any()
+
+
+@FUZZ
+@given(
+    st.one_of(st.integers(-3, 20), ANY_NUMBER.filter(lambda v: not isinstance(v, int) or isinstance(v, bool))),
+    ANY_NUMBER,
+    ANY_NUMBER,
+    st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT),
+)
+def test_simulate(iterations, dt, threshold, t):
+    scene = pm.sim.PlanarScene(np.random.default_rng(1).random((12, 16)), 1.0)
+    goal = pm.sim.pose((0, 0, 1.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        servo = pm.Servo(CAM, scene.render(CAM, goal), features="wpm4")
+    start, _ = allowed(lambda: pm.sim.pose(t), ("t", "pose", "translation"))
+    if start is None:
+        return
+    tr, _ = allowed(
+        lambda: pm.sim.simulate(servo, scene, start, goal, iterations=iterations, dt=dt, threshold=threshold),
+        ("iterations", "dt", "threshold", "pose", "cMo"),
+    )
+    if tr is not None:
+        assert np.isfinite(tr.velocities).all() and len(tr.velocities) == tr.iterations <= iterations

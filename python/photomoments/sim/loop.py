@@ -90,6 +90,7 @@ def simulate(
     (status "left-scene"). `Trajectory.velocities` are the velocities applied."""
     iterations = checks.integer("iterations", iterations, minimum=0)
     dt = checks.real("dt", dt, positive=True)
+    threshold = checks.real("threshold", threshold, non_negative=True)
     if velocity_limits is not None:
         vmax, wmax = (checks.real("velocity_limits", x, positive=True) for x in velocity_limits)
     cMo = np.array(cMo_start, dtype=np.float64)

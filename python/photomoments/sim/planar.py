@@ -96,7 +96,10 @@ class PlanarScene:
         s, t = self.pixel_m, self.pixel_height_m
         S = np.array([[s, 0, -s * (w - 1) / 2], [0, t, -t * (h - 1) / 2], [0, 0, 1.0]])
         G = np.column_stack([cMo[:3, 0], cMo[:3, 1], cMo[:3, 3]])
-        return K @ G @ S
+        H = K @ G @ S
+        if not np.isfinite(H).all():
+            raise ValueError("cMo is not a finite pose, or puts the plane beyond float64's range")
+        return H
 
     def texels_per_pixel(self, camera: Camera, cMo: np.ndarray) -> float:
         """How many texture pixels one image pixel spans, in its most minified direction (the
@@ -130,6 +133,8 @@ class PlanarScene:
             img = self._opencv.render(camera, H, scale)
         else:
             g = np.linalg.inv(H)
+            if not np.isfinite(g).all():
+                raise ValueError("cMo puts the plane beyond float64's range (its homography has no finite inverse)")
             img = _core.render_plane(self._mipmap(), g, camera.width, camera.height, self.antialias, self.lod_bias)
         return self._finish(img, dtype)
 
