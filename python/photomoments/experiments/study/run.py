@@ -95,15 +95,8 @@ def study_run(cfg: StudyConfig, method: str, start: Start) -> dict[str, Any]:
     outcome = classify(
         cfg, ok_status, has_features and tr.converged, final_ssd, t_err, r_err, has_features=has_features
     )
-    x, y, z, rx, ry, rz = start
     return dict(
-        method=method,
-        x=x,
-        y=y,
-        depth=z,
-        rx=rx,
-        ry=ry,
-        rz=rz,
+        **_start_fields(method, start),
         iterations=tr.iterations,
         converged=outcome == "converged",
         outcome=outcome,
@@ -115,17 +108,16 @@ def study_run(cfg: StudyConfig, method: str, start: Start) -> dict[str, Any]:
     )
 
 
+def _start_fields(method: str, start: Start) -> dict[str, Any]:
+    """The row fields that name a run: its method and its start."""
+    x, y, z, rx, ry, rz = start
+    return dict(method=method, x=x, y=y, depth=z, rx=rx, ry=ry, rz=rz)
+
+
 def error_row(method: str, start: Start, error: BaseException) -> dict[str, Any]:
     """The row of a start whose run raised: outcome "error", the message in `status`."""
-    x, y, z, rx, ry, rz = start
     return dict(
-        method=method,
-        x=x,
-        y=y,
-        depth=z,
-        rx=rx,
-        ry=ry,
-        rz=rz,
+        **_start_fields(method, start),
         iterations=0,
         converged=False,
         outcome="error",
