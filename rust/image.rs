@@ -4,28 +4,48 @@ use std::marker::PhantomData;
 
 /// A pixel type the kernel reads: converted to f64 as it is loaded.
 pub trait Pixel: Copy + Send + Sync + 'static {
+    /// Which type this is, for the SIMD loads of the fast path.
+    const KIND: PixelKind;
+    const ZERO: Self;
     fn to_f64(self) -> f64;
 }
 
+/// The pixel types the kernel reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PixelKind {
+    U8,
+    U16,
+    F32,
+    F64,
+}
+
 impl Pixel for u8 {
+    const KIND: PixelKind = PixelKind::U8;
+    const ZERO: Self = 0;
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self as f64
     }
 }
 impl Pixel for u16 {
+    const KIND: PixelKind = PixelKind::U16;
+    const ZERO: Self = 0;
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self as f64
     }
 }
 impl Pixel for f32 {
+    const KIND: PixelKind = PixelKind::F32;
+    const ZERO: Self = 0.0;
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self as f64
     }
 }
 impl Pixel for f64 {
+    const KIND: PixelKind = PixelKind::F64;
+    const ZERO: Self = 0.0;
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self

@@ -3,7 +3,8 @@
 //! * [`moments`] turns an image into all weighted photometric moments
 //!   `m[p][q] = Σ x^p y^q w(x, y) I(x, y) dA` up to an order, in one pass over the pixels
 //!   (eq. 1 of Bakthavatchalam, Tahri & Chaumette, T-RO 2018).
-//! * [`kernel`] holds the SIMD inner loop (run-time dispatch with `pulp`).
+//! * [`kernel`] holds the SIMD inner loop (run-time dispatch with `pulp`); `quad` its AVX-512
+//!   fast path, the image folded about the principal point in both axes.
 //! * [`interaction`] assembles the interaction matrices of the moments, eq. (15) with the
 //!   closed-form image-gradient moments of eqs. (22) and (27), for any weight
 //!   `w = K exp(-P(x, y))` with a polynomial `P` (uniform: `P = 0`; radial: `P = a (x²+y²)²`).
@@ -23,6 +24,7 @@ pub mod kernel;
 pub mod luminance;
 pub mod moments;
 pub mod pool;
+mod quad;
 pub mod render;
 
 #[cfg(feature = "python")]
@@ -32,7 +34,7 @@ mod python_render;
 
 pub use error::Error;
 pub use features::{features, features_with, FeatureOptions, FeatureSet, Features};
-pub use image::{ImageView, Pixel};
+pub use image::{ImageView, Pixel, PixelKind};
 pub use interaction::{interaction_matrix, moment_indices, required_order, GradientTerm};
 pub use luminance::Luminance;
 pub use moments::{Geometry, MomentEngine, MAX_ORDER};

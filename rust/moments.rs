@@ -4,6 +4,7 @@
 use crate::error::Error;
 use crate::image::{ImageView, Pixel};
 use crate::kernel::{self, Fold, FoldedRow, Tables, PAD};
+use crate::quad::{self, QuadTables, RowPair};
 use rayon::prelude::*;
 
 /// Highest moment order the engine computes (x^p stays far from overflow for any sane camera).
@@ -59,6 +60,15 @@ pub struct MomentEngine {
     x_shift: f64,
     ypow: Vec<f64>,
     weight: Option<FoldedWeight>,
+    /// The fast path (see quad): rows paired about r*, η^q per pair, y = η + y_shift; None
+    /// when the weight is not the same at (±ξ, ±η).
+    quad: Option<QuadRows>,
+}
+
+struct QuadRows {
+    pairs: Vec<RowPair>,
+    etapow: Vec<f64>,
+    y_shift: f64,
 }
 
 /// The weight map in folded column order (see kernel::Fold), with identical rows stored once:
@@ -169,6 +179,23 @@ impl MomentEngine {
                 yq *= y;
             }
         }
+        let weight = weight.map(|w| FoldedWeight::new(&w, &fold));
+        let (pairs, eta, y_shift) = quad::row_pairs(geom.height, geom.v0, geom.py);
+        let even_in_y = |w: &FoldedWeight| {
+            w.symmetric
+                && pairs.iter().all(|pr| match (pr.top, pr.bottom) {
+                    (Some(t), Some(b)) => w.index[t] == w.index[b],
+                    _ => true,
+                })
+        };
+        let quad = (fold.folded && n <= quad::MAX_N && weight.as_ref().is_none_or(even_in_y)).then(|| QuadRows {
+            etapow: eta
+                .iter()
+                .flat_map(|&e| (0..n).scan(1.0, move |v, _| Some(std::mem::replace(v, *v * e))))
+                .collect(),
+            pairs,
+            y_shift,
+        });
         Ok(MomentEngine {
             geom,
             order,
@@ -177,7 +204,8 @@ impl MomentEngine {
             xipow,
             x_shift,
             ypow,
-            weight: weight.map(|w| FoldedWeight::new(&w, &fold)),
+            weight,
+            quad,
         })
     }
 
@@ -201,14 +229,42 @@ impl MomentEngine {
         })
     }
 
+    /// Whether images go through the AVX-512 pass folded in both axes (see quad): this CPU
+    /// has it, the weight is the same at (±ξ, ±η), the image is folded and order <= 10.
+    pub fn fast_path(&self) -> bool {
+        self.quad.is_some() && self.fold.folded && quad::available()
+    }
+
     /// Whether the weight is stored once per folded column (even in x about the fold centre).
     pub fn weight_is_folded_symmetric(&self) -> Option<bool> {
         self.weight.as_ref().map(|w| w.symmetric)
     }
 
-    /// Moments of `img` in ξ (see kernel::Fold), un-scaled: the kernel's part.
-    fn raw<T: Pixel>(&self, img: ImageView<'_, T>, m: &mut [f64]) {
+    /// Moments of `img` in ξ (see kernel::Fold), un-scaled: the kernel's part. Returns the
+    /// ordinate shift still to apply (non-zero only from the fast path, which works in η).
+    fn raw<T: Pixel>(&self, img: ImageView<'_, T>, m: &mut [f64]) -> f64 {
         let half = self.fold.half;
+        if let Some(qr) = &self.quad {
+            let weight = |pr: &RowPair| {
+                self.weight.as_ref().map(|w| {
+                    let r = pr.bottom.or(pr.top).expect("a pair has a row");
+                    let u = w.index[r];
+                    &w.rows[u * half..(u + 1) * half]
+                })
+            };
+            let tables = QuadTables {
+                n: self.order + 1,
+                fold: self.fold,
+                xipow: &self.xipow,
+                half_padded: self.half_padded,
+                pairs: &qr.pairs,
+                etapow: &qr.etapow,
+                weight: &weight,
+            };
+            if quad::raw_moments(&tables, img, m) {
+                return qr.y_shift;
+            }
+        }
         let weight_row = |r: usize| match &self.weight {
             None => FoldedRow::Uniform,
             Some(w) => w.row(r, half),
@@ -222,6 +278,7 @@ impl MomentEngine {
             weight_row: &weight_row,
         };
         kernel::raw_moments(&tables, img, m);
+        0.0
     }
 
     fn check_shape<T: Pixel>(&self, img: &ImageView<'_, T>) -> Result<(), Error> {
@@ -242,8 +299,9 @@ impl MomentEngine {
         self.check_shape(&img)?;
         let n = self.order + 1;
         let mut m = vec![0.0; n * n];
-        self.raw(img, &mut m);
+        let y_shift = self.raw(img, &mut m);
         shift_abscissa(&mut m, n, self.x_shift);
+        shift_ordinate(&mut m, n, y_shift);
         let da = self.geom.pixel_area();
         for v in m.iter_mut() {
             *v *= da;
@@ -285,6 +343,25 @@ fn shift_abscissa(m: &mut [f64], n: usize, x_shift: f64) {
                 v = v * x_shift + binom[j] * mxi[j * n + q];
             }
             m[p * n + q] = v;
+        }
+    }
+}
+
+/// Moments in η to moments in y = η + y*: the same binomial shift along q.
+fn shift_ordinate(m: &mut [f64], n: usize, y_shift: f64) {
+    if y_shift == 0.0 {
+        return;
+    }
+    let mut t = vec![0.0; n * n];
+    for p in 0..n {
+        for q in 0..n {
+            t[q * n + p] = m[p * n + q];
+        }
+    }
+    shift_abscissa(&mut t, n, y_shift);
+    for p in 0..n {
+        for q in 0..n {
+            m[p * n + q] = t[q * n + p];
         }
     }
 }
@@ -415,6 +492,69 @@ mod tests {
         let view = unsafe { ImageView::from_raw(last, h, w, -(w as isize), 1) };
         let want = e.moments(ImageView::from_slice(&flipped_img, h, w).unwrap()).unwrap();
         assert_eq!(e.moments(view).unwrap(), want);
+    }
+
+    /// The fast path (both axes folded) against the definition, for a principal point on a
+    /// pixel (the centre column and row are their own mirrors) and between pixels, even and
+    /// odd sizes, every pixel type, strided views, and weights symmetric or not about it.
+    #[test]
+    fn fast_path_matches_naive_sum() {
+        for &(w, h) in &[(8, 8), (17, 9), (40, 31), (64, 5), (33, 48)] {
+            for (u0, v0) in [
+                (w as f64 / 2.0, h as f64 / 2.0),
+                ((w as f64 - 1.0) / 2.0, (h as f64 - 1.0) / 2.0),
+                (w as f64 / 2.0 + 0.5, h as f64 / 3.0),
+            ] {
+                let g = Geometry { width: w, height: h, px: 30.0, py: 33.0, u0, v0 };
+                let radial: Vec<f64> = (0..h)
+                    .flat_map(|r| (0..w).map(move |c| ((c as f64 - u0) / 30.0, (r as f64 - v0) / 33.0)))
+                    .map(|(x, y)| (-0.7 * (x * x + y * y).powi(2)).exp())
+                    .collect();
+                let bytes: Vec<u8> = (0..w * h).map(|k| (k * 37 % 251) as u8).collect();
+                let img: Vec<f64> = bytes.iter().map(|&b| b as f64).collect();
+                for order in [0usize, 1, 3, 8, 10, 11] {
+                    for weight in [None, Some(radial.clone())] {
+                        let e = MomentEngine::new(g, order, weight.clone()).unwrap();
+                        // The radial weight is even about (u0, v0) only on the half-pixel grid.
+                        let grid = (2.0 * v0).fract() == 0.0;
+                        if quad::available() && order <= 10 {
+                            assert_eq!(
+                                e.fast_path(),
+                                weight.is_none() || grid,
+                                "{w}x{h} ({u0}, {v0}) order {order}"
+                            );
+                        }
+                        let m = e.moments(ImageView::from_slice(&img, h, w).unwrap()).unwrap();
+                        let want = naive(&g, order, &img, weight.as_deref());
+                        let n = order + 1;
+                        for p in 0..n {
+                            for q in 0..n - p {
+                                let absum = naive_abs(&g, p, q, &img, weight.as_deref());
+                                let (got, exp) = (m[p * n + q], want[p * n + q]);
+                                assert!(
+                                    (got - exp).abs() <= 1e-13 * absum,
+                                    "{w}x{h} ({u0}, {v0}) order {order} m{p}{q}: {got} vs {exp}"
+                                );
+                            }
+                        }
+                        // Every pixel type and layout gives the same bits.
+                        let floats: Vec<f32> = bytes.iter().map(|&b| b as f32).collect();
+                        let words: Vec<u16> = bytes.iter().map(|&b| b as u16).collect();
+                        assert_eq!(e.moments(ImageView::from_slice(&bytes, h, w).unwrap()).unwrap(), m);
+                        assert_eq!(e.moments(ImageView::from_slice(&floats, h, w).unwrap()).unwrap(), m);
+                        assert_eq!(e.moments(ImageView::from_slice(&words, h, w).unwrap()).unwrap(), m);
+                        let mut t = vec![0.0; w * h];
+                        for r in 0..h {
+                            for c in 0..w {
+                                t[c * h + r] = img[r * w + c];
+                            }
+                        }
+                        let view = unsafe { ImageView::from_raw(t.as_ptr(), h, w, 1, h as isize) };
+                        assert_eq!(e.moments(view).unwrap(), m);
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -154,7 +154,9 @@ def test_v_e_needs_the_scale_free_shift(tmp_path):
     assert ours["final_rotation_error_deg"] == pytest.approx(0.609, rel=0.01)
     s = run_experiment("v-e", tmp_path, figures=False, sensor="exact")
     paper, ours = s["runs"]
-    assert paper["status"] == "left-scene" and paper["iterations"] == 28
+    # A diverging run: where it leaves depends on rounding (28 iterations with the column-
+    # folded kernel, 40 with the kernel folded in both axes); within the first 60 either way.
+    assert paper["status"] == "left-scene" and paper["iterations"] < 60
     assert ours["final_translation_error_m"] == pytest.approx(2.33e-5, rel=0.01)
     assert ours["final_rotation_error_deg"] == pytest.approx(2.47e-3, rel=0.01)
 
@@ -182,12 +184,14 @@ def test_scene_without_its_data_says_how_to_get_it(monkeypatch, tmp_path):
 
 
 def test_the_opencv_renderer_gives_the_first_numbers(tmp_path):
-    # IV-A as the first renderer ran it (cv2.warpPerspective): 243 iterations to 5.5e-8 m.
+    # IV-A as the first renderer ran it (cv2.warpPerspective): 243 iterations to 5.5e-8 m with
+    # the column-folded kernel, 242 with the one folded in both axes (the OpenCV image is not
+    # smooth, so ‖e‖ crosses 1e-10 one step apart when the moments round differently).
     from photomoments.experiments import run_experiment
 
     s = run_experiment("iv-a", tmp_path, figures=False, renderer="opencv")
     uwpm = s["runs"][0]
-    assert s["renderer"] == "opencv" and uwpm["iterations"] == 243
+    assert s["renderer"] == "opencv" and uwpm["iterations"] in (242, 243)
     assert uwpm["final_translation_error_m"] == pytest.approx(5.53e-8, rel=1e-2)
 
 

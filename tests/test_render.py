@@ -123,7 +123,10 @@ def test_moments_of_rendered_images_follow_the_interaction_matrix_at_every_scale
 def test_the_opencv_renderer_is_not_smooth_at_a_nanometre():
     scene = sim.PlanarScene(pm.bundled_image(), 1.6, renderer="opencv")
     fd, model = weighted_centroid_check(scene, FRONTAL, 1e-9)
-    assert fd == 0.0 and model != 0.0  # 1/32-pixel coordinates: a nanometre changes nothing
+    # 1/32-pixel coordinates: a nanometre changes 43 pixels by a float32 rounding (<= 3.8e-6
+    # grey levels), so the difference quotient is 0 or -2.2e-10 (as the kernel rounds) against
+    # L·v = 0.077.
+    assert model != 0.0 and abs(fd) <= 1e-8 * abs(model)
 
 
 def test_the_mip_map_follows_each_pixel():
