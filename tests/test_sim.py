@@ -168,3 +168,16 @@ def test_thetau_inverts_the_rotation_of_pose_thetau(angle):
         # measured over 200 axes: 3.5e-13 at π - 1e-3, 1.7e-10 at π - 2e-6 (the antisymmetric
         # part's digits), 9e-15 from there to π (the axis from the symmetric part), 4e-16 below 2
         assert np.allclose(got, tu, rtol=0, atol=2e-12 if angle > 3 else 1e-15)
+
+
+def test_the_arm_without_its_extra_says_how_to_install_it(monkeypatch, tmp_path, capsys):
+    # The package imports and runs without roboticstoolbox; only the arm asks for it.
+    import sys
+
+    from photomoments import cli
+
+    monkeypatch.setitem(sys.modules, "roboticstoolbox", None)  # import fails as if absent
+    with pytest.raises(ImportError, match=r'pip install "photomoments\[robot\]"'):
+        sim.viper850()
+    assert cli.main(["experiment", "v-a", "--arm", "--iterations", "2", "--out", str(tmp_path)]) == 2
+    assert 'pip install "photomoments[robot]"' in capsys.readouterr().err

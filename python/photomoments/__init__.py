@@ -18,11 +18,12 @@ The pipeline, one module or package per step:
     scenes        the bundled scenes and their plane widths
     experiments/  the paper's experiments (IV-A to V-E, ViSP's example) and the studies
     figures, cli  plots, and the photomoments command (cli_study, cli_servo)
+    record        Rerun recordings of runs (the extra photomoments[rerun])
 """
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import _core, features, sim
+from . import _core, features, record, sim
 from .calibration import Calibration
 from .camera import Camera
 from .features import (
@@ -91,6 +92,7 @@ __all__ = [
     "interaction_matrix",
     "load_image",
     "moment_indices",
+    "record",
     "scara_features",
     "sim",
     "simd_level",

@@ -82,6 +82,12 @@ def _simulation_flags(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="ViSP's simulated camera limits: no translation above 0.2 m/s, no rotation above 0.7 rad/s",
     )
+    p.add_argument(
+        "--rerun",
+        default=None,
+        metavar="FILE.rrd",
+        help='record every run into a Rerun file (open it with: rerun FILE.rrd); needs the extra "photomoments[rerun]"',
+    )
 
 
 def _experiment_command(name: str, out: str, args: argparse.Namespace) -> int:
@@ -94,6 +100,8 @@ def _experiment_command(name: str, out: str, args: argparse.Namespace) -> int:
         renderer=args.renderer,
         sensor=args.sensor,
         velocity_limits=args.velocity_limits,
+        recording=args.rerun,
+        arm=getattr(args, "arm", False),
     )
     print(summary["title"])
     print(format_table(summary))
@@ -103,10 +111,26 @@ def _experiment_command(name: str, out: str, args: argparse.Namespace) -> int:
             t = ", ".join(_small(v) for v in run["final_offset_mm"])
             r = ", ".join(_small(v) for v in run["final_thetau_deg"])
             print(f"ours, {run['method']}: ({t}) mm and ({r}) deg (final camera in the desired frame, θu)")
+    for run in summary["runs"]:
+        if "arm" in run:
+            print(f"arm, {run['method']}: {_arm_line(run['arm'])}")
     for note in summary["notes"]:
         print(f"note: {note}")
     print(f"figures and summary.json in {out}")
+    if args.rerun:
+        print(f"recording in {args.rerun} (open it with: rerun {args.rerun})")
     return 0
+
+
+def _arm_line(arm: dict) -> str:
+    """What the arm did in a run, in one line."""
+    limit = arm["closest_to_a_limit"]
+    sv = "-" if arm["smallest_jacobian_sv"] is None else f"{arm['smallest_jacobian_sv']:.3g}"
+    return (
+        f"{arm['stop_reason'] or 'no limit or singularity stopped it'}; joint speed limited in "
+        f"{arm['velocity_limited_steps']} steps; closest to a limit: joint {limit['joint']}, "
+        f"{limit['margin_deg']:.1f} deg; smallest singular value of the Jacobian {sv}"
+    )
 
 
 def _small(v: float) -> str:
@@ -133,10 +157,24 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("name", help="experiment: " + ", ".join(EXPERIMENTS))
     e.add_argument("--out", default=None, help="output folder (default ./photomoments-NAME)")
     e.add_argument("--iterations", type=int, default=None)
+    e.add_argument(
+        "--arm",
+        action="store_true",
+        help="the camera on a simulated Viper 850 arm (joint limits, joint speeds; joints.png); "
+        'needs pip install "photomoments[robot]"',
+    )
     _simulation_flags(e)
     add_study_parser(sub)
     add_servo_parser(sub)
     args = parser.parse_args(argv)
+    if getattr(args, "rerun", None):
+        from .record import rerun
+
+        try:
+            rerun()  # a clear error now, not after the runs
+        except ImportError as e:
+            print(f"photomoments: error: --rerun: {e}", file=sys.stderr)
+            return 2
     try:
         if args.command == "moments":
             return _moments_command(args)
@@ -152,6 +190,9 @@ def main(argv: list[str] | None = None) -> int:
             return servo_command(args)
     except BrokenPipeError:
         return 0
+    except ImportError as e:  # an extra not installed: the message says which
+        print(f"photomoments: error: {e}", file=sys.stderr)
+        return 2
     except (OSError, ValueError, TypeError) as e:
         print(f"photomoments: error: {e}", file=sys.stderr)
         return 2

@@ -108,6 +108,20 @@ def add_study_parser(sub: Any) -> None:
         metavar="DIR",
         help="finish the interrupted study in DIR: run only its missing starts (give the same options)",
     )
+    s.add_argument(
+        "--rerun",
+        default=None,
+        metavar="FILE.rrd",
+        help="record one start, every method, into a Rerun file first (open it with: rerun FILE.rrd); needs "
+        'pip install "photomoments[rerun]"',
+    )
+    s.add_argument(
+        "--rerun-start",
+        type=int,
+        default=0,
+        metavar="N",
+        help="the start --rerun records, from 0 (default 0), in the study's order: depth by depth, then y, then x",
+    )
 
 
 def flag_of(option: str) -> str:
@@ -147,6 +161,11 @@ def study_command(args: argparse.Namespace) -> int:
     if args.resume and args.out and args.out != args.resume:
         raise ValueError(f"--resume {args.resume} writes there: drop --out {args.out}")
     out = args.resume or args.out or "photomoments-study"
+    n_starts = sum(1 for _ in cfg.start_poses())
+    if args.rerun and not 0 <= args.rerun_start < n_starts:
+        raise ValueError(
+            f"--rerun-start must be in 0..{n_starts - 1} (the study has {n_starts} starts), got {args.rerun_start}"
+        )
     try:
         summary = run_study(
             cfg,
@@ -155,6 +174,8 @@ def study_command(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             progress=ProgressBar(),
             resume=args.resume is not None,
+            recording=args.rerun,
+            recording_start=args.rerun_start,
         )
     except KeyboardInterrupt:
         print(
@@ -166,4 +187,6 @@ def study_command(args: argparse.Namespace) -> int:
     print(file=sys.stderr)
     print(format_rates(summary))
     print(f"rows, summary.json and convergence_map.png in {out}")
+    if args.rerun:
+        print(f"start {args.rerun_start} of every method recorded in {args.rerun} (open it with: rerun {args.rerun})")
     return 0

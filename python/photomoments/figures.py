@@ -16,6 +16,8 @@ from matplotlib.patches import Rectangle
 
 if TYPE_CHECKING:
     from .experiments.study.config import StudyConfig
+    from .sim.arm import Arm
+    from .sim.arm_loop import ArmTrajectory
     from .sim.loop import Trajectory
 
 VEL_LABELS = ("vx", "vy", "vz", "ωx", "ωy", "ωz")
@@ -144,6 +146,46 @@ def experiment_figures(
     fig.tight_layout()
     files.append(_save(fig, out / "images.png"))
     return [Path(f).name for f in files]
+
+
+def joints_figure(trajs: Mapping[str, ArmTrajectory], arm: Arm, title: str = "") -> Figure:
+    """One row per run on the arm: the joints q - q(0), their velocities against the speed
+    limit, each joint's margin to its nearer limit, and the smallest singular value of the
+    camera Jacobian against the singular threshold, all against the iteration (degrees)."""
+    fig = Figure(figsize=(17, 3.4 * len(trajs)))
+    axes = fig.subplots(len(trajs), 4, squeeze=False)
+    names = [f"q{j + 1}" for j in range(6)]
+    for row, (label, tr) in zip(axes, trajs.items(), strict=True):
+        q = np.degrees(tr.joints)
+        margins = np.degrees(np.array([arm.margins(x) for x in tr.joints]))
+        for j in range(6):
+            row[0].plot(q[:, j] - q[0, j], lw=1, label=names[j])
+            row[1].plot(np.degrees(tr.joint_velocities[:, j]), lw=1, label=names[j])
+            row[2].plot(margins[:, j], lw=1, label=names[j])
+        row[0].set_title(f"{label}: {_outcome(tr)}", fontsize=10)
+        row[0].set_ylabel("q - q(0) (deg)")
+        speed = np.degrees(arm.qd_max.min())
+        row[1].set_title(f"joint velocity; limit {speed:.3g} deg/s, reached in {tr.velocity_limited_steps} steps")
+        row[1].set_ylabel("deg/s")
+        row[2].set_title("distance to the nearer joint limit", fontsize=10)
+        row[2].set_ylabel("deg")
+        row[2].set_ylim(bottom=0)
+        row[3].semilogy(tr.jacobian_sv_min, "k", lw=1, label="σ_min(cJ)")
+        row[3].axhline(arm.singular_below, color="r", ls="--", lw=1, label="singular below")
+        row[3].set_title("smallest singular value of the camera Jacobian", fontsize=10)
+        for ax in row:
+            ax.set_xlabel("iteration")
+            ax.title.set_fontsize(10)
+        row[0].legend(fontsize=7, ncol=3)
+        row[3].legend(fontsize=7)
+    fig.suptitle(f"{title}, on the {arm.name}" if title else arm.name)
+    fig.tight_layout()
+    return fig
+
+
+def joints_png(out: Path, title: str, trajs: Mapping[str, ArmTrajectory], arm: Arm) -> str:
+    """joints.png (joints_figure) in `out`; its file name."""
+    return Path(_save(joints_figure(trajs, arm, title), out / "joints.png")).name
 
 
 def random_starts_map(path: Path, rows: Sequence[Mapping[str, Any]], cfg: StudyConfig) -> str:

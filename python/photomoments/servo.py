@@ -45,6 +45,8 @@ class Status(str, Enum):
     SINGULAR = "singular"  # L̂ (or the damped H) not invertible
     NON_FINITE = "non-finite"  # a NaN or infinite value on the way
     LEFT_SCENE = "left-scene"  # simulator: the camera went behind the scene plane
+    JOINT_LIMIT = "joint-limit"  # arm simulator: a joint reached its limit (it stops there)
+    ARM_SINGULAR = "arm-singular"  # arm simulator: the arm's Jacobian is (near) singular
 
     def __str__(self) -> str:
         return str(self.value)

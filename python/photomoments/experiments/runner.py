@@ -3,6 +3,7 @@ figures and a JSON summary."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import time
@@ -68,14 +69,21 @@ def run_experiment(
     renderer: str = "exact",
     sensor: str | None = None,
     velocity_limits: bool = False,
+    recording: Path | str | None = None,
+    arm: bool = False,
 ) -> dict[str, Any]:
     """Run experiment `name` (a key of EXPERIMENTS); write summary.json and the figures into
     `out`; return the summary. `renderer` ("exact", "opencv") renders the scene, `sensor`
     (a name of sim.SENSORS; None: the experiment's own) captures every image the servos see,
-    `velocity_limits` applies ViSP's simulated camera's. The final SSD compares exact images."""
+    `velocity_limits` applies ViSP's simulated camera's. The final SSD compares exact images.
+    `recording`: an .rrd file to record every run into, each under its label (record.py; the
+    extra photomoments[rerun]); the runs' times then include the recording's. `arm` puts the
+    camera on the simulated Viper 850 (sim.viper850(), the extra photomoments[robot]) and adds
+    joints.png."""
     if name not in EXPERIMENTS:
         raise ValueError(f"unknown experiment {name!r}: choose one of {', '.join(EXPERIMENTS)}")
     setup = EXPERIMENTS[name]
+    robot = sim.viper850() if arm else None
     sensor = setup.sensor if sensor is None else sensor
     camera_sensor = sim.sensor(sensor)
     folder = output_dir(out)
@@ -88,23 +96,34 @@ def run_experiment(
     limits = sim.VISP_VELOCITY_LIMITS if velocity_limits or setup.velocity_limits else None
     n_iter = setup.iterations if iterations is None else int(iterations)
     results, trajs = [], {}
-    for run in setup.runs:
-        servo = quiet_servo(cam, camera_sensor.capture(desired, frame=0), setup.depth, run)
-        t0 = time.perf_counter()
-        tr = sim.simulate(
-            servo,
-            scene,
-            start,
-            cdMo,
-            iterations=n_iter,
-            dt=setup.dt,
-            true_depth=run.true_depth,
-            sensor=None if camera_sensor.exact else camera_sensor,
-            velocity_limits=limits,
-        )
-        final = scene.render(cam, tr.poses[-1]) if tr.status != "left-scene" else None
-        results.append(_result(run, tr, final, desired, time.perf_counter() - t0, cdMo, setup.stop_below))
-        trajs[run.label] = tr
+    with contextlib.ExitStack() as stack:
+        rec = None
+        if recording is not None:
+            from ..record import Recording
+
+            rec = stack.enter_context(Recording(recording, scene=scene, name=setup.title))
+        for run in setup.runs:
+            sensed = camera_sensor.capture(desired, frame=0)
+            servo = quiet_servo(cam, sensed, setup.depth, run)
+            t0 = time.perf_counter()
+            tr = _simulate(
+                robot,
+                servo,
+                scene,
+                start,
+                cdMo,
+                iterations=n_iter,
+                dt=setup.dt,
+                true_depth=run.true_depth,
+                sensor=None if camera_sensor.exact else camera_sensor,
+                velocity_limits=limits,
+                observer=None if rec is None else rec.run(run.label, servo, sensed, cdMo),
+            )
+            final = scene.render(cam, tr.poses[-1]) if tr.status != "left-scene" else None
+            results.append(_result(run, tr, final, desired, time.perf_counter() - t0, cdMo, setup.stop_below))
+            trajs[run.label] = tr
+            if isinstance(tr, sim.ArmTrajectory) and robot is not None:
+                results[-1]["arm"] = _arm_result(tr, robot)
     summary: dict[str, Any] = dict(
         experiment=setup.name,
         title=setup.title,
@@ -113,6 +132,7 @@ def run_experiment(
         renderer=renderer,
         sensor=sensor,
         velocity_limits=list(limits) if limits else None,
+        arm=robot.describe() if robot is not None else None,
         desired_depth_m=setup.depth,
         start=dict(t_m=list(setup.start[0]), r_deg=list(setup.start[1])),
         dt=setup.dt,
@@ -125,6 +145,9 @@ def run_experiment(
         from .. import figures as fig
 
         summary["figures"] = fig.experiment_figures(folder, setup.title, trajs, cdMo, initial, desired)
+        if robot is not None:
+            on_arm = {k: t for k, t in trajs.items() if isinstance(t, sim.ArmTrajectory)}
+            summary["figures"].append(fig.joints_png(folder, setup.title, on_arm, robot))
     (folder / "summary.json").write_text(json.dumps(summary, indent=2))
     return summary
 
@@ -165,6 +188,32 @@ def _result(
             if stop_below is not None and run.features == "luminance"
             else {}
         ),
+    )
+
+
+def _simulate(
+    robot: sim.Arm | None, servo: Servo, scene: Any, start: np.ndarray, goal: np.ndarray, **options: Any
+) -> sim.Trajectory:
+    """sim.simulate, or sim.simulate_arm with the camera on `robot`."""
+    if robot is None:
+        return sim.simulate(servo, scene, start, goal, **options)
+    return sim.simulate_arm(servo, scene, robot, start, goal, **options)
+
+
+def _arm_result(tr: sim.ArmTrajectory, arm: sim.Arm) -> dict[str, Any]:
+    """What the arm did in a run: the joints at the start and the end (deg), how many steps the
+    joint speed limits slowed, the closest a joint came to a limit, the smallest singular
+    value of the camera Jacobian, and why the arm stopped the run ("" if it did not)."""
+    margins = np.degrees([arm.margins(q) for q in tr.joints])
+    j = int(np.argmin(margins.min(axis=0)))
+    return dict(
+        joints_start_deg=[round(float(v), 4) for v in np.degrees(tr.joints[0])],
+        joints_final_deg=[round(float(v), 4) for v in np.degrees(tr.joints[-1])],
+        velocity_limited_steps=tr.velocity_limited_steps,
+        closest_to_a_limit=dict(joint=j + 1, margin_deg=round(float(margins[:, j].min()), 4)),
+        smallest_jacobian_sv=number(tr.jacobian_sv_min.min()) if len(tr.jacobian_sv_min) else None,
+        stop_reason=tr.stop_reason,
+        object_in_base_frame=np.round(tr.bMo, 6).tolist(),
     )
 
 

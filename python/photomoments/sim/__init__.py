@@ -1,13 +1,15 @@
 """The simulated robot camera: poses and motions (se3), a textured plane (planar) or a 3-D
 scene of textured quads (scene3d) rendered exactly, the camera's sensor (sensor), and the
-closed loop (loop).
+closed loop (loop); an eye-in-hand arm (arm, arm_loop: the extra photomoments[robot]).
 
     scene = pm.sim.PlanarScene(texture, width_m=1.6)
     traj = pm.sim.simulate(servo, scene, cMo_start, cMo_desired, iterations=300, dt=0.1)
     traj.plot()
 """
 
-from .loop import Scene, Trajectory, simulate
+from .arm import Arm, ArmMove, JointStep, viper850
+from .arm_loop import ArmTrajectory, simulate_arm
+from .loop import Observer, Scene, Trajectory, simulate
 from .planar import RENDERERS, PlanarScene
 from .scene3d import Quad, Scene3D, box, frame
 from .se3 import (
@@ -28,6 +30,11 @@ __all__ = [
     "RENDERERS",
     "SENSORS",
     "VISP_VELOCITY_LIMITS",
+    "Arm",
+    "ArmMove",
+    "ArmTrajectory",
+    "JointStep",
+    "Observer",
     "PlanarScene",
     "Quad",
     "Scene",
@@ -45,6 +52,8 @@ __all__ = [
     "saturate",
     "sensor",
     "simulate",
+    "simulate_arm",
     "skew",
     "thetau",
+    "viper850",
 ]

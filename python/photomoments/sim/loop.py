@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -60,6 +61,17 @@ class Law(Protocol):
     def step(self, image: np.ndarray, plane: tuple[float, float, float] | None = None) -> Step: ...
 
 
+class Observer(Protocol):
+    """What `simulate` calls after each step, if given: the iteration (from 1), the image the
+    law saw (through the sensor), the law's Step, the pose cMo the image was taken at and the
+    velocity applied (after `velocity_limits`). The arrays are the loop's own: read them, copy
+    what you keep. `record.Recording.run` gives one that writes a Rerun recording."""
+
+    def __call__(
+        self, iteration: int, image: np.ndarray, step: Step, cMo: np.ndarray, velocity: np.ndarray
+    ) -> None: ...
+
+
 class Scene(Protocol):
     """What the loop needs of a scene: an image at a pose, and the plane (A, B, C) the law
     may take as its depth (ValueError when the camera cannot see the scene any more)."""
@@ -67,6 +79,11 @@ class Scene(Protocol):
     def render(self, camera: Camera, cMo: np.ndarray, *, dtype: type = ...) -> np.ndarray: ...
 
     def plane(self, cMo: np.ndarray, camera: Camera | None = None) -> tuple[float, float, float]: ...
+
+
+#: One step of the robot: (cMo, the twist) -> (the new cMo, or None if the camera did not
+#: move; the twist applied; the step's status).
+Advance = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray | None, np.ndarray, Status]]
 
 
 def simulate(
@@ -81,18 +98,61 @@ def simulate(
     *,
     sensor: Sensor | None = None,
     velocity_limits: tuple[float, float] | None = None,
+    observer: Observer | None = None,
 ) -> Trajectory:
     """Close the loop: render (through `sensor`, frame k at iteration k, from 1), step the
     servo (with the scene's plane when `true_depth`), move the camera by the velocity for dt
     (s), scaled down as a whole to `velocity_limits` = (m/s, rad/s) if given (ViSP's simulated
     camera: sim.VISP_VELOCITY_LIMITS); stop when the error norm falls below `threshold`, the
     servo reports a status other than "ok", or the camera no longer sees the scene
-    (status "left-scene"). `Trajectory.velocities` are the velocities applied."""
-    iterations = checks.integer("iterations", iterations, minimum=0)
-    dt = checks.real("dt", dt, positive=True)
-    threshold = checks.real("threshold", threshold, non_negative=True)
+    (status "left-scene"). `Trajectory.velocities` are the velocities applied. `observer`, if
+    given, is called after every step, the last one too (see Observer)."""
+    iterations, dt, threshold = loop_arguments(iterations, dt, threshold)
+    fields = close_loop(
+        servo,
+        scene,
+        cMo_start,
+        cMo_desired,
+        lambda cMo, v: (move(cMo, v, dt), v, Status.OK),
+        iterations=iterations,
+        threshold=threshold,
+        true_depth=true_depth,
+        sensor=sensor,
+        velocity_limits=velocity_limits,
+        observer=observer,
+    )
+    return Trajectory(**fields)
+
+
+def loop_arguments(iterations: object, dt: object, threshold: object) -> tuple[int, float, float]:
+    """The loop's iterations, dt and threshold, checked."""
+    return (
+        checks.integer("iterations", iterations, minimum=0),
+        checks.real("dt", dt, positive=True),
+        checks.real("threshold", threshold, non_negative=True),
+    )
+
+
+def close_loop(
+    servo: Law,
+    scene: Scene,
+    cMo_start: np.ndarray,
+    cMo_desired: np.ndarray,
+    advance: Advance,
+    *,
+    iterations: int,
+    threshold: float,
+    true_depth: bool,
+    sensor: Sensor | None,
+    velocity_limits: tuple[float, float] | None,
+    observer: Observer | None = None,
+) -> dict[str, Any]:
+    """The loop of `simulate`, the robot's motion left to `advance` (a step whose status is
+    not "ok" ends the run): the fields of a Trajectory."""
     if velocity_limits is not None:
         vmax, wmax = (checks.real("velocity_limits", x, positive=True) for x in velocity_limits)
+    if observer is not None and not callable(observer):
+        raise TypeError(f"observer must be callable (see sim.Observer), got {type(observer).__name__}")
     cMo = np.array(cMo_start, dtype=np.float64)
     poses, vels, errs, norms = [cMo.copy()], [], [], []
     statuses: list[Status] = []
@@ -108,20 +168,28 @@ def simulate(
             img = sensor.capture(img, frame=k + 1)
         step = servo.step(img, plane=plane if true_depth else None)
         v = step.velocity if velocity_limits is None else saturate(step.velocity, vmax, wmax)
-        statuses.append(step.status)
         errs.append(step.error)
         norms.append(step.error_norm)
+        if step.status != Status.OK or step.error_norm < threshold:
+            statuses.append(step.status)
+            vels.append(v)
+            converged = step.status == Status.OK
+            if observer is not None:
+                observer(k + 1, img, step, cMo, v)
+            break
+        moved, v, status = advance(cMo, v)
+        if observer is not None:  # the pose the image was taken at, the twist the robot applied
+            observer(k + 1, img, step, cMo, v)
+        statuses.append(status)
         vels.append(v)
-        if step.status != Status.OK:
+        if moved is not None:
+            cMo = moved
+            poses.append(cMo.copy())
+        if status != Status.OK:
             break
-        if step.error_norm < threshold:
-            converged = True
-            break
-        cMo = move(cMo, v, dt)
-        poses.append(cMo.copy())
     t_err, r_err = pose_error(cMo, np.asarray(cMo_desired, dtype=np.float64))
     k = len(errs[0]) if errs else 0
-    return Trajectory(
+    return dict(
         poses=np.array(poses),
         velocities=np.array(vels).reshape(-1, 6),
         errors=np.array(errs).reshape(len(errs), k),

@@ -19,7 +19,7 @@ from ..runner import output_dir
 from .config import METHODS, StudyConfig, StudyConfigError
 from .execute import Task, execute
 from .report import RowWriter, atomic_write_text, format_rates, read_rows, study_summary
-from .run import ROW_FIELDS, classify, study_run
+from .run import ROW_FIELDS, classify, record_start, study_run
 from .scene import check_scene_fills_view, scene_of
 
 Progress = Callable[[int, int], None]
@@ -33,6 +33,8 @@ def run_study(
     scheduler: str | None = None,
     progress: Progress | None = None,
     resume: bool = False,
+    recording: Path | str | None = None,
+    recording_start: int = 0,
 ) -> dict[str, Any]:
     """Run the V-C protocol for every method in `cfg`, on `workers` local processes or the
     Dask cluster at `scheduler`; write config.json first, rows.jsonl and rows.csv as runs
@@ -41,7 +43,8 @@ def run_study(
     the summary. A KeyboardInterrupt (or any exception, or a kill) keeps the rows already
     written; `resume=True` then runs only the missing starts of the study in `out` (a
     ValueError if its config.json differs from `cfg`), and ends with the summary an
-    uninterrupted run gives."""
+    uninterrupted run gives. `recording`: an .rrd file to record one start into first, every
+    method of it, in this process (record_start: start number `recording_start`)."""
     folder = output_dir(out)
     if cfg.surround:
         scene_of(cfg)  # still a clear error now for a bad texture
@@ -57,6 +60,8 @@ def run_study(
         tasks = [t for t in tasks if _key(t[1], t[2]) not in have]
     else:
         atomic_write_text(folder / "config.json", json.dumps(cfg.as_dict(), indent=2))
+    if recording is not None:
+        record_start(cfg, recording_start, recording)
     t0 = time.perf_counter()
     total = len(done) + len(tasks)
     with RowWriter(folder, done) as writer:
@@ -104,6 +109,7 @@ __all__ = [
     "StudyConfigError",
     "classify",
     "format_rates",
+    "record_start",
     "run_study",
     "study_run",
     "study_summary",

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ... import sim
 from ...camera import Camera
@@ -15,6 +16,9 @@ from ...weights import BorderLeakWarning, RadialWeight, UniformWeight
 from ..runner import number, ssd
 from .config import Start, StudyConfig
 from .scene import current_sensor, desired_image, scene_of
+
+if TYPE_CHECKING:
+    from ...record import Recording
 
 #: The keys of one row of the study (rows.jsonl, rows.csv): the start (x, y, depth and the
 #: angles rx, ry, rz in degrees, as StudyConfig.start_poses gives them), then the outcome.
@@ -65,9 +69,9 @@ def method_servo(cfg: StudyConfig, method: str, camera: Camera) -> Servo | Hybri
     return moments
 
 
-def study_run(cfg: StudyConfig, method: str, start: Start) -> dict[str, Any]:
+def study_run(cfg: StudyConfig, method: str, start: Start, *, recording: Recording | None = None) -> dict[str, Any]:
     """One run of the study from `start` (StudyConfig.start_poses). Returns the row
-    (ROW_FIELDS)."""
+    (ROW_FIELDS). `recording` (a record.Recording) records the run, labelled by the method."""
     cam = Camera.default()
     scene = scene_of(cfg)
     cdMo = sim.pose((0, 0, cfg.desired_depth))
@@ -86,6 +90,7 @@ def study_run(cfg: StudyConfig, method: str, start: Start) -> dict[str, Any]:
         true_depth=False,
         sensor=current_sensor(cfg, start),
         velocity_limits=sim.VISP_VELOCITY_LIMITS if cfg.velocity_limits else None,
+        observer=None if recording is None else recording.run(method, servo, desired_image(cfg), cdMo),
     )
     ok_status = tr.status not in (Status.LEFT_SCENE, Status.LOST, None)
     # The SSD criterion compares exact images, whatever the sensor the servo saw.
@@ -106,6 +111,24 @@ def study_run(cfg: StudyConfig, method: str, start: Start) -> dict[str, Any]:
         translation_error_m=number(t_err),
         rotation_error_deg=number(r_err),
     )
+
+
+def record_start(cfg: StudyConfig, index: int, path: Path | str) -> list[dict[str, Any]]:
+    """Every method of the study from its start number `index` (in StudyConfig.start_poses'
+    order, from 0), in this process, recorded into the .rrd file `path` (record.py; the extra
+    photomoments[rerun]), each method a run labelled by its name. Returns the runs' rows: the
+    study's own rows for that start."""
+    from ...record import Recording
+
+    starts = list(cfg.start_poses())
+    if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(starts):
+        raise ValueError(f"the start to record must be a number in 0..{len(starts) - 1}, got {index!r}")
+    start = starts[index]
+    name = f"study, start {index}: " + ", ".join(
+        f"{k} = {v:g}" for k, v in zip(("x", "y", "depth", "rx", "ry", "rz"), start, strict=True)
+    )
+    with Recording(path, scene=scene_of(cfg), full_scale=cfg.intensity_scale, name=name) as rec:
+        return [study_run(cfg, method, start, recording=rec) for method in cfg.methods]
 
 
 def _start_fields(method: str, start: Start) -> dict[str, Any]:
