@@ -49,13 +49,41 @@ impl Geometry {
     }
 }
 
+/// f64 values from a 64-byte boundary: the kernels' 512-bit loads of the power table and the
+/// weight rows never straddle two cache lines (with Vec's 16-byte alignment they did, and the
+/// pass ran at 85 or 95 µs depending on where the allocator put them).
+struct Aligned {
+    lines: Vec<Line>,
+    len: usize,
+}
+
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct Line([f64; PAD]);
+
+impl Aligned {
+    fn from_vec(v: Vec<f64>) -> Self {
+        let mut lines = vec![Line([0.0; PAD]); v.len().div_ceil(PAD)];
+        for (i, x) in v.iter().enumerate() {
+            lines[i / PAD].0[i % PAD] = *x;
+        }
+        Aligned { lines, len: v.len() }
+    }
+
+    fn as_slice(&self) -> &[f64] {
+        // SAFETY: Line is repr(C) [f64; PAD] (size 64, no padding), so the lines are
+        // lines.len() * PAD contiguous, initialised f64, of which the first len are ours.
+        unsafe { std::slice::from_raw_parts(self.lines.as_ptr() as *const f64, self.len) }
+    }
+}
+
 pub struct MomentEngine {
     geom: Geometry,
     order: usize,
     fold: Fold,
     half_padded: usize,
     /// Powers of the folded, centred abscissae ξ (see kernel::Tables).
-    xipow: Vec<f64>,
+    xipow: Aligned,
     /// x* = (c* - u0) / px: x = ξ + x*.
     x_shift: f64,
     ypow: Vec<f64>,
@@ -76,8 +104,10 @@ struct QuadRows {
 /// with even powers of y) needs half the rows, and one even in x about the fold centre one
 /// value per folded column, so the map read in every pass stays in L2.
 struct FoldedWeight {
-    /// Distinct rows, `half` values each (twice that, right then left, if asymmetric).
-    rows: Vec<f64>,
+    /// Distinct rows, `half` values each (twice that, right then left, if asymmetric), every
+    /// row from a 64-byte boundary: `stride` (half rounded up to PAD) apart.
+    rows: Aligned,
+    stride: usize,
     symmetric: bool,
     /// Image row -> distinct row.
     index: Vec<usize>,
@@ -90,6 +120,8 @@ impl FoldedWeight {
             .chunks_exact(width)
             .all(|row| (0..fold.both).all(|k| row[fold.right(k).unwrap()] == row[fold.left(k).unwrap()]));
         let mut seen: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
+        let stride = fold.half.div_ceil(PAD) * PAD;
+        let pad = |rows: &mut Vec<f64>| rows.resize(rows.len().next_multiple_of(PAD), 0.0);
         let mut rows = Vec::new();
         let index = map
             .chunks_exact(width)
@@ -100,24 +132,30 @@ impl FoldedWeight {
                     let side = |c: Option<usize>| c.map_or(0.0, |c| row[c]);
                     if symmetric {
                         rows.extend((0..fold.half).map(|k| side(fold.right(k).or(fold.left(k)))));
+                        pad(&mut rows);
                     } else {
                         rows.extend((0..fold.half).map(|k| side(fold.right(k))));
+                        pad(&mut rows);
                         rows.extend((0..fold.half).map(|k| side(fold.left(k))));
+                        pad(&mut rows);
                     }
                     next
                 })
             })
             .collect();
-        FoldedWeight { rows, symmetric, index }
+        FoldedWeight { rows: Aligned::from_vec(rows), stride, symmetric, index }
     }
 
     fn row(&self, r: usize, half: usize) -> FoldedRow<'_> {
-        let u = self.index[r];
+        let (u, rows) = (self.index[r], self.rows.as_slice());
         if self.symmetric {
-            FoldedRow::Symmetric(&self.rows[u * half..(u + 1) * half])
+            FoldedRow::Symmetric(&rows[u * self.stride..u * self.stride + half])
         } else {
-            let base = u * 2 * half;
-            FoldedRow::Asymmetric(&self.rows[base..base + half], &self.rows[base + half..base + 2 * half])
+            let base = u * 2 * self.stride;
+            FoldedRow::Asymmetric(
+                &rows[base..base + half],
+                &rows[base + self.stride..base + self.stride + half],
+            )
         }
     }
 }
@@ -201,7 +239,7 @@ impl MomentEngine {
             order,
             fold,
             half_padded,
-            xipow,
+            xipow: Aligned::from_vec(xipow),
             x_shift,
             ypow,
             weight,
@@ -220,12 +258,8 @@ impl MomentEngine {
     /// Number of distinct weight-map rows stored (None for the uniform weight).
     pub fn distinct_weight_rows(&self) -> Option<usize> {
         self.weight.as_ref().map(|w| {
-            let per_row = if w.symmetric {
-                self.fold.half
-            } else {
-                2 * self.fold.half
-            };
-            w.rows.len() / per_row
+            let per_row = if w.symmetric { w.stride } else { 2 * w.stride };
+            w.rows.as_slice().len() / per_row
         })
     }
 
@@ -249,13 +283,13 @@ impl MomentEngine {
                 self.weight.as_ref().map(|w| {
                     let r = pr.bottom.or(pr.top).expect("a pair has a row");
                     let u = w.index[r];
-                    &w.rows[u * half..(u + 1) * half]
+                    &w.rows.as_slice()[u * w.stride..u * w.stride + half]
                 })
             };
             let tables = QuadTables {
                 n: self.order + 1,
                 fold: self.fold,
-                xipow: &self.xipow,
+                xipow: self.xipow.as_slice(),
                 half_padded: self.half_padded,
                 pairs: &qr.pairs,
                 etapow: &qr.etapow,
@@ -273,7 +307,7 @@ impl MomentEngine {
             n: self.order + 1,
             fold: self.fold,
             half_padded: self.half_padded,
-            xipow: &self.xipow,
+            xipow: self.xipow.as_slice(),
             ypow: &self.ypow,
             weight_row: &weight_row,
         };
