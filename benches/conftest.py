@@ -22,6 +22,16 @@ def pytest_configure(config):
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    from test_bench_moments import INTERLEAVED
+    from test_bench_visp import VISP_TABLE
+
+    if INTERLEAVED in config.stash:  # test_bench_moments.py: the moment targets, interleaved
+        terminalreporter.write_sep("-", "photomoments: the moment targets, interleaved (one thread)")
+        terminalreporter.write_line(config.stash[INTERLEAVED])
+
+    if VISP_TABLE in config.stash:  # test_bench_visp.py: ViSP and photomoments, interleaved
+        terminalreporter.write_sep("-", "photomoments and ViSP 3.5 (benches/visp/peer.py)")
+        terminalreporter.write_line(config.stash[VISP_TABLE])
     session = getattr(config, "_benchmarksession", None)
     if session is None or not session.benchmarks:
         return

@@ -108,3 +108,43 @@ def test_photomoments_batch_all_cores(benchmark, engines, image_u8):
 def test_photomoments_batch_one_by_one(benchmark, engines, image_u8):
     stack = np.stack([np.roll(image_u8, k, axis=1) for k in range(32)])
     benchmark(lambda: [engines["radial"].moments(im) for im in stack])
+
+
+#: Where the interleaved table waits for the closing summary (conftest.py).
+INTERLEAVED = pytest.StashKey[str]()
+
+
+def test_interleaved_medians(request, engines, image_u8):
+    """The targets' ratios as medians over interleaved rounds: in each of 15 rounds every
+    contender runs 60 times in turn (median of the 60), so that a slow spell of this shared
+    machine hits all of them alike; the table gives the median over the rounds."""
+    if not request.config.getoption("benchmark_enable"):  # the addopts disable, the flag enables
+        pytest.skip("timing: run with --benchmark-enable")
+    import statistics
+    import time
+
+    f32 = image_u8.astype(np.float32)
+    numpy_f = NumpyVandermonde(CAM, ORDER, pm.RadialWeight(a=650.0))
+    radial = engines["radial"].moments
+    contenders = {
+        "photomoments order 8 radial uint8": lambda: radial(image_u8),
+        "photomoments order 8 radial float32": lambda: radial(f32),
+        "cv2.moments order 3 uint8": lambda: cv2.moments(image_u8),
+        "NumPy order 8 radial float32": lambda: numpy_f(f32),
+    }
+    rounds: dict[str, list[float]] = {k: [] for k in contenders}
+    for _ in range(15):
+        for name, fn in contenders.items():
+            times = []
+            for _ in range(60):
+                t0 = time.perf_counter()
+                fn()
+                times.append(time.perf_counter() - t0)
+            rounds[name].append(statistics.median(times))
+    med = {k: statistics.median(v) for k, v in rounds.items()}
+    cv, npy = med["cv2.moments order 3 uint8"], med["NumPy order 8 radial float32"]
+    lines = [f"{'median over 15 interleaved rounds':<40} {'time':>9} {'/ cv2':>7} {'NumPy /':>8}"]
+    lines += [f"{k:<40} {v * 1e6:>7.1f}us {v / cv:>6.2f}x {npy / v:>7.2f}x" for k, v in med.items()]
+    lines.append("targets: order 8 radial uint8 at most 1.2x cv2; NumPy / photomoments at least 2.5x (uint8, float32)")
+    request.config.stash[INTERLEAVED] = "\n".join(lines)
+    assert all(v > 0 for v in med.values())

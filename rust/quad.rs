@@ -170,8 +170,9 @@ mod x86 {
     unsafe fn load8<T: Pixel>(p: *const T) -> __m512d {
         unsafe {
             match T::KIND {
-                PixelKind::U8 => _mm512_cvtepi32_pd(_mm256_cvtepu8_epi32(_mm_loadl_epi64(p as *const __m128i))),
-                PixelKind::U16 => _mm512_cvtepi32_pd(_mm256_cvtepu16_epi32(_mm_loadu_si128(p as *const __m128i))),
+                // Through 64-bit lanes: vcvtqq2pd is one uop, vcvtdq2pd from 32-bit lanes two.
+                PixelKind::U8 => _mm512_cvtepi64_pd(_mm512_cvtepu8_epi64(_mm_loadl_epi64(p as *const __m128i))),
+                PixelKind::U16 => _mm512_cvtepi64_pd(_mm512_cvtepu16_epi64(_mm_loadu_si128(p as *const __m128i))),
                 PixelKind::F32 => _mm512_cvtps_pd(_mm256_loadu_ps(p as *const f32)),
                 PixelKind::F64 => _mm512_loadu_pd(p as *const f64),
             }
@@ -237,6 +238,21 @@ mod x86 {
         fmas!(e0, e1; 0 2 4 6 8 10);
         let (o0, o1) = (weigh(_mm512_add_pd(db, dt)), weigh(_mm512_sub_pd(db, dt))); // x odd
         fmas!(o0, o1; 1 3 5 7 9);
+    }
+
+    /// Lane i of the result is the sum of the lanes of v[i]: a transposing tree, 21 uops for
+    /// eight sums where eight separate reductions take about 56.
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+    #[inline]
+    fn sum8(v: [__m512d; PAD]) -> __m512d {
+        // Pairs: [a0+a1, b0+b1, a2+a3, b2+b3, ...].
+        let pair = |a: __m512d, b: __m512d| _mm512_add_pd(_mm512_unpacklo_pd(a, b), _mm512_unpackhi_pd(a, b));
+        let (p01, p23, p45, p67) = (pair(v[0], v[1]), pair(v[2], v[3]), pair(v[4], v[5]), pair(v[6], v[7]));
+        // 128-bit lanes (0, 2) and (1, 3) of both, added: then (0, 2) and (1, 3) again.
+        let half = |a: __m512d, b: __m512d| {
+            _mm512_add_pd(_mm512_shuffle_f64x2::<0x88>(a, b), _mm512_shuffle_f64x2::<0xDD>(a, b))
+        };
+        half(half(p01, p23), half(p45, p67))
     }
 
     /// `t += a` for the accumulators in use (literal indices, as in quad_chunk).
@@ -312,10 +328,20 @@ mod x86 {
             }
             add_into::<N>(&mut t0, &mut t1, &a0, &a1);
         }
-        for p in 0..N {
-            s0[p] = _mm512_reduce_add_pd(t0[p]);
-            s1[p] = if p + 1 < N { _mm512_reduce_add_pd(t1[p]) } else { 0.0 };
+        // The horizontal sums, eight vectors at a time.
+        let mut all = [_mm512_setzero_pd(); 2 * MAX_N];
+        all[..N].copy_from_slice(&t0[..N]);
+        all[N..2 * N].copy_from_slice(&t1[..N]);
+        let mut sums = [0.0f64; 2 * MAX_N + PAD];
+        for g in 0..(2 * N).div_ceil(PAD) {
+            let v: [__m512d; PAD] =
+                core::array::from_fn(|i| all.get(g * PAD + i).copied().unwrap_or(_mm512_setzero_pd()));
+            // SAFETY: sums has room for every group of eight.
+            unsafe { _mm512_storeu_pd(sums.as_mut_ptr().add(g * PAD), sum8(v)) };
         }
+        s0[..N].copy_from_slice(&sums[..N]);
+        s1[..N].copy_from_slice(&sums[N..2 * N]);
+        s1[N - 1] = 0.0;
         // The rest (one side outside the image, or a partial chunk), column by column.
         #[allow(clippy::needless_range_loop)] // k is a folded column: w, xipow and both sides
         for k in full * PAD..f.half {
