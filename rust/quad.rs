@@ -101,13 +101,20 @@ pub(crate) fn raw_moments<T: Pixel>(t: &QuadTables<'_>, img: ImageView<'_, T>, o
         // A strided row is gathered first, so that every layout gives the same bits.
         let (mut gather_top, mut gather_bottom) = (zero.clone(), zero.clone());
         let mut sums = vec![0.0f64; t.pairs.len() * 2 * n];
+        // The next pair's rows, for prefetching (a contiguous image only: a strided one is
+        // gathered row by row anyway).
+        let next = |j: usize| -> [*const T; 2] {
+            let pr = t.pairs.get(j + 1).unwrap_or(&t.pairs[j]);
+            [pr.top, pr.bottom].map(|r| r.and_then(|r| img.row_slice(r)).map_or(zero.as_ptr(), |s| s.as_ptr()))
+        };
         for (j, pair) in t.pairs.iter().enumerate() {
             let (s0, s1) = sums[j * 2 * n..(j + 1) * 2 * n].split_at_mut(n);
             let top = row_of(&img, pair.top, &zero, &mut gather_top);
             let bottom = row_of(&img, pair.bottom, &zero, &mut gather_bottom);
             let w = (t.weight)(pair);
-            // SAFETY: available() checked the CPU features; rows are `width` long.
-            unsafe { x86::pair_dispatch(t, top, bottom, w, s0, s1) };
+            // SAFETY: available() checked the CPU features; rows are `width` long; `next`
+            // points at rows of `width` pixels (prefetches do not fault anyway).
+            unsafe { x86::pair_dispatch(t, top, bottom, next(j), w, s0, s1) };
         }
         combine(n, &sums, t.etapow, out);
         true
@@ -185,6 +192,7 @@ mod x86 {
         t: &QuadTables<'_>,
         top: &[T],
         bottom: &[T],
+        next: [*const T; 2],
         w: Option<&[f64]>,
         s0: &mut [f64],
         s1: &mut [f64],
@@ -192,8 +200,8 @@ mod x86 {
         macro_rules! arms {
             ($($n:literal)*) => {
                 match (t.n, w) {
-                    $(($n, None) => pair::<T, $n, false>(t, top, bottom, &[], s0, s1),
-                      ($n, Some(w)) => pair::<T, $n, true>(t, top, bottom, w, s0, s1),)*
+                    $(($n, None) => pair::<T, $n, false>(t, top, bottom, next, &[], s0, s1),
+                      ($n, Some(w)) => pair::<T, $n, true>(t, top, bottom, next, w, s0, s1),)*
                     _ => unreachable!("n is checked against MAX_N"),
                 }
             };
@@ -282,11 +290,16 @@ mod x86 {
         t: &QuadTables<'_>,
         top: &[T],
         bottom: &[T],
+        [nt, nb]: [*const T; 2],
         w: &[f64],
         s0: &mut [f64],
         s1: &mut [f64],
     ) {
         let f = &t.fold;
+        // Four- and eight-byte pixels: the image is 1.2 or 2.5 MB at 640x480, more than L2,
+        // and the hardware prefetcher alone left the pass waiting on memory (f64: 133 µs at
+        // order 8 against 83 µs for uint8). Each chunk asks for the next pair's same columns.
+        let prefetch = core::mem::size_of::<T>() >= 4;
         assert!(top.len() == f.width && bottom.len() == f.width && t.xipow.len() >= t.half_padded * N);
         assert!(!W || w.len() >= f.half);
         let zero = [_mm512_setzero_pd(); MAX_N];
@@ -304,6 +317,14 @@ mod x86 {
                 let k0 = c * PAD;
                 let (r, l) = (f.right0 + k0, (f.left0 - k0 as isize) as usize - (PAD - 1));
                 // SAFETY: r + 8 <= width and l >= 0 since k0 + 8 <= both.
+                if prefetch {
+                    // SAFETY: prefetches never fault; the addresses are within the next rows.
+                    unsafe {
+                        for p in [nt.add(r), nt.add(l), nb.add(r), nb.add(l)] {
+                            _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
+                        }
+                    }
+                }
                 let (tr, br) = unsafe { (load8(tp.add(r)), load8(bp.add(r))) };
                 let (tl, bl) = unsafe {
                     (
