@@ -26,6 +26,7 @@ pub mod moments;
 pub mod pool;
 mod quad;
 pub mod render;
+pub mod solve;
 
 #[cfg(feature = "python")]
 mod python;

@@ -11,7 +11,10 @@ use crate::interaction::{self, GradientTerm};
 use crate::luminance::{Luminance, Stencil};
 use crate::moments::{Geometry, MomentEngine};
 use numpy::ndarray::{Array2, Array3};
-use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3};
+use numpy::{
+    Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
+    PyReadonlyArray3,
+};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use std::sync::Arc;
@@ -264,6 +267,28 @@ impl PyLuminance {
     }
 }
 
+/// `-gain · L⁻¹ e` for a square L, or None (singular, condition >= max_condition, not finite).
+#[pyfunction]
+fn solve_square<'py>(
+    py: Python<'py>,
+    l: PyReadonlyArray2<'py, f64>,
+    e: PyReadonlyArray1<'py, f64>,
+    gain: f64,
+    max_condition: f64,
+) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+    let (lv, ev) = (l.as_array(), e.as_array());
+    let (r, c) = lv.dim();
+    if r != c || ev.len() != r {
+        return Err(PyValueError::new_err(format!(
+            "L must be square and e as long: got L {r}x{c}, e {}",
+            ev.len()
+        )));
+    }
+    let flat: Vec<f64> = lv.iter().copied().collect();
+    let e: Vec<f64> = ev.iter().copied().collect();
+    Ok(crate::solve::solve_square(&flat, r, &e, gain, max_condition).map(|v| v.into_pyarray(py)))
+}
+
 /// Interaction matrix (n, 6) of every moment with p + q <= order.
 #[pyfunction]
 #[pyo3(name = "interaction_matrix")]
@@ -356,6 +381,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(py_features, m)?)?;
     m.add_function(wrap_pyfunction!(required_order, m)?)?;
     m.add_function(wrap_pyfunction!(simd_level, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_square, m)?)?;
     m.add("MAX_ORDER", crate::moments::MAX_ORDER)?;
     crate::python_render::register(m)?;
     Ok(())

@@ -184,14 +184,15 @@ def test_scene_without_its_data_says_how_to_get_it(monkeypatch, tmp_path):
 
 
 def test_the_opencv_renderer_gives_the_first_numbers(tmp_path):
-    # IV-A as the first renderer ran it (cv2.warpPerspective): 243 iterations to 5.5e-8 m with
-    # the column-folded kernel, 242 with the one folded in both axes (the OpenCV image is not
-    # smooth, so ‖e‖ crosses 1e-10 one step apart when the moments round differently).
+    # IV-A as the first renderer ran it (cv2.warpPerspective): 5.5e-8 m after about 243
+    # iterations. The OpenCV image is not smooth, so where ‖e‖ crosses 1e-10 moves with the
+    # last bits of the arithmetic: measured 243 (column-folded kernel, LAPACK inverse), 242
+    # (kernel folded in both axes), 245 (and the Rust 6 x 6 solve).
     from photomoments.experiments import run_experiment
 
     s = run_experiment("iv-a", tmp_path, figures=False, renderer="opencv")
     uwpm = s["runs"][0]
-    assert s["renderer"] == "opencv" and uwpm["iterations"] in (242, 243)
+    assert s["renderer"] == "opencv" and 240 <= uwpm["iterations"] <= 246
     assert uwpm["final_translation_error_m"] == pytest.approx(5.53e-8, rel=1e-2)
 
 

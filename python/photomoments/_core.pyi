@@ -15,6 +15,7 @@ __all__ = [
     "features",
     "required_order",
     "simd_level",
+    "solve_square",
     "MAX_ORDER",
     "MipTexture",
     "render_plane",
@@ -105,6 +106,11 @@ def moment_indices(order: int) -> list[tuple[int, int]]:
 
 def required_order(order: int, terms: Sequence[tuple[int, int, float]]) -> int:
     """Highest moment order the interaction matrices up to `order` read for these terms."""
+
+def solve_square(
+    l: npt.NDArray[np.float64], e: npt.NDArray[np.float64], gain: float, max_condition: float
+) -> npt.NDArray[np.float64] | None:
+    """-gain L⁻¹ e for a square L, or None (singular, 1-norm condition >= max_condition, not finite)."""
 
 def simd_level() -> str:
     """SIMD instruction set of the moment kernel on this CPU: "avx512", "avx2+fma", "neon" or "scalar"."""

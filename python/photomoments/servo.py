@@ -24,7 +24,7 @@ from typing import Literal
 
 import numpy as np
 
-from . import checks
+from . import _core, checks
 from .camera import Camera
 from .checks import Plane
 from .features import DenseFeature, Measurement, TargetLost, Term, VisualFeature, from_name
@@ -219,10 +219,9 @@ class Servo:
             return -self._gain(norm) * (np.linalg.pinv(Lr) @ e)
         inv = self._fixed if self.interaction == "desired" else None
         if inv is None:
-            try:
-                inv = np.linalg.inv(Lr)
-            except np.linalg.LinAlgError:
-                return Status.SINGULAR
+            # Inverse, 1-norm condition number and velocity in one Rust call (9 µs in NumPy).
+            v = _core.solve_square(Lr, e, self._gain(norm), MAX_CONDITION)
+            return Status.SINGULAR if v is None else v
         # 1-norm condition number, from the inverse we need anyway (an SVD costs more).
         if not np.abs(Lr).sum(axis=0).max() * np.abs(inv).sum(axis=0).max() < MAX_CONDITION:
             return Status.SINGULAR
