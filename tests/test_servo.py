@@ -207,3 +207,22 @@ def test_feature_objects_own_their_options():
         pm.Servo(Linear(M6), DESIRED, weight=pm.UniformWeight(), depth=2.0)
     with pytest.raises(TypeError, match="VisualFeature or a Camera"):
         pm.Servo("wpm6", DESIRED)
+
+
+def test_the_square_solve_against_numpy():
+    # _core.solve_square (the law's k x k step) against NumPy's inverse, and what it refuses.
+    from photomoments import _core
+
+    rng = np.random.default_rng(7)
+    for k in (1, 4, 6):
+        L = rng.normal(size=(k, k)) + 3 * np.eye(k)
+        e = rng.normal(size=k)
+        want = -0.7 * np.linalg.inv(L) @ e
+        got = _core.solve_square(L, e, 0.7, 1e12)
+        assert got is not None
+        np.testing.assert_allclose(got, want, rtol=2e-15, atol=0)  # measured: 2.1e-16 of the largest
+    assert _core.solve_square(np.ones((3, 3)), np.ones(3), 1.0, 1e12) is None  # singular
+    assert _core.solve_square(np.diag([1.0, 1e-13]), np.ones(2), 1.0, 1e12) is None  # condition 1e13
+    assert _core.solve_square(np.diag([1.0, np.nan]), np.ones(2), 1.0, 1e12) is None
+    with pytest.raises(ValueError, match="square"):
+        _core.solve_square(np.ones((2, 3)), np.ones(2), 1.0, 1e12)
