@@ -12,7 +12,7 @@ from photomoments import sim
 from photomoments.features import feature_interaction, six_dof_features
 
 CAM = pm.Camera.default()
-GROUP = "control step, 640x480 float32 image from the simulator"
+GROUP = "control step, 640x480: float64 image from the simulator, uint8 as a camera gives"
 
 
 @pytest.fixture(scope="module")
@@ -37,6 +37,15 @@ def test_step_moments(benchmark, images, features, interaction):
     desired, current = images
     s = servo(desired, features=features, interaction=interaction)
     step = benchmark(s.step, current)
+    assert step.status == "ok"
+
+
+@pytest.mark.benchmark(group=GROUP)
+def test_step_wpm6_current_uint8(benchmark, images):
+    # The same step on the image as an 8-bit camera gives it (a quarter of the bytes to read).
+    desired, current = images
+    s = servo(desired, features="wpm6", interaction="current")
+    step = benchmark(s.step, np.clip(np.round(current), 0, 255).astype(np.uint8))
     assert step.status == "ok"
 
 
@@ -85,7 +94,8 @@ def test_part_feature_interaction(benchmark, wpm6):
 
 
 @pytest.mark.benchmark(group=PARTS)
-def test_part_inverse_condition_and_velocity(benchmark, wpm6):
+def test_part_inverse_condition_and_velocity_numpy(benchmark, wpm6):
+    # What the law did before _core.solve_square.
     L = np.random.default_rng(0).random((6, 6)) + np.eye(6)
     e = np.ones(6)
 
@@ -94,3 +104,11 @@ def test_part_inverse_condition_and_velocity(benchmark, wpm6):
         return np.abs(L).sum(axis=0).max() * np.abs(inv).sum(axis=0).max(), -(inv @ e)
 
     benchmark(solve)
+
+
+@pytest.mark.benchmark(group=PARTS)
+def test_part_inverse_condition_and_velocity_rust(benchmark, wpm6):
+    from photomoments import _core
+
+    L = np.random.default_rng(0).random((6, 6)) + np.eye(6)
+    benchmark(_core.solve_square, L, np.ones(6), 1.0, 1e12)

@@ -235,12 +235,9 @@ class Servo:
         A = self._fixed if (self._dense and self._fixed is not None) else self._damped(H)
         if not (np.isfinite(A).all() and np.isfinite(g).all()):
             return Status.NON_FINITE
-        if A is not self._fixed and not np.linalg.cond(A) < MAX_CONDITION:
-            return Status.SINGULAR
-        try:
-            return -self._gain(norm) * np.linalg.solve(A, g)
-        except np.linalg.LinAlgError:
-            return Status.SINGULAR
+        # One Rust call: the solve and the 1-norm condition check (the fixed A was checked).
+        v = _core.solve_square(A, g, self._gain(norm), math.inf if A is self._fixed else MAX_CONDITION)
+        return Status.SINGULAR if v is None else v
 
     def _finish(self, vr: np.ndarray | Status, e: np.ndarray, norm: float, s: np.ndarray) -> Step:
         if isinstance(vr, Status):
