@@ -276,6 +276,14 @@ fn solve_square<'py>(
     gain: f64,
     max_condition: f64,
 ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+    if !gain.is_finite() {
+        return Err(PyValueError::new_err(format!("gain must be finite, got {gain}")));
+    }
+    if max_condition.is_nan() || max_condition <= 0.0 {
+        return Err(PyValueError::new_err(format!(
+            "max_condition must be > 0 (inf: no bound), got {max_condition}"
+        )));
+    }
     let (lv, ev) = (l.as_array(), e.as_array());
     let (r, c) = lv.dim();
     if r != c || ev.len() != r {

@@ -2,8 +2,9 @@
 //! one call (in NumPy, inv, the two norms and the product cost about 9 µs of a 0.12 ms step).
 
 /// `-gain · L⁻¹ e` for a k x k row-major `l`, or None when L is singular, its 1-norm condition
-/// number is not below `max_condition`, or a value is not finite. Gauss-Jordan elimination
-/// with partial pivoting (LAPACK's getrf/getri pivot the same way).
+/// number is not below `max_condition`, or an input is not finite. A velocity that overflows
+/// is returned as it is (the law reports it "non-finite", not "singular"). Gauss-Jordan
+/// elimination with partial pivoting (LAPACK's getrf/getri pivot the same way).
 pub fn solve_square(l: &[f64], k: usize, e: &[f64], gain: f64, max_condition: f64) -> Option<Vec<f64>> {
     if k == 0 || l.len() != k * k || e.len() != k || !l.iter().chain(e).all(|v| v.is_finite()) {
         return None;
@@ -45,10 +46,11 @@ pub fn solve_square(l: &[f64], k: usize, e: &[f64], gain: f64, max_condition: f6
     if norm1(l) * norm1(&inv) >= max_condition || !inv.iter().all(|v| v.is_finite()) {
         return None;
     }
-    let v: Vec<f64> = (0..k)
-        .map(|r| -gain * (0..k).map(|c| inv[r * k + c] * e[c]).sum::<f64>())
-        .collect();
-    v.iter().all(|x| x.is_finite()).then_some(v)
+    Some(
+        (0..k)
+            .map(|r| -gain * (0..k).map(|c| inv[r * k + c] * e[c]).sum::<f64>())
+            .collect(),
+    )
 }
 
 #[cfg(test)]

@@ -226,3 +226,30 @@ def test_the_square_solve_against_numpy():
     assert _core.solve_square(np.diag([1.0, np.nan]), np.ones(2), 1.0, 1e12) is None
     with pytest.raises(ValueError, match="square"):
         _core.solve_square(np.ones((2, 3)), np.ones(2), 1.0, 1e12)
+
+
+class Linear32(Linear):
+    """The same feature returning float32 arrays, as a user's might."""
+
+    def error(self, current, desired):
+        return (current.s - desired.s).astype(np.float32)
+
+    def interaction(self, measurement, plane=None):
+        return super().interaction(measurement, plane).astype(np.float32)
+
+
+def test_a_float32_feature_and_an_overflowing_step():
+    # A feature in float32 steps as in float64 (to float32 rounding); a step whose velocity
+    # overflows reports "non-finite", not "singular".
+    for interaction in ("current", "mean", "desired"):
+        v32 = pm.Servo(Linear32(M6), DESIRED, gain=0.7, interaction=interaction).step(CURRENT)
+        v64 = pm.Servo(Linear(M6), DESIRED, gain=0.7, interaction=interaction).step(CURRENT)
+        assert v32.status == "ok"
+        np.testing.assert_allclose(v32.velocity, v64.velocity, rtol=1e-5)
+    huge = pm.Servo(Linear(M6 * 1e-3), DESIRED, gain=1e306, interaction="current").step(CURRENT * 1e3)  # |v| ~ 9e308
+    assert huge.status == "non-finite" and np.array_equal(huge.velocity, np.zeros(6))
+    from photomoments import _core
+
+    for gain, cond, name in [(np.nan, 1e12, "gain"), (1.0, np.nan, "max_condition"), (1.0, -1.0, "max_condition")]:
+        with pytest.raises(ValueError, match=name):
+            _core.solve_square(M6, np.ones(6), gain, cond)

@@ -138,7 +138,7 @@ class Servo:
             assert isinstance(f, DenseFeature)
             H, _, _ = f.normal_equations(self.desired, self.desired, [(1.0, self.desired, self.desired_plane)])
             A = self._damped(H[np.ix_(cols, cols)])
-            if not (np.isfinite(A).all() and np.linalg.cond(A) < MAX_CONDITION):
+            if _solve(A, np.zeros(len(A)), 1.0, MAX_CONDITION) is None:  # the step's own test
                 raise ValueError("H = L̂ᵀL̂ at the desired image is singular: the desired image has too little texture")
             if self.interaction == "desired":
                 self._fixed = A
@@ -220,7 +220,7 @@ class Servo:
         inv = self._fixed if self.interaction == "desired" else None
         if inv is None:
             # Inverse, 1-norm condition number and velocity in one Rust call (9 µs in NumPy).
-            v = _core.solve_square(Lr, e, self._gain(norm), MAX_CONDITION)
+            v = _solve(Lr, e, self._gain(norm), MAX_CONDITION)
             return Status.SINGULAR if v is None else v
         # 1-norm condition number, from the inverse we need anyway (an SVD costs more).
         if not np.abs(Lr).sum(axis=0).max() * np.abs(inv).sum(axis=0).max() < MAX_CONDITION:
@@ -236,7 +236,7 @@ class Servo:
         if not (np.isfinite(A).all() and np.isfinite(g).all()):
             return Status.NON_FINITE
         # One Rust call: the solve and the 1-norm condition check (the fixed A was checked).
-        v = _core.solve_square(A, g, self._gain(norm), math.inf if A is self._fixed else MAX_CONDITION)
+        v = _solve(A, g, self._gain(norm), math.inf if A is self._fixed else MAX_CONDITION)
         return Status.SINGULAR if v is None else v
 
     def _finish(self, vr: np.ndarray | Status, e: np.ndarray, norm: float, s: np.ndarray) -> Step:
@@ -247,6 +247,13 @@ class Servo:
         v = np.zeros(6)
         v[self._cols] = vr
         return Step(v, e, norm, Status.OK, s)
+
+
+def _solve(A: np.ndarray, b: np.ndarray, gain: float, max_condition: float) -> np.ndarray | None:
+    """-gain A⁻¹ b, or None when A is singular or its 1-norm condition number is not below
+    max_condition (Rust; float64 whatever a user's feature returns). A non-finite result
+    comes back as it is, for the law to report "non-finite"."""
+    return _core.solve_square(np.asarray(A, np.float64), np.asarray(b, np.float64), gain, max_condition)
 
 
 def _adaptive(adaptive_gain: object) -> tuple[float, float, float] | None:
