@@ -264,6 +264,21 @@ def test_bad_arms_and_runs_are_named():
         sim.simulate_arm(servo, scene, arm, start, goal, dt=0.0)
     with pytest.raises(ValueError, match="substeps must be >= 1"):
         sim.simulate_arm(servo, scene, arm, start, goal, substeps=0)
+    with pytest.raises(ValueError, match="cMo_start must have shape 4x4"):
+        sim.simulate_arm(servo, scene, arm, np.eye(3), goal)
+    # The arm's own calls: the joints within the limits, a finite 6-vector twist, dt > 0.
+    with pytest.raises(ValueError, match="q must be within the joint limits"):
+        arm.joint_velocity(np.radians([0, -90, 300, 0, 90, 0]), np.zeros(6))
+    with pytest.raises(ValueError, match="v must have shape 6"):
+        arm.joint_velocity(arm.q0, np.ones(3))
+    with pytest.raises(ValueError, match="v must be finite"):
+        arm.move(arm.q0, np.full(6, np.nan), 0.04)
+    with pytest.raises(ValueError, match="dt must be > 0"):
+        arm.move(arm.q0, np.zeros(6), -1.0)
+    # A start at a singular configuration is refused (the UR5's ready pose is one), not run.
+    with pytest.raises(ValueError, match="is singular for this arm"):
+        sim.Arm(rtb.models.DH.UR5(), q0=rtb.models.DH.UR5().qr)
+    np.testing.assert_array_equal(sim.Arm(rtb.models.DH.Puma560()).q0, rtb.models.DH.Puma560().qn)
 
 
 def test_iv_b2_on_the_arm_from_the_command_line(tmp_path, capsys):

@@ -84,7 +84,8 @@ class Arm:
     jacobe; its end-effector frame e is the flange), `eMc` the camera in that frame (4x4,
     default identity), `qlim` (2, 6) the joint limits in rad (default the robot's), `qd_max`
     the largest joint speed (rad/s, one number or six), `q0` the joint configuration a run
-    starts from (default the middle of the limits), `singular_below` the smallest singular
+    starts from (default the model's nominal pose `qn` if it has one, else the middle of the
+    limits; a singular q0 is refused), `singular_below` the smallest singular
     value of the camera Jacobian accepted (m/rad and rad/rad mixed; below it a step is
     "arm-singular"), `name` the model's, for figures and summaries."""
 
@@ -100,7 +101,8 @@ class Arm:
         name: str = "",
     ) -> None:
         if not (hasattr(robot, "fkine") and hasattr(robot, "jacobe")) or getattr(robot, "n", None) != 6:
-            raise ValueError(f"robot must be a 6-axis Robotics Toolbox robot (fkine, jacobe, n = 6), got {robot!r}")
+            kind = f"{type(robot).__name__} {getattr(robot, 'name', '')!r} with n = {getattr(robot, 'n', None)}"
+            raise ValueError(f"robot must be a 6-axis Robotics Toolbox robot (fkine, jacobe, n = 6), got {kind}")
         self.robot = robot
         self.name = name or str(getattr(robot, "name", "arm"))
         self.eMc = _transform("eMc", np.eye(4) if eMc is None else eMc)
@@ -111,10 +113,19 @@ class Arm:
         if np.any(self.qd_max <= 0):
             raise ValueError(f"qd_max must be > 0 (rad/s), got {self.qd_max.tolist()}")
         self.singular_below = checks.real("singular_below", singular_below, non_negative=True)
-        self.q0 = self.joints("q0", self.qlim.mean(axis=0) if q0 is None else q0)
         cMe = np.linalg.inv(self.eMc)
         R, t = cMe[:3, :3], cMe[:3, 3]
         self._cVe = np.block([[R, skew(t) @ R], [np.zeros((3, 3)), R]])
+        if q0 is None:  # the toolbox's nominal pose if the model has one (qr, qz are singular)
+            qn = getattr(robot, "qn", None)
+            q0 = qn if qn is not None and np.shape(qn) == (6,) else self.qlim.mean(axis=0)
+        self.q0 = self.joints("q0", q0)
+        sv = float(np.linalg.svd(self.jacobian(self.q0), compute_uv=False)[-1])
+        if not sv >= self.singular_below:
+            raise ValueError(
+                f"q0 = {_deg(self.q0)} deg is singular for this arm (smallest singular value of cJ {sv:.3g}, "
+                f"below singular_below = {self.singular_below:g}): pass another q0"
+            )
 
     def joints(self, name: str, q: object) -> np.ndarray:
         """`q` as six finite joint values within the limits, or a ValueError naming `name`."""
@@ -134,6 +145,10 @@ class Arm:
     def joint_velocity(self, q: np.ndarray, v: np.ndarray) -> JointStep:
         """The joint velocity q̇ = cJ⁻¹ v, scaled down as a whole (its direction kept) until no
         joint is faster than qd_max; zero and "arm-singular" where cJ is near singular."""
+        return self._joint_velocity(self.joints("q", q), _array("v", v, (6,)))
+
+    def _joint_velocity(self, q: np.ndarray, v: np.ndarray) -> JointStep:
+        # Unchecked: the Runge-Kutta stages of move() may look a little past a limit.
         J = self.jacobian(q)
         sv_min = float(np.linalg.svd(J, compute_uv=False)[-1])
         if not sv_min >= self.singular_below:
@@ -149,15 +164,16 @@ class Arm:
         `substeps` Runge-Kutta steps of order 4. It stops on the first joint limit it would
         pass (its last step cut there), and does not move if any q̇ is "arm-singular"."""
         substeps = checks.integer("substeps", substeps, minimum=1)
-        x, h = np.asarray(q, dtype=np.float64), dt / substeps
+        q, v, dt = self.joints("q", q), _array("v", v, (6,)), checks.real("dt", dt, positive=True)
+        x, h = q.copy(), dt / substeps
         scale, applied, sv_min = 1.0, 0.0, math.inf
         for _ in range(substeps):
             stages: list[JointStep] = []
             for c in (0.0, 0.5, 0.5, 1.0):
-                js = self.joint_velocity(x + c * h * stages[-1].velocity if stages else x, v)
+                js = self._joint_velocity(x + c * h * stages[-1].velocity if stages else x, v)
                 sv_min = min(sv_min, js.sv_min)
                 if js.status != Status.OK:
-                    return ArmMove(np.array(q, dtype=np.float64), np.zeros(6), 1.0, 0.0, sv_min, js.status)
+                    return ArmMove(q.copy(), np.zeros(6), 1.0, 0.0, sv_min, js.status)
                 stages.append(js)
             k1, k2, k3, k4 = stages
             x, fraction, joint = self._cut(x, h / 6 * (k1.velocity + 2 * k2.velocity + 2 * k3.velocity + k4.velocity))

@@ -11,7 +11,7 @@ import numpy as np
 
 from .. import checks
 from ..servo import Status
-from .arm import Arm
+from .arm import Arm, _transform
 from .loop import Law, Observer, Scene, Trajectory, close_loop, loop_arguments
 from .sensor import Sensor
 
@@ -82,7 +82,7 @@ def simulate_arm(
     iterations, dt, threshold = loop_arguments(iterations, dt, threshold)
     substeps = checks.integer("substeps", substeps, minimum=1)
     q = arm.joints("q0", arm.q0 if q0 is None else q0)
-    bMo = arm.fkine(q) @ np.asarray(cMo_start, dtype=np.float64)
+    bMo = arm.fkine(q) @ _transform("cMo_start", cMo_start)
     joints, qds, scales, svs = [q], [], [], []
     reason = ""
 
