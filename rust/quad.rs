@@ -225,8 +225,6 @@ mod x86 {
         let (st, dt) = (_mm512_add_pd(tr, tl), _mm512_sub_pd(tr, tl));
         let (sb, db) = (_mm512_add_pd(br, bl), _mm512_sub_pd(br, bl));
         let weigh = |v: __m512d| if W { _mm512_mul_pd(v, wv) } else { v };
-        // Even powers first, then odd ones, so that only two folded vectors are live at a
-        // time (with all four, LLVM spilled accumulators at n = 9).
         // The power loops written out with literal indices (a macro, not `for p in 0..N`),
         // so that the accumulator arrays stay in registers.
         macro_rules! fmas {
@@ -316,7 +314,6 @@ mod x86 {
             for c in b0..(b0 + CHUNK_BLOCK).min(full) {
                 let k0 = c * PAD;
                 let (r, l) = (f.right0 + k0, (f.left0 - k0 as isize) as usize - (PAD - 1));
-                // SAFETY: r + 8 <= width and l >= 0 since k0 + 8 <= both.
                 if prefetch {
                     // SAFETY: prefetches never fault; the addresses are within the next rows.
                     unsafe {
@@ -325,6 +322,7 @@ mod x86 {
                         }
                     }
                 }
+                // SAFETY: r + 8 <= width and l >= 0 since k0 + 8 <= both.
                 let (tr, br) = unsafe { (load8(tp.add(r)), load8(bp.add(r))) };
                 let (tl, bl) = unsafe {
                     (

@@ -155,8 +155,8 @@ def test_v_e_needs_the_scale_free_shift(tmp_path):
     s = run_experiment("v-e", tmp_path, figures=False, sensor="exact")
     paper, ours = s["runs"]
     # A diverging run: where it leaves depends on rounding (28 iterations with the column-
-    # folded kernel, 40 with the kernel folded in both axes); within the first 60 either way.
-    assert paper["status"] == "left-scene" and paper["iterations"] < 60
+    # folded kernel, 40 with the kernel folded in both axes).
+    assert paper["status"] == "left-scene" and paper["iterations"] in (28, 40)
     assert ours["final_translation_error_m"] == pytest.approx(2.33e-5, rel=0.01)
     assert ours["final_rotation_error_deg"] == pytest.approx(2.47e-3, rel=0.01)
 

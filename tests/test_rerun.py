@@ -262,3 +262,13 @@ def test_study_flag_records_one_start_outside_the_pool(tmp_path, capsys):
         assert _frames(got, method) == list(range(1, row["iterations"] + 1))
     assert cli.main([*argv, "--out", str(out), "--rerun", str(path), "--rerun-start", "3"]) == 2
     assert "--rerun-start must be in 0..2" in capsys.readouterr().err
+
+
+def test_a_desired_image_above_full_scale_warns(tmp_path):
+    # 0-255 images with the default full_scale = 1 would be recorded white: a warning says so.
+    cam = pm.Camera(64, 48, 80.0, 80.0, 32.0, 24.0)
+    scene = sim.PlanarScene(pm.bundled_image(), 1.6)
+    desired = scene.render(cam, sim.pose((0.0, 0.0, 1.0)))  # 0-255
+    servo = pm.Servo(cam, desired, features="luminance")
+    with record.Recording(tmp_path / "w.rrd") as rec, pytest.warns(UserWarning, match="full_scale=255"):
+        rec.run("run", servo, desired)

@@ -10,7 +10,7 @@ or, for one run, `traj = pm.record.record_run("run.rrd", servo, scene, start, go
 dt=0.1)`. A file holds one Rerun recording; each run logs under its label (escaped as a path
 part), on the timeline `iteration` (1, 2, ...: one frame per step). Entities:
 
-    world                          the object frame (ViewCoordinates: x right, y down, z into the plane)
+    world                          the object frame (ViewCoordinates RIGHT_HAND_Z_DOWN: x right, y back, z down)
     world/plane                    the PlanarScene, a textured mesh (world/quads/<i> for a Scene3D)
     world/<run>/camera             the camera: Pinhole, and its pose per iteration (Transform3D)
     world/<run>/camera/image       the image the law saw, through the sensor (8-bit)
@@ -32,6 +32,7 @@ from __future__ import annotations
 import importlib
 import math
 import uuid
+import warnings
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
@@ -198,6 +199,13 @@ class Recording:
             raise TypeError(f"label must be a non-empty string, got {label!r}")
         if label in self._runs:
             raise ValueError(f"the recording {self.path} already has a run labelled {label!r}")
+        peak = float(np.nanmax(desired_image)) if np.size(desired_image) else 0.0
+        if peak > 1.01 * self.full_scale:  # every image of the run would be white where it is
+            warnings.warn(
+                f"the desired image peaks at {peak:g}, above full_scale = {self.full_scale:g}: the recorded "
+                f"images saturate; pass Recording(..., full_scale={255 if peak <= 255 else peak:g})",
+                stacklevel=2,
+            )
         recorder = RunRecorder(self, label, servo, desired_image, cMo_desired)
         self._runs[label] = recorder
         return recorder

@@ -65,7 +65,8 @@ class JointStep:
 @dataclass(frozen=True)
 class ArmMove:
     """One step of the arm: the joints `q` after it, the mean joint velocity over it (rad/s),
-    `scale` the smallest factor the joint speed limits scaled q̇ by (1: not limited),
+    `scale` the factor the joint speed limits scaled q̇ by (the Runge-Kutta weighted mean of
+    its four stages', the smallest over the substeps; 1: not limited),
     `applied` the fraction of the twist's motion made (below 1 if slowed or cut short),
     `sv_min` the smallest singular value of the camera Jacobian met, `status` "ok",
     "joint-limit" (then `joint` is the index of the joint on its limit) or "arm-singular"."""
