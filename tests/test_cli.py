@@ -154,9 +154,10 @@ def test_v_e_needs_the_scale_free_shift(tmp_path):
     assert ours["final_rotation_error_deg"] == pytest.approx(0.609, rel=0.01)
     s = run_experiment("v-e", tmp_path, figures=False, sensor="exact")
     paper, ours = s["runs"]
-    # A diverging run: where it leaves depends on rounding (28 iterations with the column-
-    # folded kernel, 40 with the kernel folded in both axes).
-    assert paper["status"] == "left-scene" and paper["iterations"] in (28, 40)
+    # A diverging run: the iteration it leaves at moves with the last bits of the arithmetic
+    # (measured 28, 32, 40 and 29 across kernel and solver builds equal to rounding); what
+    # holds is that it leaves, early, where d = 3 runs its 1500 iterations.
+    assert paper["status"] == "left-scene" and paper["iterations"] < 60
     assert ours["final_translation_error_m"] == pytest.approx(2.33e-5, rel=0.01)
     assert ours["final_rotation_error_deg"] == pytest.approx(2.47e-3, rel=0.01)
 
