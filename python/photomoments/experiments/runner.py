@@ -76,7 +76,7 @@ def run_experiment(
     `out`; return the summary. `renderer` ("exact", "opencv") renders the scene, `sensor`
     (a name of sim.SENSORS; None: the experiment's own) captures every image the servos see,
     `velocity_limits` applies ViSP's simulated camera's. The final SSD compares exact images.
-    `recording`: an .rrd file to record every run into, each under its label (record.py; the
+    `recording`: an .rrd file to record every run into, each under its label (photomoments.record; the
     extra photomoments[rerun]); the runs' times then include the recording's. `arm` puts the
     camera on the simulated Viper 850 (sim.viper850(), the extra photomoments[robot]) and adds
     joints.png."""
