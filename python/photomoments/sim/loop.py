@@ -105,7 +105,9 @@ def simulate(
     (s), scaled down as a whole to `velocity_limits` = (m/s, rad/s) if given (ViSP's simulated
     camera: sim.VISP_VELOCITY_LIMITS); stop when the error norm falls below `threshold`, the
     servo reports a status other than "ok", or the camera no longer sees the scene
-    (status "left-scene"). `Trajectory.velocities` are the velocities applied. `observer`, if
+    (status "left-scene"). `Trajectory.velocities` are the velocities applied, except
+    at a step that ends the run by convergence or a status: that one is the law's, not applied
+    (the camera stays). `observer`, if
     given, is called after every step, the last one too (see Observer)."""
     iterations, dt, threshold = loop_arguments(iterations, dt, threshold)
     fields = close_loop(
