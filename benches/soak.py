@@ -22,7 +22,8 @@ import warnings
 import numpy as np
 
 import photomoments as pm
-from photomoments import scenes, sim
+from photomoments import sim
+from photomoments.app import scenes
 
 
 def rss_mb() -> float:

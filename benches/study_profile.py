@@ -25,9 +25,9 @@ import numpy as np
 
 import photomoments as pm
 from photomoments import sim
-from photomoments.experiments import StudyConfig, run_study
-from photomoments.experiments.study.run import method_servo
-from photomoments.experiments.study.scene import scene_of
+from photomoments.app.study import StudyConfig, run_study
+from photomoments.app.study.run import method_servo
+from photomoments.app.study.scene import scene_of
 
 
 def median_ms(fn, n: int) -> float:

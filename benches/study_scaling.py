@@ -17,7 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from photomoments.experiments import StudyConfig, run_study
+from photomoments.app.study import StudyConfig, run_study
 
 
 def rows(folder: Path) -> list[str]:

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import photomoments as pm
-from photomoments import scenes, sim
+from photomoments import sim
+from photomoments.app import scenes
 
 CAM = pm.Camera.default()
 GROUP = "render 640x480 (photograph; ratio to the OpenCV renderer, magnified)"

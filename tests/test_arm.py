@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import photomoments as pm
-from photomoments import cli, sim
+from photomoments import sim
+from photomoments.app import cli
 from photomoments.sim.arm import VIPER850_DH
 
 rtb = pytest.importorskip("roboticstoolbox")
@@ -203,7 +204,7 @@ def test_a_joint_limit_stops_the_joint_on_it_and_ends_the_run():
     arm = sim.Arm(free.robot, eMc=free.eMc, qlim=qlim, q0=free.q0)
     servo, scene, start, goal = small_task()
     tr = sim.simulate_arm(servo, scene, arm, start, goal, iterations=300, dt=0.1)
-    assert tr.status == pm.Status.JOINT_LIMIT and not tr.converged and tr.iterations < 300
+    assert tr.status == sim.StopReason.JOINT_LIMIT and not tr.converged and tr.iterations < 300
     assert tr.stop_reason.startswith("joint 6 reached its lower limit (-2.00 deg) at iteration")
     assert tr.joints[-1, 5] == qlim[0, 5]
     assert np.all(tr.joints >= qlim[0]) and np.all(tr.joints <= qlim[1])
@@ -217,12 +218,12 @@ def test_a_singular_arm_is_reported_not_moved():
     elbow[2] = math.atan2(VIPER850_DH["d4"], -VIPER850_DH["a3"])  # the arm stretched: a3 s3 + d4 c3 = 0
     for q in (wrist, elbow):
         st = arm.joint_velocity(q, [0.01, 0, 0, 0, 0, 0.1])
-        assert st.status == pm.Status.ARM_SINGULAR and st.sv_min < 1e-15 and np.all(st.velocity == 0)
+        assert st.status == sim.StopReason.ARM_SINGULAR and st.sv_min < 1e-15 and np.all(st.velocity == 0)
     near = arm.q0.copy()
     near[4] = math.radians(2.0)  # σ_min 0.0099 < 0.02; at 10 degrees 0.049, fine
     servo, scene, start, goal = small_task()
     tr = sim.simulate_arm(servo, scene, arm, start, goal, iterations=50, dt=0.1, q0=near)
-    assert tr.status == pm.Status.ARM_SINGULAR and tr.iterations == 1 and len(tr.poses) == len(tr.joints) == 1
+    assert tr.status == sim.StopReason.ARM_SINGULAR and tr.iterations == 1 and len(tr.poses) == len(tr.joints) == 1
     assert np.all(tr.velocities == 0) and np.all(tr.joint_velocities == 0)
     assert "near singular at iteration 1" in tr.stop_reason and tr.jacobian_sv_min[0] == pytest.approx(0.0099, abs=1e-4)
     near[4] = math.radians(10.0)

@@ -8,8 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from photomoments import cli, cli_study, scenes
-from photomoments.experiments import EXPERIMENTS, StudyConfig, run_study
+from photomoments.app import cli, scenes
+from photomoments.app.cli import study as cli_study
+from photomoments.app.experiments import EXPERIMENTS
+from photomoments.app.study import StudyConfig, run_study
 
 
 def _check_figures(out, names):
@@ -59,7 +61,7 @@ def test_each_experiment_runs(tmp_path, name, capsys):
 def test_iv_a_reproduces_the_paper(tmp_path):
     # UWPM converges; pure luminance (Levenberg-Marquardt) does not: it stays in the scene but
     # stalls far away (measured 0.752 m and 29.4 deg after 300 iterations, SSD 28).
-    from photomoments.experiments import run_experiment
+    from photomoments.app.experiments import run_experiment
 
     s = run_experiment("iv-a", tmp_path, figures=False)
     uwpm, lum = s["runs"]
@@ -75,7 +77,7 @@ def test_v_a_reproduces_the_paper(tmp_path):
     # The demo's task: WPM converges; UWPM leaves the scene (the paper: it diverges after about
     # 25 iterations; here after 163, 2.16 m away); pure luminance is still on its way after 200
     # iterations (4.0 mm and 0.22 deg away; the paper: it diverges).
-    from photomoments.experiments import run_experiment
+    from photomoments.app.experiments import run_experiment
 
     s = run_experiment("v-a", tmp_path, figures=False)
     runs = {r["method"]: r for r in s["runs"]}
@@ -92,7 +94,7 @@ def test_v_a_reproduces_the_paper(tmp_path):
 def test_v_b_needs_alpha_over_a_full_turn(tmp_path):
     # The paper's configuration (a = 650, mean L, Z* = 1, lambda = 2) from 100 degrees: with
     # α modulo π the camera leaves the scene after one step; with the full-turn α it converges.
-    from photomoments.experiments import run_experiment
+    from photomoments.app.experiments import run_experiment
 
     s = run_experiment("v-b", tmp_path, figures=False)
     paper, full = s["runs"]
@@ -105,7 +107,7 @@ def test_v_b_needs_alpha_over_a_full_turn(tmp_path):
 def test_iv_b1_uwpm_reaches_the_pose_on_a_dark_surround(tmp_path):
     # A surround of 0.12, not black: the UWPM interaction matrix assumes I = 0 on the border,
     # so UWPM converges, but slowly (1550 iterations); WPM, whose weight vanishes there, in 215.
-    from photomoments.experiments import run_experiment
+    from photomoments.app.experiments import run_experiment
 
     s = run_experiment("iv-b1", tmp_path, figures=False)
     uwpm, wpm = s["runs"]
@@ -116,7 +118,7 @@ def test_iv_b1_uwpm_reaches_the_pose_on_a_dark_surround(tmp_path):
 
 
 def test_iv_b2_uwpm6_from_the_papers_displacement(tmp_path):
-    from photomoments.experiments import run_experiment
+    from photomoments.app.experiments import run_experiment
 
     s = run_experiment("iv-b2", tmp_path, figures=False)
     (uwpm,) = s["runs"]
@@ -129,7 +131,7 @@ def test_v_d_on_a_table_of_boxes_ends_within_half_a_millimetre(tmp_path):
     # Not a plane: edge pixels are 8 x 8 samples, so the image still changes in small steps
     # as edges cross the samples, and ‖e‖ stops near 1e-6; the features' smallest singular
     # value (about 3e-3) turns that into a few tenths of a millimetre.
-    from photomoments.experiments import run_experiment
+    from photomoments.app.experiments import run_experiment
 
     s = run_experiment("v-d", tmp_path, figures=False)
     (wpm,) = s["runs"]
@@ -143,7 +145,7 @@ def test_v_e_needs_the_scale_free_shift(tmp_path):
     # 6 dof, mean L, an 8-bit camera with noise of one code: the paper's shift points (sqrt(m00)
     # from the centroid) leave the scene; d = 3 ends 5.7 mm and 0.61 deg from the pose (the
     # paper's robot: 1.1 mm, 0.18 deg), and 0.023 mm, 0.0025 deg with an exact sensor.
-    from photomoments.experiments import run_experiment
+    from photomoments.app.experiments import run_experiment
 
     s = run_experiment("v-e", tmp_path, figures=False)
     paper, ours = s["runs"]
@@ -166,7 +168,7 @@ def test_v_e_needs_the_scale_free_shift(tmp_path):
 def test_visps_photometric_example(tmp_path):
     # ViSP's example (docs/visp.md): its stop test at step 271, 5.0e-6 m after 399 steps, the
     # error wandering 3.6e-6 to 1.3e-5 m from step 350 on, as 8-bit images stop resolving it.
-    from photomoments.experiments import run_experiment
+    from photomoments.app.experiments import run_experiment
 
     s = run_experiment("visp-photometric", tmp_path, figures=False)
     seven, five, wpm, wpm_fitted = s["runs"]
@@ -189,7 +191,7 @@ def test_the_opencv_renderer_gives_the_first_numbers(tmp_path):
     # iterations. The OpenCV image is not smooth, so where ‖e‖ crosses 1e-10 moves with the
     # last bits of the arithmetic: measured 243 (column-folded kernel, LAPACK inverse), 242
     # (kernel folded in both axes), 245 (and the Rust 6 x 6 solve).
-    from photomoments.experiments import run_experiment
+    from photomoments.app.experiments import run_experiment
 
     s = run_experiment("iv-a", tmp_path, figures=False, renderer="opencv")
     uwpm = s["runs"][0]
@@ -212,7 +214,7 @@ def test_the_opencv_renderer_gives_the_first_numbers(tmp_path):
     ],
 )
 def test_study_outcomes(ok, feat, ssd, t, r, has_features, outcome):
-    from photomoments.experiments import classify
+    from photomoments.app.study import classify
 
     assert classify(StudyConfig(), ok, feat, ssd, t, r, has_features=has_features) == outcome
 
@@ -255,7 +257,7 @@ def test_study_small_grid(tmp_path, capsys):
 
 
 def test_study_summary_statistics_are_over_the_converged_runs():
-    from photomoments.experiments.study.report import format_rates, study_summary
+    from photomoments.app.study.report import format_rates, study_summary
 
     t = [1e-4, 3e-4, 2e-4, 9e-4, 5e-1]  # the last did not converge: left out
     rows = [
@@ -293,7 +295,7 @@ def test_study_summary_statistics_are_over_the_converged_runs():
 
 
 def test_each_study_run_has_its_own_sensor_noise():
-    from photomoments.experiments.study.scene import current_sensor
+    from photomoments.app.study.scene import current_sensor
 
     cfg = StudyConfig(sensor="8bit+noise", grid=1)
     a, b = list(cfg.start_poses())[:2]
@@ -368,8 +370,10 @@ def test_progress_bar_writes_one_line_per_tenth_in_a_log():
 @pytest.mark.parametrize(
     "argv,message",
     [
-        (["experiment", "v-z"], "unknown experiment"),
-        (["study", "--method", "sift"], "unknown method"),
+        (["experiment", "v-z"], "experiment must be one of iv-a"),
+        (["study", "--method", "sift"], "argument --method: invalid choice: 'sift'"),
+        (["study", "--orientation", "fullturn"], "argument --orientation: invalid choice: 'fullturn'"),
+        (["servo", "--video", "0", "--desired", "d.png", "--calibration", "c.yaml", "--features", "wpm5"], "'wpm5'"),
         (["study", "--texture", "/no/such/file.png", "--plane-width", "2"], "not found"),
         (["study", "--texture", __file__, "--plane-width", "2"], "not a readable image"),
         (["study", "--texture", __file__], "--plane-width"),
@@ -432,7 +436,7 @@ def test_plane_too_small_is_reported(tmp_path, capsys):
     ],
 )
 def test_study_config_is_checked_in_library_words(kw, option):
-    from photomoments.experiments import StudyConfigError
+    from photomoments.app.study import StudyConfigError
 
     with pytest.raises(StudyConfigError) as info:
         StudyConfig(**kw)

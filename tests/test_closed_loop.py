@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 import photomoments as pm
-from photomoments import scenes, sim
-from photomoments.scenes import target_on_black
+from photomoments import sim
+from photomoments.app import scenes
+from photomoments.app.scenes import target_on_black
 
 
 @pytest.fixture(autouse=True)

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import photomoments as pm
-from photomoments import scenes, sim
+from photomoments import sim
+from photomoments.app import scenes
 
 CAM = pm.Camera.default()
 Z = 1.8

@@ -169,8 +169,9 @@ def test_uint8_and_float64_of_same_values_agree_exactly():
 def test_known_closed_form_of_constant_image():
     """m00 of a constant image is the weight integral; m10 of a symmetric grid vanishes."""
     cam = pm.Camera(201, 101, 100.0, 100.0, 100.0, 50.0)
-    with pytest.warns(pm.BorderLeakWarning):  # a uniform weight on a full image: expected
-        m = pm.MomentEngine(cam, 2).moments(np.full(cam.shape, 2.0))
+    m = pm.MomentEngine(cam, 2).moments(np.full(cam.shape, 2.0))  # the default weight: no warning
+    with pytest.warns(pm.BorderLeakWarning):  # a uniform weight asked for on a full image
+        pm.MomentEngine(cam, 2, pm.UniformWeight())
     # Exact: a sum of integers (40602), then one product with dA (measured also equal to
     # 40602 / 10^4 to the last bit).
     assert m[0, 0] == 2.0 * 201 * 101 * cam.pixel_area

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import photomoments as pm
-from photomoments import scenes, sim
+from photomoments import sim
+from photomoments.app import scenes
 
 
 def test_the_observer_sees_every_step_and_changes_nothing():
@@ -69,7 +70,7 @@ def _python(code: str) -> subprocess.CompletedProcess:
 
 def test_without_rerun_the_package_works_and_says_how_to_record(tmp_path):
     r = _python(
-        "import photomoments as pm, photomoments.record as rec; "
+        "import photomoments as pm, photomoments.app.record as rec; "
         "assert not rec.available(); "
         f"rec.Recording({str(tmp_path / 'x.rrd')!r})"
     )
@@ -77,7 +78,9 @@ def test_without_rerun_the_package_works_and_says_how_to_record(tmp_path):
     assert 'pip install "photomoments[rerun]"' in r.stderr
     for argv in (["demo"], ["experiment", "v-a"], ["study", "--grid", "1"]):
         out = str(tmp_path / "out")
-        r = _python(f"from photomoments.cli import main; sys.exit(main({[*argv, '--out', out, '--rerun', 'x.rrd']!r}))")
+        r = _python(
+            f"from photomoments.app.cli import main; sys.exit(main({[*argv, '--out', out, '--rerun', 'x.rrd']!r}))"
+        )
         assert r.returncode == 2, (argv, r.stderr)
         assert (
             r.stderr.startswith("photomoments: error: --rerun: Rerun recordings need") and "Traceback" not in r.stderr

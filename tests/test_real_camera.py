@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import photomoments as pm
-from photomoments import cli, scenes, sim
+from photomoments import sim
+from photomoments.app import cli, scenes
 from photomoments.calibration import Calibration
 
 K = np.array([[800.0, 0, 320.0], [0, 800.0, 240.0], [0, 0, 1]])

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import photomoments as pm
-from photomoments import _core, scenes, sim
+from photomoments import _core, sim
+from photomoments.app import scenes
 
 CAM = pm.Camera.default()
 

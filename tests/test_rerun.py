@@ -16,7 +16,8 @@ import pyarrow as pa  # noqa: E402  (rerun-sdk's dependency)
 from rerun.chunk import RrdReader  # noqa: E402
 
 import photomoments as pm  # noqa: E402
-from photomoments import cli, record, scenes, sim  # noqa: E402
+from photomoments import sim  # noqa: E402
+from photomoments.app import cli, record, scenes  # noqa: E402
 
 # A wrong use of rerun's API only warns (RerunWarning): here it fails the test.
 pytestmark = pytest.mark.filterwarnings("error::rerun.error_utils.RerunWarning")

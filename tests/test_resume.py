@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from photomoments import cli
+from photomoments.app import cli
 
 STUDY = ["study", "--grid", "3", "--iterations", "25", "--method", "wpm", "uwpm", "--workers", "1"]
 
@@ -31,7 +31,7 @@ def uninterrupted(tmp_path_factory):
 def _kill_after(out, n_rows: int) -> None:
     """Start the study in a child process and kill it (SIGKILL: no clean-up) once rows.jsonl
     holds n_rows lines (0: as soon as config.json exists)."""
-    code = f"import sys; from photomoments import cli; sys.exit(cli.main({[*STUDY, '--out', str(out)]!r}))"
+    code = f"import sys; from photomoments.app import cli; sys.exit(cli.main({[*STUDY, '--out', str(out)]!r}))"
     proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 60

@@ -112,7 +112,7 @@ def test_sensor_quantizes_adds_noise_and_applies_lighting():
     for bad in (dict(bits=0), dict(bits=20), dict(noise=-1.0), dict(gain=0.0), dict(flicker=float("nan"))):
         with pytest.raises((ValueError, TypeError)):
             sim.Sensor(**bad)
-    with pytest.raises(ValueError, match="unknown sensor"):
+    with pytest.raises(ValueError, match="sensor must be one of exact, 8bit"):
         sim.sensor("16bit+magic")
 
 

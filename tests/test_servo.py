@@ -161,7 +161,7 @@ def test_statuses_are_explicit_and_the_velocity_zero():
     assert st.status == pm.Status.NON_FINITE and np.all(st.velocity == 0)
     st = pm.Servo(Linear(M6), DESIRED).step(np.full((1, 6), np.inf))
     assert st.status == "non-finite" and np.all(st.velocity == 0)
-    assert f"{st.status}" == "non-finite" and str(pm.Status.LEFT_SCENE) == "left-scene"
+    assert f"{st.status}" == "non-finite" and str(sim.StopReason.LEFT_SCENE) == "left-scene"
 
 
 def test_the_shortcut_builds_the_named_feature():
@@ -185,9 +185,12 @@ def test_the_shortcut_builds_the_named_feature():
 @pytest.mark.parametrize(
     "kw,exc,match",
     [
-        (dict(features="sift"), ValueError, "unknown features"),
-        (dict(interaction="best"), ValueError, "unknown interaction"),
-        (dict(features="luminance", weight=pm.UniformWeight()), ValueError, "no weight"),
+        (dict(features="sift"), ValueError, "features must be one of wpm6, wpm4"),
+        (dict(interaction="best"), ValueError, "interaction must be one of current, desired, mean"),
+        (dict(features="luminance", weight=pm.UniformWeight()), ValueError, "weight: options of the moment features"),
+        (dict(features="wpm6", orientation="fullturn"), ValueError, "orientation must be one of paper, full-turn"),
+        (dict(features="wpm6", shift_mode="Fixed"), ValueError, "shift_mode must be one of scaled, fixed"),
+        (dict(features="luminance", stencil="5point"), ValueError, "stencil must be one of"),
         (dict(features="wpm6", border=5), ValueError, "border"),
         (dict(features="wpm4", dof=6), ValueError, "4 dof"),
         (dict(gain=0.0), ValueError, "gain"),
@@ -203,9 +206,10 @@ def test_bad_options(kw, exc, match):
 
 
 def test_feature_objects_own_their_options():
-    with pytest.raises(TypeError, match="weight, depth: options of the feature"):
+    # A feature object's options are its own: the law's constructor takes none of them.
+    with pytest.raises(TypeError, match="unexpected keyword argument 'weight'"):
         pm.Servo(Linear(M6), DESIRED, weight=pm.UniformWeight(), depth=2.0)
-    with pytest.raises(TypeError, match="VisualFeature or a Camera"):
+    with pytest.raises(TypeError, match="feature must be a VisualFeature"):
         pm.Servo("wpm6", DESIRED)
 
 

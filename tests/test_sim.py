@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import photomoments as pm
-from photomoments import scenes, sim
+from photomoments import sim
+from photomoments.app import scenes
 
 
 def series_exp(v):
@@ -133,7 +134,7 @@ def test_scene_registry_is_the_one_source_of_widths():
     }
     assert scenes.SCENES["klimt"].height_m == 0.43  # ViSP's quad: the texture stretched to it
     assert scenes.scene("photo").width_m == 3.2 and scenes.scene("photo", width_m=1.6).width_m == 1.6
-    with pytest.raises(ValueError, match="unknown scene"):
+    with pytest.raises(ValueError, match="scene must be one of blocks"):
         scenes.scene("moon")
 
 
@@ -174,7 +175,7 @@ def test_the_arm_without_its_extra_says_how_to_install_it(monkeypatch, tmp_path,
     # The package imports and runs without roboticstoolbox; only the arm asks for it.
     import sys
 
-    from photomoments import cli
+    from photomoments.app import cli
 
     monkeypatch.setitem(sys.modules, "roboticstoolbox", None)  # import fails as if absent
     with pytest.raises(ImportError, match=r'pip install "photomoments\[robot\]"'):

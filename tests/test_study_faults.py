@@ -13,10 +13,10 @@ import time
 
 import pytest
 
-from photomoments.experiments import StudyConfig, run_study
+from photomoments.app.study import StudyConfig, run_study
 
 # the module (the package's `execute` is its function of the same name)
-execute = importlib.import_module("photomoments.experiments.study.execute")
+execute = importlib.import_module("photomoments.app.study.execute")
 
 CFG = StudyConfig(methods=("wpm",), grid=3, iterations=20)
 

@@ -152,9 +152,11 @@ def test_the_papers_a_follows_the_camera():
     visp = pm.Camera(320, 240, 870.0, 870.0, 160.0, 120.0)
     assert pm.RadialWeight(650.0).border_leak(visp) == pytest.approx(0.7965, abs=1e-4)
     assert pm.RadialWeight.for_camera(visp).a == pytest.approx(14792.2, rel=1e-5)
-    # The WPM features take it by default, and warn of its leak as of a = 650's on 640x480
+    # The WPM features take it by default, without a word (its leak is documented); passed
+    # explicitly, it warns of its leak, as a = 650's on 640x480.
+    assert pm.MomentFeatures(visp, dof=4).weight.a == pm.RadialWeight.for_camera(visp).a
     with pytest.warns(pm.BorderLeakWarning, match="0.0056"):
-        assert pm.MomentFeatures(visp, dof=4).weight.a == pm.RadialWeight.for_camera(visp).a
+        pm.MomentFeatures(visp, dof=4, weight=pm.RadialWeight.for_camera(visp))
 
 
 @pytest.mark.parametrize("level,fraction", [(0.5, 0.4), (0.01, 0.9), (0.5, 0.21)])

@@ -12,7 +12,7 @@ import sys
 import tempfile
 import warnings
 
-from photomoments.experiments import EXPERIMENTS, run_experiment
+from photomoments.app.experiments import EXPERIMENTS, run_experiment
 
 
 def main(shifts: list[str]) -> int:

@@ -4,26 +4,27 @@ Implements Bakthavatchalam, Tahri & Chaumette, "A Direct Dense Visual Servoing A
 Photometric Moments", IEEE T-RO 2018. Conventions are ViSP's: camera frame x right, y down,
 z forward; v = (vx, vy, vz, ωx, ωy, ωz); intrinsics (px, py, u0, v0).
 
-The pipeline, one module or package per step:
+The library, one module or package per step of the pipeline:
     camera        Camera: size, intrinsics, pixel <-> normalized coordinates
     calibration   Calibration: a real camera (OpenCV/ROS files, grey, undistorted frames)
     image         images in: validation, files, bundled images
-    weights       UniformWeight (UWPM), RadialWeight (WPM), PolynomialWeight, WeightMap
+    weights/      UniformWeight (UWPM), RadialWeight (WPM), PolynomialWeight, WeightMap
     moments       MomentEngine: all moments up to an order in one pass (Rust, SIMD)
     interaction   interaction_matrix: eqs. (23) and (28), assembled in Rust
     features/     VisualFeature; MomentFeatures (eqs. 33, 44), LuminanceFeature (eqs. 10-11)
     servo         Servo: the control law of eq. (31), Step, Status
     hybrid        HybridServo: moments far from the goal, luminance near it
-    sim/          SE(3), the planar scene renderer, the closed loop (simulate)
-    scenes        the bundled scenes and their plane widths
-    experiments/  the paper's experiments (IV-A to V-E, ViSP's example) and the studies
-    figures, cli  plots, and the photomoments command (cli_study, cli_servo)
-    record        Rerun recordings of runs (the extra photomoments[rerun])
+    sim/          SE(3), scenes rendered exactly, the sensor, the closed loop (simulate), the arm
+
+and the application on top of it, `photomoments.app` (nothing in the library imports it):
+the bundled scenes, recordings, the paper's experiments, the V-C study and the command line.
 """
 
 from importlib.metadata import PackageNotFoundError, version
+from typing import Any
 
-from . import _core, features, record, sim
+from . import _core, _deprecation, features, sim
+from ._deprecation import PhotomomentsDeprecationWarning
 from .calibration import Calibration
 from .camera import Camera
 from .features import (
@@ -64,6 +65,20 @@ def simd_level() -> str:
     return _core.simd_level()
 
 
+# The application's modules that stood here before 0.2 (photomoments.scenes, .record, ...):
+# importing them still works, with a warning (CHANGELOG.md).
+_deprecation.install()
+_MOVED_ATTRIBUTES = ("record", "scenes", "experiments", "figures", "cli")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _MOVED_ATTRIBUTES:
+        import importlib
+
+        return importlib.import_module(f"{__name__}.{name}")  # the finder warns and aliases it
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 __all__ = [
     "BORDER_LEAK_TOLERANCE",
     "BorderLeakWarning",
@@ -76,6 +91,7 @@ __all__ = [
     "Measurement",
     "MomentEngine",
     "MomentFeatures",
+    "PhotomomentsDeprecationWarning",
     "PolynomialWeight",
     "RadialWeight",
     "Servo",
@@ -92,7 +108,6 @@ __all__ = [
     "interaction_matrix",
     "load_image",
     "moment_indices",
-    "record",
     "scara_features",
     "sim",
     "simd_level",

@@ -7,11 +7,14 @@ import math
 import numbers
 import os
 import sys
+from collections.abc import Mapping
 from types import FrameType
+from typing import Any, Generic, TypeVar, get_args
 
 from . import _core
 
 Plane = tuple[float, float, float]
+T = TypeVar("T")
 
 
 def real(name: str, value: object, *, positive: bool = False, non_negative: bool = False) -> float:
@@ -25,6 +28,14 @@ def real(name: str, value: object, *, positive: bool = False, non_negative: bool
         raise ValueError(f"{name} must be > 0, got {v}")
     if non_negative and v < 0:
         raise ValueError(f"{name} must be >= 0, got {v}")
+    return v
+
+
+def fraction(name: str, value: object) -> float:
+    """`value` as a fraction in [0, 1), or an error naming `name`."""
+    v = real(name, value)
+    if not 0 <= v < 1:
+        raise ValueError(f"{name} must be a fraction in [0, 1), got {v}")
     return v
 
 
@@ -71,10 +82,44 @@ def plane(value: object, name: str = "plane") -> Plane:
     return a, b, c
 
 
-def one_of(name: str, value: object, choices: tuple[object, ...]) -> None:
-    """A ValueError unless `value` is one of `choices`."""
-    if value not in choices:
-        raise ValueError(f"unknown {name} {value!r}: choose one of {', '.join(map(str, choices))}")
+def key(name: str, value: object, registry: Mapping[str, T]) -> T:
+    """The entry `value` of a registry (scenes, sensors, experiments: a dict is the one source
+    of their names), or a ValueError naming the option and the choices."""
+    if not isinstance(value, str) or value not in registry:
+        raise ValueError(f"{name} must be one of {', '.join(registry)}, got {value!r}")
+    return registry[value]
+
+
+class Choice(Generic[T]):
+    """The one check of an option whose values are a `Literal` alias: `choices` is derived
+    from the alias, and calling the check returns the value, or raises a ValueError naming
+    the option and its choices. Nothing is coerced: "Full-Turn" is not "full-turn".
+
+    >>> from typing import Literal
+    >>> Orientation = Literal["paper", "full-turn"]
+    >>> ORIENTATION: Choice[Orientation] = Choice("orientation", Orientation)
+    >>> ORIENTATION.choices
+    ('paper', 'full-turn')
+    >>> ORIENTATION("fullturn")
+    Traceback (most recent call last):
+    ...
+    ValueError: orientation must be one of paper, full-turn, got 'fullturn'
+    """
+
+    def __init__(self, name: str, alias: Any) -> None:
+        self.name = name
+        self.choices: tuple[T, ...] = get_args(alias)
+        if not self.choices:
+            raise TypeError(f"{name}: {alias!r} is not a Literal alias")
+
+    def __call__(self, value: object, name: str | None = None) -> T:
+        """`value` if it is one of the choices; a ValueError naming the option otherwise. An
+        integer choice takes any integer type (a NumPy int too), never a bool or a float."""
+        for c in self.choices:
+            same_kind = isinstance(value, numbers.Integral) and not isinstance(value, bool)
+            if (type(value) is type(c) or (isinstance(c, int) and same_kind)) and value == c:
+                return c
+        raise ValueError(f"{name or self.name} must be one of {', '.join(map(str, self.choices))}, got {value!r}")
 
 
 def user_stacklevel() -> int:

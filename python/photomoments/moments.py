@@ -31,13 +31,17 @@ class MomentEngine:
     >>> m.shape
     (9, 9)
 
-    `warn_border=False` silences the BorderLeakWarning that a weight not vanishing on the
-    image border raises here.
+    A `weight` given here warns (BorderLeakWarning) if it does not vanish on the image border;
+    the default, uniform, weight does not. `warn_border` True or False decides either way.
     """
 
-    def __init__(self, camera: Camera, order: int, weight: Weight | None = None, *, warn_border: bool = True):
+    def __init__(
+        self, camera: Camera, order: int, weight: Weight | None = None, *, warn_border: bool | None = None
+    ) -> None:
         if not isinstance(camera, Camera):
             raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
+        if warn_border is None:
+            warn_border = weight is not None
         if weight is None:
             weight = UniformWeight()
         if not isinstance(weight, Weight):

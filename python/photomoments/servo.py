@@ -5,7 +5,8 @@ vpServo): a `Servo` object a robot loop calls once per image.
     servo = pm.Servo(feature, desired_image, interaction="desired", gain=1.0)
     step = servo.step(image)             # step.velocity (6,), step.error, step.status
 
-or, the shortcut, `pm.Servo(camera, desired_image, features="wpm6", depth=Z_star, ...)`.
+or by name, `pm.Servo.from_name("wpm6", camera, desired_image, depth=Z_star, ...)` (the shortcut
+`pm.Servo(camera, desired_image, features="wpm6", ...)` delegates to it).
 
 L̂ is L_s(s(t), Ẑ) ("current"), L_s(s*, Ẑ*) ("desired") or their mean ("mean"), with Ẑ the
 plane passed to `step` (default the feature's, (0, 0, 1/Z*)). The solve is Gauss-Newton
@@ -19,34 +20,42 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import Enum
-from typing import Literal
+from enum import Enum, EnumMeta
+from typing import Any, Literal
 
 import numpy as np
 
-from . import _core, checks
+from . import _core, _deprecation, checks
 from .camera import Camera
 from .checks import Plane
-from .features import DenseFeature, Measurement, TargetLost, Term, VisualFeature, from_name
-from .weights import Weight
+from .features import DenseFeature, FeatureName, Measurement, TargetLost, Term, VisualFeature, from_name
 
 Interaction = Literal["current", "desired", "mean"]
-INTERACTIONS: tuple[str, ...] = ("current", "desired", "mean")
+INTERACTION: checks.Choice[Interaction] = checks.Choice("interaction", Interaction)
+INTERACTIONS: tuple[Interaction, ...] = INTERACTION.choices
 
 #: Largest condition number of L̂ (or of the damped H) accepted before the status "singular".
 MAX_CONDITION = 1e12
 
+#: Statuses that moved to the simulator (sim.StopReason); Status.LEFT_SCENE still reads them.
+_MOVED_TO_SIM = ("LEFT_SCENE", "JOINT_LIMIT", "ARM_SINGULAR")
 
-class Status(str, Enum):
-    """How a control step (or a simulated run) ended. Compares equal to its string value."""
+
+class _StatusType(EnumMeta):
+    def __getattr__(cls, name: str) -> Any:
+        if name in _MOVED_TO_SIM:
+            return _deprecation.moved_attribute(f"photomoments.Status.{name}", "photomoments.sim", f"StopReason.{name}")
+        return super().__getattr__(name)  # type: ignore[misc]
+
+
+class Status(str, Enum, metaclass=_StatusType):
+    """How a control step ended. Compares equal to its string value. (Why a simulated run
+    ended, when the law did not end it, is `sim.StopReason`.)"""
 
     OK = "ok"
     LOST = "lost"  # nothing in view to measure
     SINGULAR = "singular"  # L̂ (or the damped H) not invertible
     NON_FINITE = "non-finite"  # a NaN or infinite value on the way
-    LEFT_SCENE = "left-scene"  # simulator: the camera went behind the scene plane
-    JOINT_LIMIT = "joint-limit"  # arm simulator: a joint reached its limit (it stops there)
-    ARM_SINGULAR = "arm-singular"  # arm simulator: the arm's Jacobian is (near) singular
 
     def __str__(self) -> str:
         return str(self.value)
@@ -68,57 +77,50 @@ class Step:
     features: np.ndarray
 
 
-class Servo:
+class _ByName(type):
+    """Servo's metaclass: the shortcut Servo(camera, image, features=name, ...) is
+    Servo.from_name(name, camera, image, ...); a feature object goes to the constructor."""
+
+    def __call__(cls, feature: object, desired_image: object, /, *args: Any, **options: Any) -> Any:
+        if isinstance(feature, Camera):
+            return cls.from_name(options.pop("features", "wpm6"), feature, desired_image, *args, **options)
+        return super().__call__(feature, desired_image, *args, **options)
+
+
+class Servo(metaclass=_ByName):
     """Visual servoing: the camera velocity that drives `feature`'s error to zero.
 
-    `feature` is a VisualFeature, or a Camera with `features` naming a feature set ("wpm6",
-    "wpm4", "uwpm6", "uwpm4", "luminance") built with `weight`, `depth` (Ẑ*, m), `dof` and
-    `border` (the shortcut; those four are refused with a feature object). Options:
+    `feature` is a VisualFeature (`Servo.from_name` builds one by name). Options:
     `interaction` (which L̂), `gain` λ (1/s) or `adaptive_gain` (λ(0), λ(∞), slope λ'(0)) as
     ViSP's vpAdaptiveGain, `mu` the Levenberg-Marquardt damping (None: the feature's; 0:
     Gauss-Newton), `desired_plane` (A, B, C) of the scene at the desired pose (None: the
     feature's default).
+
+    >>> import photomoments as pm
+    >>> cam = pm.Camera.default()
+    >>> desired = pm.sim.PlanarScene(pm.bundled_image(), 1.6).render(cam, pm.sim.pose((0, 0, 1.0)))
+    >>> servo = pm.Servo.from_name("wpm4", cam, desired, gain=0.5)
+    >>> step = servo.step(desired)
+    >>> str(step.status), float(abs(step.velocity).max())
+    ('ok', 0.0)
     """
 
     def __init__(
         self,
-        feature: VisualFeature | Camera,
+        feature: VisualFeature,
         desired_image: np.ndarray,
         *,
-        features: str | None = None,
-        weight: Weight | None = None,
-        depth: float | None = None,
-        dof: int | None = None,
-        border: int | None = None,
         interaction: Interaction = "desired",
         gain: float = 1.0,
         adaptive_gain: tuple[float, float, float] | None = None,
         mu: float | None = None,
         desired_plane: Plane | None = None,
     ) -> None:
-        checks.one_of("interaction", interaction, INTERACTIONS)
-        if isinstance(feature, Camera):
-            feature = from_name(
-                "wpm6" if features is None else features,
-                feature,
-                weight=weight,
-                depth=1.0 if depth is None else depth,
-                dof=dof,
-                border=border,
-            )
-        elif not isinstance(feature, VisualFeature):
-            raise TypeError(f"feature must be a VisualFeature or a Camera, got {type(feature).__name__}")
-        else:
-            given = [
-                k
-                for k, v in dict(features=features, weight=weight, depth=depth, dof=dof, border=border).items()
-                if v is not None
-            ]
-            if given:
-                raise TypeError(f"{', '.join(given)}: options of the feature object, not of Servo, when given one")
+        if not isinstance(feature, VisualFeature):
+            raise TypeError(f"feature must be a VisualFeature (or use Servo.from_name), got {type(feature).__name__}")
         self.feature = feature
         self.camera = feature.camera
-        self.interaction: Interaction = interaction
+        self.interaction: Interaction = INTERACTION(interaction)
         self.gain = checks.real("gain", gain, positive=True)
         self.adaptive_gain = _adaptive(adaptive_gain)
         self.mu = feature.damping if mu is None else checks.real("mu", mu, non_negative=True)
@@ -126,31 +128,62 @@ class Servo:
         self._cols = list(feature.dof)
         self._dense = isinstance(feature, DenseFeature)
         self.desired: Measurement = feature.measure(desired_image)
-        # What stays fixed from step to step: L* and its inverse, or the damped H*.
+        # What stays fixed from step to step, one cache per solver: L* for every L̂ that
+        # reads it, L*⁻¹ for Gauss-Newton on a square L*, the damped H* for a dense feature.
         self._L_star: np.ndarray | None = None
-        self._fixed: np.ndarray | None = None
-        if interaction != "current":
+        self._L_star_inverse: np.ndarray | None = None
+        self._H_star_damped: np.ndarray | None = None
+        if self.interaction != "current":
             self._prepare_desired()
+
+    @classmethod
+    def from_name(
+        cls,
+        name: FeatureName,
+        camera: Camera,
+        desired_image: np.ndarray,
+        *,
+        interaction: Interaction = "desired",
+        gain: float = 1.0,
+        adaptive_gain: tuple[float, float, float] | None = None,
+        mu: float | None = None,
+        desired_plane: Plane | None = None,
+        **options: Any,
+    ) -> Servo:
+        """The law on the feature set `name` for `camera` (`features.from_name`: "wpm6",
+        "wpm4", "uwpm6", "uwpm4", "luminance"), built with `options` (weight, depth, dof, and
+        the family's own: border, orientation, shift, ...); the law's options as Servo's."""
+        if not isinstance(camera, Camera):
+            raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
+        feature = from_name(name, camera, **options)
+        return cls(
+            feature,
+            desired_image,
+            interaction=interaction,
+            gain=gain,
+            adaptive_gain=adaptive_gain,
+            mu=mu,
+            desired_plane=desired_plane,
+        )
 
     def _prepare_desired(self) -> None:
         f, cols = self.feature, self._cols
-        if self._dense:
-            assert isinstance(f, DenseFeature)
+        if isinstance(f, DenseFeature):
             H, _, _ = f.normal_equations(self.desired, self.desired, [(1.0, self.desired, self.desired_plane)])
             A = self._damped(H[np.ix_(cols, cols)])
             if _solve(A, np.zeros(len(A)), 1.0, MAX_CONDITION) is None:  # the step's own test
                 raise ValueError("H = L̂ᵀL̂ at the desired image is singular: the desired image has too little texture")
             if self.interaction == "desired":
-                self._fixed = A
+                self._H_star_damped = A
             return
         L = f.interaction(self.desired, self.desired_plane)
         L.setflags(write=False)
         self._L_star = L
         if self.interaction == "desired" and self.mu == 0 and len(L) == len(cols):
             try:
-                self._fixed = np.linalg.inv(L[:, cols])
+                self._L_star_inverse = np.linalg.inv(L[:, cols])
             except np.linalg.LinAlgError:
-                self._fixed = None  # every step reports "singular"
+                self._L_star_inverse = None  # every step reports "singular"
 
     @property
     def s_star(self) -> np.ndarray:
@@ -191,11 +224,10 @@ class Servo:
             return Step(np.zeros(6), nan, math.inf, Status.LOST, nan)
         if plane is not None:
             plane = checks.plane(plane)
-        if self._dense:
-            assert isinstance(f, DenseFeature)
+        if isinstance(f, DenseFeature):
             H, g, norm = f.normal_equations(cur, self.desired, self._terms(cur, plane))
             e = np.array([norm])
-            return self._finish(self._solve_normal(H, g, norm), e, norm, e)
+            return self._finish(self._levenberg_marquardt(H, g, norm, self._H_star_damped), e, norm, e)
         e = f.error(cur, self.desired)
         norm = float(np.linalg.norm(e))
         L = self._L_star
@@ -206,18 +238,20 @@ class Servo:
         Lr = L[:, self._cols]
         if not (math.isfinite(norm) and np.isfinite(Lr).all()):
             return Step(np.zeros(6), e, norm, Status.NON_FINITE, cur.s)
-        return self._finish(self._solve(Lr, e, norm), e, norm, cur.s)
-
-    def _solve(self, Lr: np.ndarray, e: np.ndarray, norm: float) -> np.ndarray | Status:
-        """-λ(‖e‖) L̂⁺ e (Gauss-Newton) or the Levenberg-Marquardt step, or a status."""
         if self.mu:
-            return self._solve_normal(Lr.T @ Lr, Lr.T @ e, norm, sliced=True)
+            v = self._levenberg_marquardt(Lr.T @ Lr, Lr.T @ e, norm, None, sliced=True)
+        else:
+            v = self._gauss_newton(Lr, e, norm)
+        return self._finish(v, e, norm, cur.s)
+
+    def _gauss_newton(self, Lr: np.ndarray, e: np.ndarray, norm: float) -> np.ndarray | Status:
+        """-λ(‖e‖) L̂⁺ e, or a status."""
         if Lr.shape[0] != Lr.shape[1]:
             sv = np.linalg.svd(Lr, compute_uv=False)
             if not sv[-1] * MAX_CONDITION > sv[0]:
                 return Status.SINGULAR
             return -self._gain(norm) * (np.linalg.pinv(Lr) @ e)
-        inv = self._fixed if self.interaction == "desired" else None
+        inv = self._L_star_inverse if self.interaction == "desired" else None
         if inv is None:
             # Inverse, 1-norm condition number and velocity in one Rust call (9 µs in NumPy).
             v = _solve(Lr, e, self._gain(norm), MAX_CONDITION)
@@ -227,16 +261,19 @@ class Servo:
             return Status.SINGULAR
         return -self._gain(norm) * (inv @ e)
 
-    def _solve_normal(self, H: np.ndarray, g: np.ndarray, norm: float, *, sliced: bool = False) -> np.ndarray | Status:
-        """-λ(‖e‖) (H + μ diag H)⁻¹ g over the feature's dof."""
+    def _levenberg_marquardt(
+        self, H: np.ndarray, g: np.ndarray, norm: float, fixed: np.ndarray | None, *, sliced: bool = False
+    ) -> np.ndarray | Status:
+        """-λ(‖e‖) (H + μ diag H)⁻¹ g over the feature's dof; `fixed` the damped H* (checked
+        when it was cached) to use instead of H."""
         cols = self._cols
         if not sliced:
             H, g = H[np.ix_(cols, cols)], g[cols]
-        A = self._fixed if (self._dense and self._fixed is not None) else self._damped(H)
+        A = self._damped(H) if fixed is None else fixed
         if not (np.isfinite(A).all() and np.isfinite(g).all()):
             return Status.NON_FINITE
-        # One Rust call: the solve and the 1-norm condition check (the fixed A was checked).
-        v = _solve(A, g, self._gain(norm), math.inf if A is self._fixed else MAX_CONDITION)
+        # One Rust call: the solve and the 1-norm condition check.
+        v = _solve(A, g, self._gain(norm), MAX_CONDITION if fixed is None else math.inf)
         return Status.SINGULAR if v is None else v
 
     def _finish(self, vr: np.ndarray | Status, e: np.ndarray, norm: float, s: np.ndarray) -> Step:

@@ -12,15 +12,22 @@ from __future__ import annotations
 
 from typing import Literal
 
+from .. import checks
 from ..camera import Camera
 from ..weights import RadialWeight, UniformWeight, Weight
-from .base import ALL_DOF, SCARA_DOF, DenseFeature, Measurement, TargetLost, Term, VisualFeature
-from .luminance import LuminanceFeature, LuminanceMeasurement
+from .base import ALL_DOF, DOF, SCARA_DOF, DenseFeature, Dof, Measurement, TargetLost, Term, VisualFeature
+from .luminance import STENCIL, LuminanceFeature, LuminanceMeasurement, Stencil
 from .moments import (
     FEATURE_MOMENTS,
+    ORIENTATION,
+    SHIFT_MODE,
     Features,
     MomentFeatures,
     MomentMeasurement,
+    Orientation,
+    ShiftMode,
+    ShiftRule,
+    check_shift,
     feature_interaction,
     scara_features,
     six_dof_features,
@@ -28,63 +35,85 @@ from .moments import (
 )
 
 FeatureName = Literal["wpm6", "wpm4", "uwpm6", "uwpm4", "luminance"]
-FEATURE_NAMES: tuple[str, ...] = ("wpm6", "wpm4", "uwpm6", "uwpm4", "luminance")
+FEATURE_NAME: checks.Choice[FeatureName] = checks.Choice("features", FeatureName)
+FEATURE_NAMES: tuple[FeatureName, ...] = FEATURE_NAME.choices
 
 
 def from_name(
-    name: str,
+    name: FeatureName,
     camera: Camera,
     *,
     weight: Weight | None = None,
     depth: float = 1.0,
-    dof: int | None = None,
+    dof: Dof | None = None,
     border: int | None = None,
-    orientation: str = "paper",
-    shift: float | Literal["auto", "paper"] = "auto",
-    shift_mode: Literal["scaled", "fixed"] = "scaled",
-    stencil: Literal["5-point", "visp-7-tap"] | None = None,
+    orientation: Orientation | None = None,
+    shift: float | ShiftRule | None = None,
+    shift_mode: ShiftMode | None = None,
+    stencil: Stencil | None = None,
+    warn_border: bool | None = None,
 ) -> VisualFeature:
     """The feature set `name` (one of FEATURE_NAMES) for `camera`, with the options that
-    apply to it (`orientation`, `shift`, `shift_mode`: see MomentFeatures; `border`,
-    `stencil`: see LuminanceFeature); an option that does not apply raises a ValueError."""
-    if name not in FEATURE_NAMES:
-        raise ValueError(f"unknown features {name!r}: choose one of {', '.join(FEATURE_NAMES)}")
-    if dof not in (None, 4, 6):
-        raise ValueError(f"dof must be 4 (vx, vy, vz, ωz) or 6, got {dof!r}")
+    apply to it (`orientation`, `shift`, `shift_mode`, `warn_border`: see MomentFeatures;
+    `border`, `stencil`: see LuminanceFeature); an option that does not apply, or a value
+    that is not one of its choices, raises a ValueError naming it. A named set does not warn
+    about its default weight's border leak (the README documents it); a `weight` you pass does.
+
+    >>> cam = Camera.default()
+    >>> from_name("wpm4", cam, depth=1.8)
+    MomentFeatures(dof=4, weight=RadialWeight(a=650, k=1), depth=1.8)
+    >>> from_name("wpm6", cam, orientation="fullturn")
+    Traceback (most recent call last):
+    ...
+    ValueError: orientation must be one of paper, full-turn, got 'fullturn'
+    """
+    name = FEATURE_NAME(name)
+    if dof is not None:
+        dof = DOF(dof)
+    moment_options = dict(orientation=orientation, shift=shift, shift_mode=shift_mode, warn_border=warn_border)
     if name == "luminance":
-        if weight is not None or orientation != "paper" or shift != "auto" or shift_mode != "scaled":
-            raise ValueError("the luminance feature takes no weight, orientation or shift")
+        given = [k for k, v in dict(weight=weight, **moment_options).items() if v is not None]
+        if given:
+            raise ValueError(f"{', '.join(given)}: options of the moment features, not of the luminance feature")
         return LuminanceFeature(
             camera,
             border=10 if border is None else border,
-            dof=4 if dof == 4 else 6,
+            dof=6 if dof is None else dof,
             depth=depth,
             stencil="5-point" if stencil is None else stencil,
         )
     if border is not None or stencil is not None:
         raise ValueError(f"border and stencil are options of the luminance feature, not of {name!r}")
-    n = int(name[-1])
+    n: Dof = 4 if name.endswith("4") else 6
     if dof is not None and dof != n:
         raise ValueError(f"features {name!r} control {n} dof, not {dof}")
     if weight is None:
         weight = RadialWeight.for_camera(camera) if name.startswith("wpm") else UniformWeight()
+        warn_border = False if warn_border is None else warn_border
     return MomentFeatures(
         camera,
-        dof=4 if n == 4 else 6,
+        dof=n,
         weight=weight,
         depth=depth,
-        orientation="full-turn" if orientation == "full-turn" else "paper",
-        shift=shift,
-        shift_mode=shift_mode,
+        orientation="paper" if orientation is None else orientation,
+        shift="auto" if shift is None else shift,
+        shift_mode="scaled" if shift_mode is None else shift_mode,
+        warn_border=warn_border,
     )
 
 
 __all__ = [
     "ALL_DOF",
+    "DOF",
     "FEATURE_MOMENTS",
+    "FEATURE_NAME",
     "FEATURE_NAMES",
+    "ORIENTATION",
     "SCARA_DOF",
+    "SHIFT_MODE",
+    "STENCIL",
     "DenseFeature",
+    "Dof",
     "FeatureName",
     "Features",
     "LuminanceFeature",
@@ -92,9 +121,14 @@ __all__ = [
     "Measurement",
     "MomentFeatures",
     "MomentMeasurement",
+    "Orientation",
+    "ShiftMode",
+    "ShiftRule",
+    "Stencil",
     "TargetLost",
     "Term",
     "VisualFeature",
+    "check_shift",
     "feature_interaction",
     "from_name",
     "scara_features",

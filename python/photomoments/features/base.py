@@ -18,9 +18,11 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from typing import Literal
 
 import numpy as np
 
+from .. import checks
 from ..camera import Camera
 from ..checks import Plane
 
@@ -28,6 +30,9 @@ from ..checks import Plane
 ALL_DOF: tuple[int, ...] = (0, 1, 2, 3, 4, 5)
 #: The SCARA (4-dof) components (vx, vy, vz, ωz), by index.
 SCARA_DOF: tuple[int, ...] = (0, 1, 2, 5)
+#: The `dof` option of the feature families: all six, or the SCARA four.
+Dof = Literal[4, 6]
+DOF: checks.Choice[Dof] = checks.Choice("dof", Dof)
 
 
 class TargetLost(ValueError):

@@ -19,13 +19,15 @@ from .. import _core, checks
 from ..camera import Camera
 from ..checks import Plane
 from ..image import as_image, describe_non_finite
-from .base import ALL_DOF, SCARA_DOF, DenseFeature, Measurement, Term
+from .base import ALL_DOF, DOF, SCARA_DOF, DenseFeature, Dof, Measurement, Term
 
 #: Gradient stencils the core implements: a five-point central difference (exact on
 #: polynomials of degree <= 4), and ViSP's 7-tap smoothing derivative
 #: (vpImageFilter::derivativeFilterX/Y), to reproduce ViSP's numbers.
-STENCILS = ("5-point", "visp-7-tap")
-_REACH = {"5-point": 2, "visp-7-tap": 3}
+Stencil = Literal["5-point", "visp-7-tap"]
+STENCIL: checks.Choice[Stencil] = checks.Choice("stencil", Stencil)
+STENCILS = STENCIL.choices
+_REACH: dict[Stencil, int] = {"5-point": 2, "visp-7-tap": 3}
 
 
 class LuminanceMeasurement(Measurement):
@@ -54,23 +56,22 @@ class LuminanceFeature(DenseFeature):
         camera: Camera,
         *,
         border: int = 10,
-        dof: Literal[4, 6] = 6,
+        dof: Dof = 6,
         depth: float = 1.0,
-        stencil: Literal["5-point", "visp-7-tap"] = "5-point",
+        stencil: Stencil = "5-point",
     ) -> None:
         if not isinstance(camera, Camera):
             raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
-        checks.one_of("dof", dof, (4, 6))
-        checks.one_of("stencil", stencil, STENCILS)
-        self.border = checks.integer("border", border, minimum=_REACH[stencil])
+        six_dof = DOF(dof) == 6
+        self.stencil: Stencil = STENCIL(stencil)
+        self.border = checks.integer("border", border, minimum=_REACH[self.stencil])
         if 2 * self.border >= min(camera.width, camera.height):
             raise ValueError(
                 f"a border of {self.border} pixels leaves nothing of a {camera.width}x{camera.height} image"
             )
         self.camera = camera
-        self.stencil = stencil
         self.depth = checks.depth("depth (Z*)", depth)
-        self.dof = ALL_DOF if dof == 6 else SCARA_DOF
+        self.dof = ALL_DOF if six_dof else SCARA_DOF
         self.default_plane = (0.0, 0.0, 1.0 / self.depth)
 
     def __repr__(self) -> str:

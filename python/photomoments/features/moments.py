@@ -31,16 +31,35 @@ from ..checks import Plane
 from ..interaction import interaction_matrix
 from ..moments import MomentEngine, moment_indices
 from ..weights import RadialWeight, Weight
-from .base import ALL_DOF, SCARA_DOF, Measurement, TargetLost, VisualFeature
+from .base import ALL_DOF, DOF, SCARA_DOF, Dof, Measurement, TargetLost, VisualFeature
 
 #: The moments the features read, in this order (the columns of ∂s/∂m, the rows of L_m).
 FEATURE_MOMENTS = moment_indices(3)
 
 #: How α is measured: the paper's (modulo π) or over a full turn.
-ORIENTATIONS: tuple[str, ...] = ("paper", "full-turn")
+Orientation = Literal["paper", "full-turn"]
+ORIENTATION: checks.Choice[Orientation] = checks.Choice("orientation", Orientation)
+ORIENTATIONS = ORIENTATION.choices
 #: Where the 6-dof shift points sit, besides a number d (MomentFeatures).
-SHIFTS: tuple[str, ...] = ("auto", "paper")
-SHIFT_MODES: tuple[str, ...] = ("scaled", "fixed")
+ShiftRule = Literal["auto", "paper"]
+SHIFT_RULE: checks.Choice[ShiftRule] = checks.Choice("shift", ShiftRule)
+SHIFTS = SHIFT_RULE.choices
+#: Whether the shift length follows m00 (scaled) or stays fixed.
+ShiftMode = Literal["scaled", "fixed"]
+SHIFT_MODE: checks.Choice[ShiftMode] = checks.Choice("shift_mode", ShiftMode)
+SHIFT_MODES = SHIFT_MODE.choices
+
+
+def check_shift(shift: object, six_dof: bool = True) -> float | ShiftRule:
+    """The `shift` option: "auto", "paper", or a length d > 0 (6 dof only); a ValueError
+    naming it otherwise. The one check of MomentFeatures and the study's config."""
+    if isinstance(shift, str):
+        return SHIFT_RULE(shift)
+    d = checks.real("shift", shift, positive=True)
+    if not six_dof:
+        raise ValueError("shift places the 6-dof shift points: it needs dof=6")
+    return d
+
 
 #: Below this fraction of the desired m00 the target counts as lost.
 LOST_FRACTION = 1e-12
@@ -120,6 +139,9 @@ class MomentFeatures(VisualFeature):
     paper's a = 650 on the default camera and the same border leak on any other), UniformWeight
     UWPM (eq. 23), any PolynomialWeight its own closed form. `depth` is Ẑ* (m), the desired
     depth that scales a_n, and also the default plane (0, 0, 1/Ẑ*) of `interaction`.
+    A weight passed here warns (BorderLeakWarning) if it leaks on the image border; the
+    default does not (its leak, 5.6e-3 of the peak at 640x480, is documented in the README);
+    `warn_border` True or False decides either way.
 
     Beyond the paper: `orientation="full-turn"` measures α over (-π, π] (the paper's α is
     defined modulo π; the sign of the third central moment along the major axis picks the
@@ -141,42 +163,36 @@ class MomentFeatures(VisualFeature):
         self,
         camera: Camera,
         *,
-        dof: Literal[4, 6] = 6,
+        dof: Dof = 6,
         weight: Weight | None = None,
         depth: float = 1.0,
-        orientation: Literal["paper", "full-turn"] = "paper",
-        shift: float | Literal["auto", "paper"] = "auto",
-        shift_mode: Literal["scaled", "fixed"] = "scaled",
+        orientation: Orientation = "paper",
+        shift: float | ShiftRule = "auto",
+        shift_mode: ShiftMode = "scaled",
+        warn_border: bool | None = None,
     ) -> None:
         if not isinstance(camera, Camera):
             raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
-        checks.one_of("dof", dof, (4, 6))
+        self.six_dof = DOF(dof) == 6
+        if warn_border is None:  # warn of a weight the user chose, not of the default
+            warn_border = weight is not None
         weight = RadialWeight.for_camera(camera) if weight is None else weight
         if not isinstance(weight, Weight):
             raise TypeError(f"weight must be a photomoments weight, got {weight!r}")
         self.camera = camera
         self.weight = weight
         self.depth = checks.depth("depth (Z*)", depth)
-        checks.one_of("orientation", orientation, ORIENTATIONS)
-        self.orientation = orientation
-        if isinstance(shift, str):
-            checks.one_of("shift", shift, SHIFTS)
-            self.shift: float | str = shift
-        else:
-            self.shift = checks.real("shift", shift, positive=True)
-            if dof != 6:
-                raise ValueError("shift places the 6-dof shift points: it needs dof=6")
-        checks.one_of("shift_mode", shift_mode, SHIFT_MODES)
+        self.orientation: Orientation = ORIENTATION(orientation)
+        self.shift: float | ShiftRule = check_shift(shift, self.six_dof)
+        self.shift_mode: ShiftMode = SHIFT_MODE(shift_mode)
         if shift_mode == "fixed" and self.shift == "paper":
             raise ValueError('shift_mode="fixed" needs a length: shift="auto" or a number d, not "paper"')
-        self.shift_mode = shift_mode
-        self.six_dof = dof == 6
         self.dof = ALL_DOF if self.six_dof else SCARA_DOF
         self.names = SIX_DOF_NAMES if self.six_dof else SCARA_NAMES
         self.default_plane = (0.0, 0.0, 1.0 / self.depth)
         self._terms = weight.polynomial_terms()  # raises ClosedFormError for a WeightMap
         # Moments up to the order that L_m of the order-3 moments reads (4 for UWPM, 8 for WPM).
-        self.engine = MomentEngine(camera, _core.required_order(3, self._terms), weight)
+        self.engine = MomentEngine(camera, _core.required_order(3, self._terms), weight, warn_border=warn_border)
 
     def __repr__(self) -> str:
         extra = (

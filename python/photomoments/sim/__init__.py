@@ -1,6 +1,7 @@
 """The simulated robot camera: poses and motions (se3), a textured plane (planar) or a 3-D
-scene of textured quads (scene3d) rendered exactly, the camera's sensor (sensor), and the
-closed loop (loop); an eye-in-hand arm (arm, arm_loop: the extra photomoments[robot]).
+scene of textured quads (scene3d) rendered exactly, the camera's sensor (sensor), the closed
+loop (loop) on a platform (the free camera, or an eye-in-hand arm: arm, arm_loop, the extra
+photomoments[robot]), why a run stopped (status), and a figure of one run (plot).
 
     scene = pm.sim.PlanarScene(texture, width_m=1.6)
     traj = pm.sim.simulate(servo, scene, cMo_start, cMo_desired, iterations=300, dt=0.1)
@@ -8,9 +9,9 @@ closed loop (loop); an eye-in-hand arm (arm, arm_loop: the extra photomoments[ro
 """
 
 from .arm import Arm, ArmMove, JointStep, viper850
-from .arm_loop import ArmTrajectory, simulate_arm
-from .loop import Observer, Scene, Trajectory, simulate
-from .planar import RENDERERS, PlanarScene
+from .arm_loop import ArmPlatform, ArmTrajectory, simulate_arm
+from .loop import FreeCamera, Law, Motion, Observer, Platform, PlatformRun, Scene, Trajectory, simulate
+from .planar import RENDERER, RENDERERS, PlanarScene, Renderer
 from .scene3d import Quad, Scene3D, box, frame
 from .se3 import (
     VISP_VELOCITY_LIMITS,
@@ -25,21 +26,32 @@ from .se3 import (
     thetau,
 )
 from .sensor import SENSORS, Sensor, sensor
+from .status import RunStatus, StopReason
 
 __all__ = [
+    "RENDERER",
     "RENDERERS",
     "SENSORS",
     "VISP_VELOCITY_LIMITS",
     "Arm",
     "ArmMove",
+    "ArmPlatform",
     "ArmTrajectory",
+    "FreeCamera",
     "JointStep",
+    "Law",
+    "Motion",
     "Observer",
     "PlanarScene",
+    "Platform",
+    "PlatformRun",
     "Quad",
+    "Renderer",
+    "RunStatus",
     "Scene",
     "Scene3D",
     "Sensor",
+    "StopReason",
     "Trajectory",
     "box",
     "exp_se3",

@@ -25,6 +25,7 @@ import numpy as np
 from .. import checks
 from ..servo import Status
 from .se3 import pose, skew
+from .status import RunStatus, StopReason
 
 _INSTALL = 'the arm simulator needs the Robotics Toolbox for Python: pip install "photomoments[robot]"'
 
@@ -59,7 +60,7 @@ class JointStep:
     velocity: np.ndarray
     scale: float
     sv_min: float
-    status: Status
+    status: RunStatus
 
 
 @dataclass(frozen=True)
@@ -76,7 +77,7 @@ class ArmMove:
     scale: float
     applied: float
     sv_min: float
-    status: Status
+    status: RunStatus
     joint: int | None = None
 
 
@@ -153,7 +154,7 @@ class Arm:
         J = self.jacobian(q)
         sv_min = float(np.linalg.svd(J, compute_uv=False)[-1])
         if not sv_min >= self.singular_below:
-            return JointStep(np.zeros(6), 1.0, sv_min, Status.ARM_SINGULAR)
+            return JointStep(np.zeros(6), 1.0, sv_min, StopReason.ARM_SINGULAR)
         qd = np.linalg.solve(J, np.asarray(v, dtype=np.float64))
         peak = float(np.max(np.abs(qd) / self.qd_max))
         scale = 1.0 / peak if peak > 1.0 else 1.0
@@ -181,7 +182,7 @@ class Arm:
             slowed = (k1.scale + 2 * k2.scale + 2 * k3.scale + k4.scale) / 6  # exactly 1 if not slowed
             scale, applied = min(scale, slowed), applied + fraction * slowed / substeps
             if joint is not None:
-                return ArmMove(x, (x - q) / dt, scale, applied, sv_min, Status.JOINT_LIMIT, joint)
+                return ArmMove(x, (x - q) / dt, scale, applied, sv_min, StopReason.JOINT_LIMIT, joint)
         return ArmMove(x, (x - q) / dt, scale, applied, sv_min, Status.OK)
 
     def _cut(self, x: np.ndarray, step: np.ndarray) -> tuple[np.ndarray, float, int | None]:

@@ -1,11 +1,12 @@
-"""The closed loop of a simulated robot camera: render, step the servo, move the camera."""
+"""The closed loop of a simulated robot camera: render, step the law, move the camera. What
+moves the camera is a `Platform`: the free camera (`FreeCamera`, the default) or an arm
+(`sim.ArmPlatform`)."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -15,6 +16,7 @@ from ..features import VisualFeature
 from ..servo import Status, Step
 from .se3 import move, pose_error, saturate
 from .sensor import Sensor
+from .status import RunStatus, StopReason
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -31,7 +33,7 @@ class Trajectory:
     velocities: np.ndarray
     errors: np.ndarray
     error_norms: np.ndarray
-    statuses: list[Status] = field(default_factory=list)
+    statuses: list[RunStatus] = field(default_factory=list)
     converged: bool = False
     iterations: int = 0
     final_translation_error: float = math.nan
@@ -39,13 +41,13 @@ class Trajectory:
     feature_names: tuple[str, ...] = ()
 
     @property
-    def status(self) -> Status | None:
+    def status(self) -> RunStatus | None:
         """The status of the last step (None for a run of no step)."""
         return self.statuses[-1] if self.statuses else None
 
     def plot(self, title: str = "") -> Figure:
         """A figure of the run: ‖e‖, the velocities and the camera path (matplotlib Figure)."""
-        from ..figures import trajectory_figure
+        from .plot import trajectory_figure
 
         return trajectory_figure(self, title=title)
 
@@ -65,7 +67,7 @@ class Observer(Protocol):
     """What `simulate` calls after each step, if given: the iteration (from 1), the image the
     law saw (through the sensor), the law's Step, the pose cMo the image was taken at and the
     velocity applied (after `velocity_limits`). The arrays are the loop's own: read them, copy
-    what you keep. `record.Recording.run` gives one that writes a Rerun recording."""
+    what you keep. `app.record.Recording.run` gives one that writes a Rerun recording."""
 
     def __call__(
         self, iteration: int, image: np.ndarray, step: Step, cMo: np.ndarray, velocity: np.ndarray
@@ -81,9 +83,41 @@ class Scene(Protocol):
     def plane(self, cMo: np.ndarray, camera: Camera | None = None) -> tuple[float, float, float]: ...
 
 
-#: One step of the robot: (cMo, the twist) -> (the new cMo, or None if the camera did not
-#: move; the twist applied; the step's status).
-Advance = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray | None, np.ndarray, Status]]
+@dataclass(frozen=True)
+class Motion:
+    """One step of a platform: the new pose cMo (None if the camera did not move), the twist
+    applied, and "ok" or the reason the run stops there."""
+
+    cMo: np.ndarray | None
+    velocity: np.ndarray
+    status: RunStatus = Status.OK
+
+
+class PlatformRun(Protocol):
+    """A platform during one run: it moves the camera, and adds its records to the run's."""
+
+    def advance(self, cMo: np.ndarray, v: np.ndarray, dt: float) -> Motion: ...
+
+    def trajectory(self, loop: Trajectory) -> Trajectory: ...
+
+
+class Platform(Protocol):
+    """What carries the camera: `begin` starts a run from the pose cMo_start."""
+
+    def begin(self, cMo_start: np.ndarray) -> PlatformRun: ...
+
+
+class FreeCamera:
+    """A camera that moves exactly as told: c'Mo = exp(v dt)⁻¹ cMo (sim.move)."""
+
+    def begin(self, cMo_start: np.ndarray) -> FreeCamera:
+        return self
+
+    def advance(self, cMo: np.ndarray, v: np.ndarray, dt: float) -> Motion:
+        return Motion(move(cMo, v, dt), v)
+
+    def trajectory(self, loop: Trajectory) -> Trajectory:
+        return loop
 
 
 def simulate(
@@ -99,71 +133,35 @@ def simulate(
     sensor: Sensor | None = None,
     velocity_limits: tuple[float, float] | None = None,
     observer: Observer | None = None,
+    platform: Platform | None = None,
 ) -> Trajectory:
     """Close the loop: render (through `sensor`, frame k at iteration k, from 1), step the
     servo (with the scene's plane when `true_depth`), move the camera by the velocity for dt
     (s), scaled down as a whole to `velocity_limits` = (m/s, rad/s) if given (ViSP's simulated
     camera: sim.VISP_VELOCITY_LIMITS); stop when the error norm falls below `threshold`, the
-    servo reports a status other than "ok", or the camera no longer sees the scene
-    (status "left-scene"). `Trajectory.velocities` are the velocities applied, except
-    at a step that ends the run by convergence or a status: that one is the law's, not applied
-    (the camera stays). `observer`, if
-    given, is called after every step, the last one too (see Observer)."""
-    iterations, dt, threshold = loop_arguments(iterations, dt, threshold)
-    fields = close_loop(
-        servo,
-        scene,
-        cMo_start,
-        cMo_desired,
-        lambda cMo, v: (move(cMo, v, dt), v, Status.OK),
-        iterations=iterations,
-        threshold=threshold,
-        true_depth=true_depth,
-        sensor=sensor,
-        velocity_limits=velocity_limits,
-        observer=observer,
-    )
-    return Trajectory(**fields)
-
-
-def loop_arguments(iterations: object, dt: object, threshold: object) -> tuple[int, float, float]:
-    """The loop's iterations, dt and threshold, checked."""
-    return (
-        checks.integer("iterations", iterations, minimum=0),
-        checks.real("dt", dt, positive=True),
-        checks.real("threshold", threshold, non_negative=True),
-    )
-
-
-def close_loop(
-    servo: Law,
-    scene: Scene,
-    cMo_start: np.ndarray,
-    cMo_desired: np.ndarray,
-    advance: Advance,
-    *,
-    iterations: int,
-    threshold: float,
-    true_depth: bool,
-    sensor: Sensor | None,
-    velocity_limits: tuple[float, float] | None,
-    observer: Observer | None = None,
-) -> dict[str, Any]:
-    """The loop of `simulate`, the robot's motion left to `advance` (a step whose status is
-    not "ok" ends the run): the fields of a Trajectory."""
+    servo reports a status other than "ok", the camera no longer sees the scene (status
+    "left-scene") or the platform stops (`platform`: FreeCamera() by default, or
+    sim.ArmPlatform, whose runs return an ArmTrajectory). `Trajectory.velocities` are the
+    velocities applied, except at a step that ends the run by convergence or a status: that
+    one is the law's, not applied (the camera stays). `observer`, if given, is called after
+    every step, the last one too (see Observer)."""
+    iterations = checks.integer("iterations", iterations, minimum=0)
+    dt = checks.real("dt", dt, positive=True)
+    threshold = checks.real("threshold", threshold, non_negative=True)
     if velocity_limits is not None:
         vmax, wmax = (checks.real("velocity_limits", x, positive=True) for x in velocity_limits)
     if observer is not None and not callable(observer):
         raise TypeError(f"observer must be callable (see sim.Observer), got {type(observer).__name__}")
+    run = (FreeCamera() if platform is None else platform).begin(cMo_start)
     cMo = np.array(cMo_start, dtype=np.float64)
     poses, vels, errs, norms = [cMo.copy()], [], [], []
-    statuses: list[Status] = []
+    statuses: list[RunStatus] = []
     converged = False
     for k in range(iterations):
         try:
             plane = scene.plane(cMo, servo.camera)
         except ValueError:  # the camera went behind the plane: nothing to servo on
-            statuses.append(Status.LEFT_SCENE)
+            statuses.append(StopReason.LEFT_SCENE)
             break
         img = scene.render(servo.camera, cMo)
         if sensor is not None:
@@ -179,22 +177,22 @@ def close_loop(
             if observer is not None:
                 observer(k + 1, img, step, cMo, v)
             break
-        moved, v, status = advance(cMo, v)
+        motion = run.advance(cMo, v, dt)
         if observer is not None:  # the pose the image was taken at, the twist the robot applied
-            observer(k + 1, img, step, cMo, v)
-        statuses.append(status)
-        vels.append(v)
-        if moved is not None:
-            cMo = moved
+            observer(k + 1, img, step, cMo, motion.velocity)
+        statuses.append(motion.status)
+        vels.append(motion.velocity)
+        if motion.cMo is not None:
+            cMo = motion.cMo
             poses.append(cMo.copy())
-        if status != Status.OK:
+        if motion.status != Status.OK:
             break
     t_err, r_err = pose_error(cMo, np.asarray(cMo_desired, dtype=np.float64))
-    k = len(errs[0]) if errs else 0
-    return dict(
+    n = len(errs[0]) if errs else 0
+    loop = Trajectory(
         poses=np.array(poses),
         velocities=np.array(vels).reshape(-1, 6),
-        errors=np.array(errs).reshape(len(errs), k),
+        errors=np.array(errs).reshape(len(errs), n),
         error_norms=np.array(norms),
         statuses=statuses,
         converged=converged,
@@ -203,3 +201,4 @@ def close_loop(
         final_rotation_error_deg=r_err,
         feature_names=tuple(servo.feature.names),
     )
+    return run.trajectory(loop)

@@ -15,6 +15,7 @@ point, float32, one filter for the whole view) for comparison.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Literal
 
 import numpy as np
 
@@ -22,7 +23,9 @@ from .. import _core, checks
 from ..camera import Camera
 from .opencv_render import OpenCVRenderer
 
-RENDERERS: tuple[str, ...] = ("exact", "opencv")
+Renderer = Literal["exact", "opencv"]
+RENDERER: checks.Choice[Renderer] = checks.Choice("renderer", Renderer)
+RENDERERS: tuple[Renderer, ...] = RENDERER.choices
 
 #: Mip-map level of detail bias, in octaves, of the exact renderer (chosen by measurement:
 #: docs/simulator.md).
@@ -50,7 +53,7 @@ class PlanarScene:
         background: float = 0.0,
         blur: float = 0.0,
         antialias: bool = True,
-        renderer: str = "exact",
+        renderer: Renderer = "exact",
         lod_bias: float = LOD_BIAS,
     ) -> None:
         tex = np.asarray(texture)
@@ -61,7 +64,6 @@ class PlanarScene:
         self.texture = np.ascontiguousarray(tex, dtype=np.float32)
         if not np.isfinite(self.texture).all():
             raise ValueError("texture must be finite everywhere (it holds NaN or inf)")
-        checks.one_of("renderer", renderer, RENDERERS)
         self.width_m = checks.real("width_m", width_m, positive=True)
         self.pixel_m = self.width_m / tex.shape[1]  # a texel's width and height, in metres
         self.pixel_height_m = (
@@ -71,7 +73,7 @@ class PlanarScene:
         self.background = checks.real("background", background)
         self.blur = checks.real("blur (image pixels)", blur, non_negative=True)
         self.antialias = bool(antialias)
-        self.renderer = renderer
+        self.renderer: Renderer = RENDERER(renderer)
         self.lod_bias = checks.real("lod_bias", lod_bias)
         self._mip: _core.MipTexture | None = None  # built on the first exact render
         self._opencv = OpenCVRenderer(self.texture, self.background) if renderer == "opencv" else None

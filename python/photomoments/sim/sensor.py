@@ -46,8 +46,7 @@ class Sensor:
         checks.real("flicker", self.flicker, non_negative=True)
         checks.real("full_scale", self.full_scale, positive=True)
         checks.integer("seed", self.seed, minimum=0)
-        if not 0 <= checks.real("occlusion", self.occlusion) < 1:
-            raise ValueError(f"occlusion must be a fraction in [0, 1), got {self.occlusion}")
+        checks.fraction("occlusion", self.occlusion)
         checks.real("occlusion_value", self.occlusion_value)
 
     @property
@@ -102,9 +101,7 @@ SENSORS: dict[str, Sensor] = {
 
 def sensor(name: str) -> Sensor:
     """The named sensor (a key of SENSORS)."""
-    if name not in SENSORS:
-        raise ValueError(f"unknown sensor {name!r}: choose one of {', '.join(SENSORS)}")
-    return SENSORS[name]
+    return checks.key("sensor", name, SENSORS)
 
 
 __all__ = ["SENSORS", "Sensor", "sensor"]

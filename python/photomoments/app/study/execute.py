@@ -6,15 +6,14 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Iterable, Iterator
-from typing import Any
 
-from .config import Start, StudyConfig
-from .run import error_row, study_run
+from .config import Method, Start, StudyConfig
+from .run import StudyRow, error_row, study_run
 
-Task = tuple[StudyConfig, str, Start]
+Task = tuple[StudyConfig, Method, Start]
 
 
-def run_task(task: Task) -> dict[str, Any]:
+def run_task(task: Task) -> StudyRow:
     """One (config, method, start) task: its row; a run that raises gives a row with outcome
     "error" and the message, and the study goes on (an interrupt still stops it)."""
     cfg, method, start = task
@@ -24,7 +23,7 @@ def run_task(task: Task) -> dict[str, Any]:
         return error_row(method, start, e)
 
 
-def execute(tasks: list[Task], *, workers: int | None = None, scheduler: str | None = None) -> Iterator[dict[str, Any]]:
+def execute(tasks: list[Task], *, workers: int | None = None, scheduler: str | None = None) -> Iterator[StudyRow]:
     """The rows of `tasks`: on the Dask scheduler at `scheduler` if given, else on `workers`
     local processes (default: every core; 1 runs in this process)."""
     if scheduler:
@@ -37,7 +36,7 @@ def execute(tasks: list[Task], *, workers: int | None = None, scheduler: str | N
     yield from _on_pool(tasks, n)
 
 
-def _on_pool(tasks: Iterable[Task], n: int) -> Iterator[dict[str, Any]]:
+def _on_pool(tasks: Iterable[Task], n: int) -> Iterator[StudyRow]:
     import multiprocessing as mp
 
     # fork on Linux: the workers inherit the imported package and start at once (the core
@@ -60,7 +59,7 @@ def _one_thread_each() -> None:
     os.environ["RAYON_NUM_THREADS"] = "1"
 
 
-def _on_dask(tasks: list[Task], scheduler: str) -> Iterator[dict[str, Any]]:
+def _on_dask(tasks: list[Task], scheduler: str) -> Iterator[StudyRow]:
     try:
         from dask.distributed import Client, as_completed
     except ImportError:

@@ -12,7 +12,7 @@ import numpy as np
 from ... import sim
 from ...camera import Camera
 from ...image import load_image
-from ...scenes import scene as bundled_scene
+from ..scenes import scene as bundled_scene
 from .config import Start, StudyConfig
 
 SceneKey = tuple[str | None, str, float | None, float, str, float]

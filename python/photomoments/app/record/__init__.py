@@ -37,11 +37,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .. import checks
+from ... import checks
 from .run import TEXTURE_SIDE, TIMELINE, VELOCITY_NAMES, RunRecorder, _to_u8, available, rerun
 
 if TYPE_CHECKING:
-    from ..sim.loop import Law, Scene, Trajectory
+    from ...sim.loop import Law, Scene, Trajectory
 
 
 class Recording:
@@ -105,8 +105,8 @@ class Recording:
         self.close()
 
     def _log_scene(self, scene: Scene) -> None:
-        from ..sim.planar import PlanarScene
-        from ..sim.scene3d import Scene3D
+        from ...sim.planar import PlanarScene
+        from ...sim.scene3d import Scene3D
 
         if isinstance(scene, PlanarScene):
             self._log_quad("world/plane", scene.texture, scene.width_m, scene.height_m, np.eye(4))
@@ -196,7 +196,7 @@ def record_run(
     threshold, true_depth, sensor, velocity_limits), recorded into the .rrd file `path` under
     `label`. `desired_image` is the image the servo was given (None: the scene rendered at
     cMo_desired); the other options are Recording's. Returns the Trajectory."""
-    from ..sim.loop import simulate
+    from ...sim.loop import simulate
 
     if "observer" in options:
         raise TypeError("record_run makes the observer itself: call sim.simulate with Recording.run to add yours")

@@ -23,7 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .sim import PlanarScene, Quad, Scene3D, box
+from .. import checks
+from ..sim import PlanarScene, Quad, Scene3D, box
 
 
 def dense_texture(width: int = 640, height: int = 480, seed: int = 7) -> np.ndarray:
@@ -79,7 +80,7 @@ VISP_IMAGES = Path("/usr/share/visp-images-data/ViSP-images")
 
 def visp_klimt() -> np.ndarray:
     """ViSP's `Klimt/Klimt.pgm` (558 x 560), float32 in [0, 1], from visp-images-data."""
-    from .image import load_image
+    from ..image import load_image
 
     path = Path(os.environ.get("PHOTOMOMENTS_VISP_IMAGES", VISP_IMAGES)) / "Klimt" / "Klimt.pgm"
     if not path.is_file():
@@ -108,7 +109,7 @@ def photograph() -> np.ndarray:
 
 def bundled_texture() -> np.ndarray:
     """The bundled dense texture, float32 in [0, 1]."""
-    from .image import bundled_image
+    from ..image import bundled_image
 
     return bundled_image().astype(np.float32) / 255.0
 
@@ -192,9 +193,7 @@ def scene(
     name: str, *, width_m: float | None = None, blur: float = 0.0, renderer: str = "exact"
 ) -> PlanarScene | Scene3D:
     """The bundled scene `name` (a key of SCENES)."""
-    if name not in SCENES:
-        raise ValueError(f"unknown scene {name!r}: choose one of {', '.join(SCENES)}")
-    return SCENES[name].build(width_m=width_m, blur=blur, renderer=renderer)
+    return checks.key("scene", name, SCENES).build(width_m=width_m, blur=blur, renderer=renderer)
 
 
 if __name__ == "__main__":  # pragma: no cover - regenerates the bundled image

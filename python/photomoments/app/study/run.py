@@ -3,64 +3,68 @@
 from __future__ import annotations
 
 import math
-import warnings
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, TypedDict
 
 from ... import sim
 from ...camera import Camera
 from ...features import LuminanceFeature, MomentFeatures
 from ...hybrid import HybridServo
 from ...servo import Servo, Status
-from ...weights import BorderLeakWarning, RadialWeight, UniformWeight
-from ..runner import number, ssd
-from .config import Start, StudyConfig
+from ...weights import RadialWeight, UniformWeight
+from ..output import number, ssd
+from .config import Method, Start, StudyConfig
 from .scene import current_sensor, desired_image, scene_of
 
 if TYPE_CHECKING:
-    from ...record import Recording
-
-#: The keys of one row of the study (rows.jsonl, rows.csv): the start (x, y, depth and the
-#: angles rx, ry, rz in degrees, as StudyConfig.start_poses gives them), then the outcome.
-ROW_FIELDS = (
-    "method",
-    "x",
-    "y",
-    "depth",
-    "rx",
-    "ry",
-    "rz",
-    "iterations",
-    "converged",
-    "outcome",
-    "status",
-    "final_error_norm",
-    "final_ssd",
-    "translation_error_m",
-    "rotation_error_deg",
-)
+    from ..record import Recording
 
 
-def moment_feature(cfg: StudyConfig, method: str, camera: Camera) -> MomentFeatures:
-    """WPM (radial weight a) or UWPM features at the study's dof, depth and options."""
-    weight = RadialWeight(cfg.a) if method in ("wpm", "hybrid") else UniformWeight()
-    with warnings.catch_warnings():  # a = 650 leaks on the border, and UWPM always does: known
-        warnings.simplefilter("ignore", BorderLeakWarning)
-        return MomentFeatures(
-            camera,
-            dof=4 if cfg.dof == 4 else 6,
-            weight=weight,
-            depth=cfg.desired_depth,
-            orientation="full-turn" if cfg.orientation == "full-turn" else "paper",
-            shift=("paper" if cfg.shift == "paper" else "auto") if isinstance(cfg.shift, str) else cfg.shift,
-            shift_mode="fixed" if cfg.shift_mode == "fixed" else "scaled",
-        )
+class StudyRow(TypedDict):
+    """One row of the study (rows.jsonl, rows.csv): the start (x, y, depth and the angles rx,
+    ry, rz in degrees, as StudyConfig.start_poses gives them), then the outcome."""
+
+    method: str
+    x: float
+    y: float
+    depth: float
+    rx: float
+    ry: float
+    rz: float
+    iterations: int
+    converged: bool
+    outcome: str
+    status: str
+    final_error_norm: float | None
+    final_ssd: float | None
+    translation_error_m: float | None
+    rotation_error_deg: float | None
 
 
-def method_servo(cfg: StudyConfig, method: str, camera: Camera) -> Servo | HybridServo:
+#: The columns of rows.csv, in order: StudyRow's keys.
+ROW_FIELDS: tuple[str, ...] = tuple(StudyRow.__annotations__)
+
+
+def moment_feature(cfg: StudyConfig, method: Method, camera: Camera) -> MomentFeatures:
+    """WPM (radial weight a) or UWPM features at the study's dof, depth and options. The
+    study's weights are its config's (a = 650 leaks on the border, UWPM always does, as
+    docs/study.md says): no BorderLeakWarning from the workers."""
+    return MomentFeatures(
+        camera,
+        dof=cfg.dof,
+        weight=RadialWeight(cfg.a) if method in ("wpm", "hybrid") else UniformWeight(),
+        depth=cfg.desired_depth,
+        orientation=cfg.orientation,
+        shift=cfg.shift,
+        shift_mode=cfg.shift_mode,
+        warn_border=False,
+    )
+
+
+def method_servo(cfg: StudyConfig, method: Method, camera: Camera) -> Servo | HybridServo:
     """The law of a study method, on the desired image, with L̂ = L_s(s*, Ẑ*)."""
     desired = desired_image(cfg)
-    luminance = LuminanceFeature(camera, dof=4 if cfg.dof == 4 else 6, depth=cfg.desired_depth)
+    luminance = LuminanceFeature(camera, dof=cfg.dof, depth=cfg.desired_depth)
     if method == "luminance":
         return Servo(luminance, desired, interaction="desired", gain=cfg.gain)
     moments = Servo(moment_feature(cfg, method, camera), desired, interaction="desired", gain=cfg.gain)
@@ -69,7 +73,7 @@ def method_servo(cfg: StudyConfig, method: str, camera: Camera) -> Servo | Hybri
     return moments
 
 
-def study_run(cfg: StudyConfig, method: str, start: Start, *, recording: Recording | None = None) -> dict[str, Any]:
+def study_run(cfg: StudyConfig, method: Method, start: Start, *, recording: Recording | None = None) -> StudyRow:
     """One run of the study from `start` (StudyConfig.start_poses). Returns the row
     (ROW_FIELDS). `recording` (a record.Recording) records the run, labelled by the method."""
     cam = Camera.default()
@@ -92,7 +96,7 @@ def study_run(cfg: StudyConfig, method: str, start: Start, *, recording: Recordi
         velocity_limits=sim.VISP_VELOCITY_LIMITS if cfg.velocity_limits else None,
         observer=None if recording is None else recording.run(method, servo, desired_image(cfg), cdMo),
     )
-    ok_status = tr.status not in (Status.LEFT_SCENE, Status.LOST, None)
+    ok_status = tr.status not in (sim.StopReason.LEFT_SCENE, Status.LOST, None)
     # The SSD criterion compares exact images, whatever the sensor the servo saw.
     exact_ssd = ssd(scene.render(cam, tr.poses[-1]), desired_image(cfg, sensed=False)) if ok_status else math.inf
     final_ssd = exact_ssd / cfg.intensity_scale**2
@@ -100,25 +104,17 @@ def study_run(cfg: StudyConfig, method: str, start: Start, *, recording: Recordi
     outcome = classify(
         cfg, ok_status, has_features and tr.converged, final_ssd, t_err, r_err, has_features=has_features
     )
-    return dict(
-        **_start_fields(method, start),
-        iterations=tr.iterations,
-        converged=outcome == "converged",
-        outcome=outcome,
-        status=str(tr.status or "none"),
-        final_error_norm=number(tr.error_norms[-1]) if len(tr.error_norms) else None,
-        final_ssd=number(final_ssd),
-        translation_error_m=number(t_err),
-        rotation_error_deg=number(r_err),
-    )
+    norm = number(tr.error_norms[-1]) if len(tr.error_norms) else None
+    status = str(tr.status or "none")
+    return row(method, start, tr.iterations, outcome, status, norm, number(final_ssd), number(t_err), number(r_err))
 
 
-def record_start(cfg: StudyConfig, index: int, path: Path | str) -> list[dict[str, Any]]:
+def record_start(cfg: StudyConfig, index: int, path: Path | str) -> list[StudyRow]:
     """Every method of the study from its start number `index` (in StudyConfig.start_poses'
     order, from 0), in this process, recorded into the .rrd file `path` (record.py; the extra
     photomoments[rerun]), each method a run labelled by its name. Returns the runs' rows: the
     study's own rows for that start."""
-    from ...record import Recording
+    from ..record import Recording
 
     starts = list(cfg.start_poses())
     if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(starts):
@@ -131,25 +127,41 @@ def record_start(cfg: StudyConfig, index: int, path: Path | str) -> list[dict[st
         return [study_run(cfg, method, start, recording=rec) for method in cfg.methods]
 
 
-def _start_fields(method: str, start: Start) -> dict[str, Any]:
-    """The row fields that name a run: its method and its start."""
+def row(
+    method: str,
+    start: Start,
+    iterations: int,
+    outcome: str,
+    status: str,
+    final_error_norm: float | None = None,
+    final_ssd: float | None = None,
+    translation_error_m: float | None = None,
+    rotation_error_deg: float | None = None,
+) -> StudyRow:
+    """The row of a run of `method` from `start`."""
     x, y, z, rx, ry, rz = start
-    return dict(method=method, x=x, y=y, depth=z, rx=rx, ry=ry, rz=rz)
-
-
-def error_row(method: str, start: Start, error: BaseException) -> dict[str, Any]:
-    """The row of a start whose run raised: outcome "error", the message in `status`."""
-    return dict(
-        **_start_fields(method, start),
-        iterations=0,
-        converged=False,
-        outcome="error",
-        status=f"error: {type(error).__name__}: {error}"[:300],
-        final_error_norm=None,
-        final_ssd=None,
-        translation_error_m=None,
-        rotation_error_deg=None,
+    return StudyRow(
+        method=method,
+        x=x,
+        y=y,
+        depth=z,
+        rx=rx,
+        ry=ry,
+        rz=rz,
+        iterations=iterations,
+        converged=outcome == "converged",
+        outcome=outcome,
+        status=status,
+        final_error_norm=final_error_norm,
+        final_ssd=final_ssd,
+        translation_error_m=translation_error_m,
+        rotation_error_deg=rotation_error_deg,
     )
+
+
+def error_row(method: str, start: Start, error: BaseException) -> StudyRow:
+    """The row of a start whose run raised: outcome "error", the message in `status`."""
+    return row(method, start, 0, "error", f"error: {type(error).__name__}: {error}"[:300])
 
 
 def classify(

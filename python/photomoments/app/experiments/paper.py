@@ -8,10 +8,27 @@ from typing import Literal
 
 import numpy as np
 
-from ..servo import Interaction
-from ..sim import pose
-from ..sim.se3 import pose_thetau
-from ..weights import RadialWeight, Weight
+from ... import sim
+from ...checks import Choice
+from ...features import (
+    FEATURE_NAME,
+    ORIENTATION,
+    SHIFT_MODE,
+    STENCIL,
+    FeatureName,
+    Orientation,
+    ShiftMode,
+    ShiftRule,
+    Stencil,
+    check_shift,
+)
+from ...servo import INTERACTION, Interaction
+from ...sim import pose
+from ...sim.se3 import pose_thetau
+from ...weights import RadialWeight, Weight
+
+StartFrame = Literal["cdMc", "cMo"]
+START_FRAME: Choice[StartFrame] = Choice("start_frame", StartFrame)
 
 
 @dataclass(frozen=True)
@@ -21,16 +38,25 @@ class Run:
     plane to the law at each step."""
 
     label: str
-    features: str
+    features: FeatureName
     interaction: Interaction = "desired"
     gain: float = 1.0
     weight: Weight | None = None
     mu: float | None = None
     true_depth: bool = True
-    orientation: str = "paper"
-    shift: float | Literal["auto", "paper"] = "paper"  # the paper's experiments use its features
-    shift_mode: Literal["scaled", "fixed"] = "scaled"
-    stencil: Literal["5-point", "visp-7-tap"] = "5-point"  # luminance only
+    orientation: Orientation = "paper"
+    shift: float | ShiftRule = "paper"  # the paper's experiments use its features
+    shift_mode: ShiftMode = "scaled"
+    stencil: Stencil = "5-point"  # luminance only
+
+    def __post_init__(self) -> None:
+        """Each option checked by the library's own check, before anything runs."""
+        FEATURE_NAME(self.features)
+        INTERACTION(self.interaction)
+        ORIENTATION(self.orientation)
+        check_shift(self.shift)
+        SHIFT_MODE(self.shift_mode)
+        STENCIL(self.stencil)
 
 
 @dataclass(frozen=True)
@@ -54,10 +80,14 @@ class Setup:
     notes: tuple[str, ...] = field(default_factory=tuple)
     plane_width: float | None = None
     sensor: str = "exact"
-    start_frame: Literal["cdMc", "cMo"] = "cdMc"
+    start_frame: StartFrame = "cdMc"
     camera: tuple[int, int, float, float, float, float] | None = None
     velocity_limits: bool = False
     stop_below: float | None = None
+
+    def __post_init__(self) -> None:
+        sim.sensor(self.sensor)  # a ValueError naming the sensor and the choices
+        START_FRAME(self.start_frame)
 
     def start_pose(self, cdMo: np.ndarray) -> np.ndarray:
         """cMo at the start: `start` is the start camera in the desired frame (c*Mc, rotation

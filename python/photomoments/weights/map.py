@@ -1,12 +1,12 @@
 """`WeightMap(array)`: any per-pixel weight. Moments work; a closed-form interaction matrix
-does not exist for it and asking for one raises `ClosedFormError` (see `weights.py`)."""
+does not exist for it and asking for one raises `ClosedFormError` (see `base.py`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .camera import Camera
-from .weights import ClosedFormError, Weight
+from ..camera import Camera
+from .base import ClosedFormError, Weight
 
 
 class WeightMap(Weight):

@@ -10,12 +10,12 @@ import argparse
 import json
 import sys
 import time
-import warnings
 from typing import Any, TextIO
 
 import numpy as np
 
-from .servo import INTERACTIONS
+from ...features import FEATURE_NAMES
+from ...servo import INTERACTIONS
 
 
 def add_servo_parser(sub: Any) -> None:
@@ -23,7 +23,7 @@ def add_servo_parser(sub: Any) -> None:
     p.add_argument("--video", required=True, help="a video file, or a device number (0 = the first camera)")
     p.add_argument("--desired", required=True, help="the desired image (taken by the same camera at the goal)")
     p.add_argument("--calibration", required=True, help="OpenCV FileStorage or ROS camera_info YAML/XML/JSON")
-    p.add_argument("--features", default="wpm4", choices=["wpm4", "wpm6", "uwpm4", "uwpm6", "luminance"])
+    p.add_argument("--features", default="wpm4", choices=list(FEATURE_NAMES))
     p.add_argument("--depth", type=float, default=1.0, help="Z*, the desired depth in metres (default 1)")
     p.add_argument("--gain", type=float, default=0.5, help="lambda (default 0.5)")
     p.add_argument("--interaction", default="desired", choices=list(INTERACTIONS))
@@ -33,10 +33,9 @@ def add_servo_parser(sub: Any) -> None:
 def servo_command(args: argparse.Namespace, out: TextIO | None = None) -> int:
     import cv2
 
-    from .calibration import Calibration
-    from .image import load_image
-    from .servo import Servo
-    from .weights import BorderLeakWarning
+    from ...calibration import Calibration
+    from ...image import load_image
+    from ...servo import Servo
 
     calib = Calibration.from_file(args.calibration)
     desired = calib.prepare(load_image(args.desired))
@@ -44,17 +43,10 @@ def servo_command(args: argparse.Namespace, out: TextIO | None = None) -> int:
     cap = cv2.VideoCapture(source)
     if not cap.isOpened():
         raise ValueError(f"cannot open the video {args.video!r}")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", BorderLeakWarning)  # reported once below
-        servo = Servo(
-            calib.camera,
-            desired,
-            features=args.features,
-            depth=args.depth,
-            gain=args.gain,
-            interaction=args.interaction,
-        )
-    weight = getattr(servo.feature, "weight", None)
+    servo = Servo.from_name(
+        args.features, calib.camera, desired, depth=args.depth, gain=args.gain, interaction=args.interaction
+    )
+    weight = getattr(servo.feature, "weight", None)  # the named set's: its leak is told, not warned
     if weight is not None:
         print(f"# {servo.feature!r}, border leak {weight.border_leak(calib.camera):.2g}", file=sys.stderr)
     out = sys.stdout if out is None else out

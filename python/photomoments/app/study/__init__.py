@@ -2,9 +2,10 @@
 
 config    StudyConfig: what to run, validated (StudyConfigError names the option)
 scene     what a run sees: the scene, the desired image, the current images' sensor
-run       one run (study_run) and its outcome (classify)
+run       one run (study_run), its row (StudyRow) and its outcome (classify)
 execute   where runs execute: this process, a process pool, a Dask cluster
-report    rows written as they arrive, the summary and its table
+report    rows written as they arrive, the summary (MethodSummary) and its table
+figures   the convergence map
 """
 
 from __future__ import annotations
@@ -15,11 +16,11 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from ..runner import output_dir
-from .config import METHODS, StudyConfig, StudyConfigError
+from ..output import atomic_write_text, output_dir
+from .config import METHODS, Method, StudyConfig, StudyConfigError
 from .execute import Task, execute
-from .report import RowWriter, atomic_write_text, format_rates, read_rows, study_summary
-from .run import ROW_FIELDS, classify, record_start, study_run
+from .report import MethodSummary, RowWriter, format_rates, read_rows, study_summary
+from .run import ROW_FIELDS, StudyRow, classify, record_start, study_run
 from .scene import check_scene_fills_view, scene_of
 
 Progress = Callable[[int, int], None]
@@ -35,7 +36,7 @@ def run_study(
     resume: bool = False,
     recording: Path | str | None = None,
     recording_start: int = 0,
-) -> dict[str, Any]:
+) -> dict[str, MethodSummary]:
     """Run the V-C protocol for every method in `cfg`, on `workers` local processes or the
     Dask cluster at `scheduler`; write config.json first, rows.jsonl and rows.csv as runs
     finish, then summary.json, config.json (with the time) and convergence_map.png into
@@ -51,7 +52,7 @@ def run_study(
     else:
         check_scene_fills_view(cfg)
     tasks: list[Task] = [(cfg, m, s) for m in cfg.methods for s in cfg.start_poses()]
-    done: list[dict[str, Any]] = []
+    done: list[StudyRow] = []
     if resume:
         check_same_config(folder, cfg)
         keys = {_key(m, s) for _, m, s in tasks}
@@ -74,7 +75,7 @@ def run_study(
     config = cfg.as_dict()
     config["seconds"] = round(time.perf_counter() - t0, 1)
     atomic_write_text(folder / "config.json", json.dumps(config, indent=2))
-    from ...figures import convergence_map
+    from .figures import convergence_map
 
     convergence_map(folder / "convergence_map.png", writer.rows, cfg)
     return summary
@@ -84,7 +85,7 @@ def _key(method: str, start: tuple[float, ...]) -> tuple[Any, ...]:
     return (method, *start)
 
 
-def _row_key(row: dict[str, Any]) -> tuple[Any, ...]:
+def _row_key(row: StudyRow) -> tuple[Any, ...]:
     return (row["method"], row["x"], row["y"], row["depth"], row["rx"], row["ry"], row["rz"])
 
 
@@ -105,8 +106,11 @@ def check_same_config(folder: Path, cfg: StudyConfig) -> None:
 __all__ = [
     "METHODS",
     "ROW_FIELDS",
+    "Method",
+    "MethodSummary",
     "StudyConfig",
     "StudyConfigError",
+    "StudyRow",
     "classify",
     "format_rates",
     "record_start",

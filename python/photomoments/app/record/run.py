@@ -9,11 +9,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..camera import Camera
-from ..servo import Step
+from ...camera import Camera
+from ...servo import Step
 
 if TYPE_CHECKING:
-    from ..sim.loop import Law
+    from ...sim.loop import Law
     from . import Recording
 
 #: The timeline every run logs on: the iteration, from 1.
