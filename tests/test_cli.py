@@ -104,6 +104,7 @@ def test_v_b_needs_alpha_over_a_full_turn(tmp_path):
     assert full["final_translation_error_m"] < 1.5e-10 and full["final_rotation_error_deg"] < 5e-8
 
 
+@pytest.mark.slow
 def test_iv_b1_uwpm_reaches_the_pose_on_a_dark_surround(tmp_path):
     # A surround of 0.12, not black: the UWPM interaction matrix assumes I = 0 on the border,
     # so UWPM converges, but slowly (1550 iterations); WPM, whose weight vanishes there, in 215.
@@ -117,6 +118,7 @@ def test_iv_b1_uwpm_reaches_the_pose_on_a_dark_surround(tmp_path):
         assert r["final_translation_error_m"] < 1e-10 and r["final_rotation_error_deg"] < 2e-8
 
 
+@pytest.mark.slow
 def test_iv_b2_uwpm6_from_the_papers_displacement(tmp_path):
     from photomoments.app.experiments import run_experiment
 
@@ -127,6 +129,7 @@ def test_iv_b2_uwpm6_from_the_papers_displacement(tmp_path):
     assert uwpm["final_translation_error_m"] < 2.5e-10 and uwpm["final_rotation_error_deg"] < 3e-8
 
 
+@pytest.mark.slow
 def test_v_d_on_a_table_of_boxes_ends_within_half_a_millimetre(tmp_path):
     # Not a plane: edge pixels are 8 x 8 samples, so the image still changes in small steps
     # as edges cross the samples, and ‖e‖ stops near 1e-6; the features' smallest singular
@@ -141,6 +144,7 @@ def test_v_d_on_a_table_of_boxes_ends_within_half_a_millimetre(tmp_path):
     assert wpm["final_error_norm"] < 1e-6  # measured 3.0e-7
 
 
+@pytest.mark.slow
 def test_v_e_needs_the_scale_free_shift(tmp_path):
     # 6 dof, mean L, an 8-bit camera with noise of one code: the paper's shift points (sqrt(m00)
     # from the centroid) leave the scene; d = 3 ends 5.7 mm and 0.61 deg from the pose (the

@@ -108,6 +108,15 @@ def test_every_module_has_a_layer_and_imports_downwards():
     assert not against, "imports against the layer order:\n" + "\n".join(against)
 
 
+def test_every_import_of_the_package_names_one_of_its_modules():
+    # A relative import one level off (..sim from app/record/ is app.sim) fails only when it
+    # runs; here it fails at once.
+    g = graph()
+    known = set(g) | {"photomoments._core"}
+    wrong = sorted(f"{m} imports {n}" for m, targets in g.items() for n in targets if n not in known)
+    assert not wrong, "imports of modules that do not exist:\n" + "\n".join(wrong)
+
+
 def test_no_import_circle():
     g = graph()
     state: dict[str, int] = {}  # 1: on the path, 2: done

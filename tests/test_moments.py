@@ -118,6 +118,7 @@ def test_moments_match_numpy(cam, order, dtype, kind, seed):
         pytest.param(np.float64, "map", 1.5e-15, id="float64-map"),  # measured 1.8e-16
     ],
 )
+@pytest.mark.slow
 def test_full_hd_every_dtype(dtype, kind, tol):
     cam = pm.Camera(1920, 1080, 2400.0, 2400.0, 959.5, 539.5)
     rng = np.random.default_rng(11)
@@ -184,6 +185,7 @@ def test_known_closed_form_of_constant_image():
     assert m[2, 0] == pytest.approx(2.0 * sx2 * 101 / 100.0**2, rel=2e-15)  # measured 2.2e-16 (1 ulp)
 
 
+@pytest.mark.slow
 def test_4k_relative_error_against_exact_sum():
     """Against an exactly rounded sum (math.fsum) on 3840x2160: error <= 1.5e-16 of the sum of
     the magnitudes of the terms, and <= 2 ulp of the moment where it does not cancel."""

@@ -48,6 +48,7 @@ def _kill_after(out, n_rows: int) -> None:
         proc.wait()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n_rows", [0, 1, 17, 50])
 def test_a_killed_study_resumes_to_the_uninterrupted_rows(tmp_path, uninterrupted, n_rows):
     out = tmp_path / "study"
@@ -60,6 +61,7 @@ def test_a_killed_study_resumes_to_the_uninterrupted_rows(tmp_path, uninterrupte
     assert not list(out.glob(".*tmp*"))  # no temporary file left behind
 
 
+@pytest.mark.slow
 def test_a_half_written_last_row_is_dropped(tmp_path, uninterrupted):
     out = tmp_path / "study"
     out.mkdir()
@@ -70,6 +72,7 @@ def test_a_half_written_last_row_is_dropped(tmp_path, uninterrupted):
     assert _rows(out) == _rows(uninterrupted)
 
 
+@pytest.mark.slow
 def test_resume_refuses_another_configuration(tmp_path, uninterrupted, capsys):
     assert cli.main([*STUDY[:-2], "--workers", "1", "--gain", "2", "--resume", str(uninterrupted)]) == 2
     err = capsys.readouterr().err

@@ -29,6 +29,7 @@ def _keys(folder):
 @pytest.mark.parametrize(
     "workers", [1, pytest.param(2, marks=pytest.mark.skipif(sys.platform != "linux", reason="fork"))]
 )
+@pytest.mark.slow
 def test_a_start_that_raises_is_an_outcome_and_the_study_goes_on(tmp_path, monkeypatch, workers):
     bad = list(CFG.start_poses())[4]
     real = execute.study_run
@@ -48,6 +49,7 @@ def test_a_start_that_raises_is_an_outcome_and_the_study_goes_on(tmp_path, monke
     assert summary["wpm"]["errors"] == 1 and summary["wpm"]["runs"] == 27
 
 
+@pytest.mark.slow
 def test_a_killed_dask_worker_leaves_no_hole_and_no_duplicate(tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:

@@ -55,7 +55,8 @@ def _user_level() -> int:
     package, counted as `warnings` counts: without the import system's own frames."""
     package = os.path.dirname(os.path.abspath(__file__)) + os.sep
     importer = os.path.dirname(os.path.abspath(importlib.__file__)) + os.sep
-    frame, level = sys._getframe(2), 2  # warn_once's caller
+    frame: types.FrameType | None = sys._getframe(2)  # warn_once's caller
+    level = 2
     while frame is not None:
         name = frame.f_code.co_filename
         if not ("importlib" in name and "_bootstrap" in name):  # warnings skips those frames

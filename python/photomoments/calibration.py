@@ -13,11 +13,14 @@ photomoments Camera, and each frame made ready for the moments (grey, undistorte
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import checks
 from .camera import Camera
@@ -30,10 +33,10 @@ class Calibration:
 
     camera: Camera
     distortion: np.ndarray | None = None
-    _maps: list = field(default_factory=list, repr=False, compare=False)
+    _maps: list[np.ndarray] = field(default_factory=list, repr=False, compare=False)
 
     @classmethod
-    def from_opencv(cls, K, image_size: Sequence[int], dist=None) -> Calibration:
+    def from_opencv(cls, K: ArrayLike, image_size: Sequence[int], dist: ArrayLike | None = None) -> Calibration:
         """From OpenCV's 3x3 camera matrix K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]], the image
         size (width, height) and the distortion coefficients (None or all zero: none)."""
         K = np.asarray(K, dtype=np.float64)
@@ -54,7 +57,7 @@ class Calibration:
         return cls(camera, d)
 
     @classmethod
-    def from_file(cls, path) -> Calibration:
+    def from_file(cls, path: str | os.PathLike[str]) -> Calibration:
         """From an OpenCV FileStorage file (YAML, XML, JSON) or a ROS camera_info YAML."""
         import cv2
 
@@ -102,7 +105,7 @@ class Calibration:
         return cv2.remap(img, self._maps[0], self._maps[1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
 
 
-def _matrix(fs, names: Sequence[str], path: Path) -> np.ndarray | None:
+def _matrix(fs: Any, names: Sequence[str], path: Path) -> np.ndarray | None:
     """The first of `names` in the file: an !!opencv-matrix, or ROS's {rows, cols, data}."""
     for name in names:
         node = fs.getNode(name)

@@ -8,8 +8,10 @@ pixel covers dA = 1 / (px * py).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import checks
 
@@ -60,7 +62,13 @@ class Camera:
         """Area of one pixel in normalized coordinates, 1 / (px * py)."""
         return 1.0 / (self.px * self.py)
 
-    def pixel_to_normalized(self, u, v):
+    @overload
+    def pixel_to_normalized(self, u: float, v: float) -> tuple[float, float]: ...
+
+    @overload
+    def pixel_to_normalized(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def pixel_to_normalized(self, u: ArrayLike, v: ArrayLike) -> tuple[Any, Any]:
         """Pixel coordinates (column u, row v) to normalized (x, y); scalars or arrays."""
         x = (np.asarray(u, dtype=np.float64) - self.u0) / self.px
         y = (np.asarray(v, dtype=np.float64) - self.v0) / self.py
@@ -68,7 +76,13 @@ class Camera:
             return float(x), float(y)
         return x, y
 
-    def normalized_to_pixel(self, x, y):
+    @overload
+    def normalized_to_pixel(self, x: float, y: float) -> tuple[float, float]: ...
+
+    @overload
+    def normalized_to_pixel(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def normalized_to_pixel(self, x: ArrayLike, y: ArrayLike) -> tuple[Any, Any]:
         """Normalized (x, y) to pixel coordinates (column u, row v); scalars or arrays."""
         u = np.asarray(x, dtype=np.float64) * self.px + self.u0
         v = np.asarray(y, dtype=np.float64) * self.py + self.v0
@@ -80,7 +94,8 @@ class Camera:
         """Normalized coordinates (x, y) of every pixel centre, two (height, width) arrays."""
         x = (np.arange(self.width, dtype=np.float64) - self.u0) / self.px
         y = (np.arange(self.height, dtype=np.float64) - self.v0) / self.py
-        return np.meshgrid(x, y)
+        gx, gy = np.meshgrid(x, y)
+        return gx, gy
 
     def border(self) -> tuple[np.ndarray, np.ndarray]:
         """Normalized coordinates (x, y) of the pixel centres on the image border."""

@@ -122,6 +122,19 @@ class Choice(Generic[T]):
         raise ValueError(f"{name or self.name} must be one of {', '.join(map(str, self.choices))}, got {value!r}")
 
 
+def adaptive_gain(adaptive_gain: object) -> tuple[float, float, float] | None:
+    """ViSP's adaptive gain (λ(0), λ(∞), slope λ'(0)) as three floats, or None."""
+    if adaptive_gain is None:
+        return None
+    try:
+        lam0, lam_inf, slope = (float(g) for g in adaptive_gain)  # type: ignore[attr-defined]
+    except (TypeError, ValueError):
+        raise ValueError(f"adaptive_gain must be (λ(0), λ(∞), slope at 0), got {adaptive_gain!r}") from None
+    if not (all(math.isfinite(g) for g in (lam0, lam_inf, slope)) and lam0 > lam_inf > 0 and slope > 0):
+        raise ValueError(f"adaptive_gain needs finite λ(0) > λ(∞) > 0 and a slope > 0, got {adaptive_gain!r}")
+    return lam0, lam_inf, slope
+
+
 def user_stacklevel() -> int:
     """The stacklevel of the first caller outside this package, so that a warning points at
     the user's line, however deep in the package it is raised."""

@@ -7,6 +7,7 @@ empty or mis-sized arrays) raises a TypeError or ValueError that names the probl
 
 from __future__ import annotations
 
+import os
 from importlib import resources
 
 import numpy as np
@@ -27,7 +28,7 @@ def _dtype_ok(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def as_image(image, camera: Camera, name: str = "image") -> np.ndarray:
+def as_image(image: object, camera: Camera, name: str = "image") -> np.ndarray:
     """`image` as a 2-D array of a supported dtype and of the camera's shape, or an error."""
     if isinstance(image, np.ma.MaskedArray):
         raise TypeError(
@@ -50,7 +51,7 @@ def as_image(image, camera: Camera, name: str = "image") -> np.ndarray:
     return _dtype_ok(image)
 
 
-def as_stack(stack, camera: Camera) -> np.ndarray:
+def as_stack(stack: object, camera: Camera) -> np.ndarray:
     """`stack` as an (N, height, width) array of a supported dtype, or an error."""
     if not isinstance(stack, np.ndarray):
         stack = np.asarray(stack)
@@ -79,7 +80,7 @@ def describe_non_finite(image: np.ndarray) -> str | None:
     return f"image holds {int(bad.sum())} NaN or infinite pixel(s); the first is {where} = {image[idx]}"
 
 
-def load_image(path) -> np.ndarray:
+def load_image(path: str | os.PathLike[str]) -> np.ndarray:
     """Read an image file as a 2-D grayscale uint8 (or uint16) array, with clear errors."""
     from pathlib import Path
 

@@ -9,12 +9,13 @@ eq. (23) for the uniform weight (needs moments to order + 1), eq. (28) for the r
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _core, checks
 from .weights import Weight
 
 
-def interaction_matrix(m, order: int, plane, weight: Weight) -> np.ndarray:
+def interaction_matrix(m: ArrayLike, order: int, plane: object, weight: Weight) -> np.ndarray:
     """Interaction matrix (n, 6) of every moment with p + q <= `order`, rows in
     `moment_indices(order)` order, for moments `m` computed with `weight` and a scene plane
     `plane = (A, B, C)`, 1/Z = A x + B y + C (a fronto-parallel plane at depth Z: (0, 0, 1/Z)).

@@ -8,6 +8,7 @@ makes one SIMD pass over the pixels, with the GIL released.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _core, checks
 from .camera import Camera
@@ -69,7 +70,7 @@ class MomentEngine:
             return -1
         return max(-1, self.order - _core.required_order(0, self.weight.polynomial_terms()))
 
-    def moments(self, image) -> np.ndarray:
+    def moments(self, image: ArrayLike) -> np.ndarray:
         """Moments of one image: a float64 array m of shape (order+1, order+1),
         m[p, q] = Σ x^p y^q w I dA, zero where p + q > order."""
         img = as_image(image, self.camera)
@@ -81,7 +82,7 @@ class MomentEngine:
                 raise ValueError(msg) from None
             raise
 
-    def moments_batch(self, stack) -> np.ndarray:
+    def moments_batch(self, stack: ArrayLike) -> np.ndarray:
         """Moments of an (N, height, width) stack, computed on all cores:
         float64 array (N, order+1, order+1)."""
         arr = as_stack(stack, self.camera)

@@ -83,7 +83,9 @@ class _ByName(type):
 
     def __call__(cls, feature: object, desired_image: object, /, *args: Any, **options: Any) -> Any:
         if isinstance(feature, Camera):
-            return cls.from_name(options.pop("features", "wpm6"), feature, desired_image, *args, **options)
+            return cls.from_name(  # type: ignore[attr-defined]  # cls is Servo
+                options.pop("features", "wpm6"), feature, desired_image, *args, **options
+            )
         return super().__call__(feature, desired_image, *args, **options)
 
 
@@ -122,7 +124,7 @@ class Servo(metaclass=_ByName):
         self.camera = feature.camera
         self.interaction: Interaction = INTERACTION(interaction)
         self.gain = checks.real("gain", gain, positive=True)
-        self.adaptive_gain = _adaptive(adaptive_gain)
+        self.adaptive_gain = checks.adaptive_gain(adaptive_gain)
         self.mu = feature.damping if mu is None else checks.real("mu", mu, non_negative=True)
         self.desired_plane = None if desired_plane is None else checks.plane(desired_plane, "desired_plane")
         self._cols = list(feature.dof)
@@ -250,7 +252,8 @@ class Servo(metaclass=_ByName):
             sv = np.linalg.svd(Lr, compute_uv=False)
             if not sv[-1] * MAX_CONDITION > sv[0]:
                 return Status.SINGULAR
-            return -self._gain(norm) * (np.linalg.pinv(Lr) @ e)
+            pinv: np.ndarray = -self._gain(norm) * (np.linalg.pinv(Lr) @ e)
+            return pinv
         inv = self._L_star_inverse if self.interaction == "desired" else None
         if inv is None:
             # Inverse, 1-norm condition number and velocity in one Rust call (9 µs in NumPy).
@@ -259,7 +262,8 @@ class Servo(metaclass=_ByName):
         # 1-norm condition number, from the inverse we need anyway (an SVD costs more).
         if not np.abs(Lr).sum(axis=0).max() * np.abs(inv).sum(axis=0).max() < MAX_CONDITION:
             return Status.SINGULAR
-        return -self._gain(norm) * (inv @ e)
+        fixed: np.ndarray = -self._gain(norm) * (inv @ e)
+        return fixed
 
     def _levenberg_marquardt(
         self, H: np.ndarray, g: np.ndarray, norm: float, fixed: np.ndarray | None, *, sliced: bool = False
@@ -291,15 +295,3 @@ def _solve(A: np.ndarray, b: np.ndarray, gain: float, max_condition: float) -> n
     max_condition (Rust; float64 whatever a user's feature returns). A non-finite result
     comes back as it is, for the law to report "non-finite"."""
     return _core.solve_square(np.asarray(A, np.float64), np.asarray(b, np.float64), gain, max_condition)
-
-
-def _adaptive(adaptive_gain: object) -> tuple[float, float, float] | None:
-    if adaptive_gain is None:
-        return None
-    try:
-        lam0, lam_inf, slope = (float(g) for g in adaptive_gain)  # type: ignore[attr-defined]
-    except (TypeError, ValueError):
-        raise ValueError(f"adaptive_gain must be (λ(0), λ(∞), slope at 0), got {adaptive_gain!r}") from None
-    if not (all(math.isfinite(g) for g in (lam0, lam_inf, slope)) and lam0 > lam_inf > 0 and slope > 0):
-        raise ValueError(f"adaptive_gain needs finite λ(0) > λ(∞) > 0 and a slope > 0, got {adaptive_gain!r}")
-    return lam0, lam_inf, slope

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import checks
-from ..sim import PlanarScene, Quad, Scene3D, box
+from ..sim import PlanarScene, Quad, Renderer, Scene3D, box
 
 
 def dense_texture(width: int = 640, height: int = 480, seed: int = 7) -> np.ndarray:
@@ -71,7 +71,8 @@ def target_on_black(size: int = 400) -> np.ndarray:
     tex = bundled_texture()[:size, :size] * win
     tex += (150 / 255) * np.exp(-(((xx - 0.15) / 0.06) ** 2 + ((yy + 0.1) / 0.08) ** 2))
     tex[win < 1e-6] = 0.0
-    return tex.astype(np.float32)
+    out: np.ndarray = tex.astype(np.float32)
+    return out
 
 
 #: Where Debian's visp-images-data puts ViSP's images; PHOTOMOMENTS_VISP_IMAGES overrides it.
@@ -147,7 +148,7 @@ class SceneSpec:
     height_m: float | None = None  # None: from the texture's aspect
 
     def build(
-        self, *, width_m: float | None = None, blur: float = 0.0, renderer: str = "exact"
+        self, *, width_m: float | None = None, blur: float = 0.0, renderer: Renderer = "exact"
     ) -> PlanarScene | Scene3D:
         """The scene (`width_m` overrides the bundled width of a plane)."""
         if self.builder is not None:
@@ -190,7 +191,7 @@ SCENES: dict[str, SceneSpec] = {
 
 
 def scene(
-    name: str, *, width_m: float | None = None, blur: float = 0.0, renderer: str = "exact"
+    name: str, *, width_m: float | None = None, blur: float = 0.0, renderer: Renderer = "exact"
 ) -> PlanarScene | Scene3D:
     """The bundled scene `name` (a key of SCENES)."""
     return checks.key("scene", name, SCENES).build(width_m=width_m, blur=blur, renderer=renderer)

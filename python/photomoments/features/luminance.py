@@ -10,8 +10,8 @@ servoing example). The current and mean L̂ are built from L_I at the current im
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Literal
+from collections.abc import Callable, Sequence
+from typing import Literal, TypeVar
 
 import numpy as np
 
@@ -28,6 +28,7 @@ Stencil = Literal["5-point", "visp-7-tap"]
 STENCIL: checks.Choice[Stencil] = checks.Choice("stencil", Stencil)
 STENCILS = STENCIL.choices
 _REACH: dict[Stencil, int] = {"5-point": 2, "visp-7-tap": 3}
+T = TypeVar("T")
 
 
 class LuminanceMeasurement(Measurement):
@@ -130,7 +131,7 @@ class LuminanceFeature(DenseFeature):
         return L.T @ L, L.T @ e, float(np.linalg.norm(e))
 
 
-def _guarded(call, image):
+def _guarded(call: Callable[[], T], image: np.ndarray) -> T:
     """Run a core call; on its ValueError, name the first NaN or infinite pixel if there is one."""
     try:
         return call()

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import _core, checks
 from ..camera import Camera
@@ -99,10 +100,11 @@ def six_dof_features(m: object, m00_star: float, z_star: float) -> Features:
     return Features(s, jac, SIX_DOF_NAMES)
 
 
-def feature_interaction(f: Features, m: object, plane: object, weight: Weight) -> np.ndarray:
+def feature_interaction(f: Features, m: ArrayLike, plane: object, weight: Weight) -> np.ndarray:
     """L_s = (∂s/∂m) L_m (eq. 30): the (k, 6) interaction matrix of the features `f` of the
     moments `m`, for the scene plane (A, B, C) and the weight the moments were computed with."""
-    return f.ds_dm @ interaction_matrix(m, 3, plane, weight)
+    L: np.ndarray = f.ds_dm @ interaction_matrix(m, 3, plane, weight)
+    return L
 
 
 def wrap_alpha(e: float, period: float = math.pi) -> float:
@@ -245,7 +247,7 @@ class MomentFeatures(VisualFeature):
         return math.sqrt(m00_star / float(np.max(desired_image)))
 
     def error(self, current: Measurement, desired: Measurement) -> np.ndarray:
-        e = current.s - desired.s
+        e: np.ndarray = current.s - desired.s
         e[-1] = wrap_alpha(e[-1], 2 * math.pi if self.orientation == "full-turn" else math.pi)
         return e
 

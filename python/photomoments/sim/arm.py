@@ -138,7 +138,8 @@ class Arm:
 
     def fkine(self, q: np.ndarray) -> np.ndarray:
         """bMc: the camera in the arm's base frame (4x4) at joints q."""
-        return np.asarray(self.robot.fkine(q).A, dtype=np.float64) @ self.eMc
+        bMc: np.ndarray = np.asarray(self.robot.fkine(q).A, dtype=np.float64) @ self.eMc
+        return bMc
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """cJ (6x6): the camera twist in the camera frame is cJ q̇ (cVe eJe)."""
@@ -203,7 +204,8 @@ class Arm:
 
     def margins(self, q: np.ndarray) -> np.ndarray:
         """Each joint's distance to its nearer limit (rad)."""
-        return np.minimum(q - self.qlim[0], self.qlim[1] - q)
+        m: np.ndarray = np.minimum(q - self.qlim[0], self.qlim[1] - q)
+        return m
 
     def describe(self) -> dict[str, Any]:
         """The arm's settings, for a JSON summary (angles in degrees)."""

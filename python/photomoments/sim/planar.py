@@ -98,7 +98,7 @@ class PlanarScene:
         s, t = self.pixel_m, self.pixel_height_m
         S = np.array([[s, 0, -s * (w - 1) / 2], [0, t, -t * (h - 1) / 2], [0, 0, 1.0]])
         G = np.column_stack([cMo[:3, 0], cMo[:3, 1], cMo[:3, 3]])
-        H = K @ G @ S
+        H: np.ndarray = K @ G @ S
         if not np.isfinite(H).all():
             raise ValueError("cMo is not a finite pose, or puts the plane beyond float64's range")
         return H

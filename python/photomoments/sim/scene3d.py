@@ -43,7 +43,7 @@ class Quad:
     @property
     def height_m(self) -> float:
         h, w = self.texture.shape
-        return self.width_m * h / w
+        return float(self.width_m * h / w)
 
     def homography(self, camera: Camera, cMo: np.ndarray) -> np.ndarray:
         """Texel (column, row) -> image pixel homography H, with H (s, t, 1) = Z (u, v, 1)."""
@@ -52,7 +52,8 @@ class Quad:
         s = self.width_m / w
         S = np.array([[s, 0, -s * (w - 1) / 2], [0, s, -s * (h - 1) / 2], [0, 0, 1.0]])
         cMq = cMo @ self.oMq
-        return K @ np.column_stack([cMq[:3, 0], cMq[:3, 1], cMq[:3, 3]]) @ S
+        H: np.ndarray = K @ np.column_stack([cMq[:3, 0], cMq[:3, 1], cMq[:3, 3]]) @ S
+        return H
 
 
 def frame(origin: Sequence[float], x_axis: np.ndarray, y_axis: np.ndarray) -> np.ndarray:

@@ -6,14 +6,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
-def skew(w) -> np.ndarray:
-    wx, wy, wz = w
+def skew(w: ArrayLike) -> np.ndarray:
+    """The 3x3 matrix [w]x with [w]x u = w x u."""
+    wx, wy, wz = np.asarray(w, dtype=np.float64)
     return np.array([[0.0, -wz, wy], [wz, 0.0, -wx], [-wy, wx, 0.0]])
 
 
-def exp_se3(v, dt: float = 1.0) -> np.ndarray:
+def exp_se3(v: ArrayLike, dt: float = 1.0) -> np.ndarray:
     """The 4x4 displacement cMc' produced by the twist v = (vx, vy, vz, ωx, ωy, ωz), expressed
     in the camera frame, held for dt (ViSP's vpExponentialMap::direct)."""
     v = np.asarray(v, dtype=np.float64) * dt
@@ -39,21 +41,24 @@ def rotation_xyz(rx: float, ry: float, rz: float) -> np.ndarray:
     Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
     Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
     Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    return Rx @ Ry @ Rz
+    R: np.ndarray = Rx @ Ry @ Rz
+    return R
 
 
-def pose(t=(0.0, 0.0, 1.0), r_deg=(0.0, 0.0, 0.0)) -> np.ndarray:
+def pose(t: ArrayLike = (0.0, 0.0, 1.0), r_deg: ArrayLike = (0.0, 0.0, 0.0)) -> np.ndarray:
     """A 4x4 homogeneous transform from a translation (m) and Rxyz angles (degrees)."""
     T = np.eye(4)
-    T[:3, :3] = rotation_xyz(*(math.radians(a) for a in r_deg))
+    rx, ry, rz = (math.radians(float(a)) for a in np.asarray(r_deg, dtype=np.float64))
+    T[:3, :3] = rotation_xyz(rx, ry, rz)
     T[:3, 3] = t
     return T
 
 
-def move(cMo: np.ndarray, v, dt: float) -> np.ndarray:
+def move(cMo: np.ndarray, v: ArrayLike, dt: float) -> np.ndarray:
     """The pose of the object after the camera moved with twist v (camera frame) for dt:
     c'Mo = (cMc')⁻¹ cMo."""
-    return np.linalg.inv(exp_se3(v, dt)) @ cMo
+    moved: np.ndarray = np.linalg.inv(exp_se3(v, dt)) @ cMo
+    return moved
 
 
 def pose_error(cMo: np.ndarray, cdMo: np.ndarray) -> tuple[float, float]:
@@ -84,10 +89,11 @@ def thetau(R: np.ndarray) -> np.ndarray:
     u = B[:, k] / math.sqrt(B[k, k])
     if w @ u < 0:  # keep the sign the residual antisymmetric part gives
         u = -u
-    return u * angle
+    out: np.ndarray = u * angle
+    return out
 
 
-def pose_thetau(t, thetau_rad) -> np.ndarray:
+def pose_thetau(t: ArrayLike, thetau_rad: ArrayLike) -> np.ndarray:
     """The 4x4 pose of translation t (m) and rotation vector θu (rad), as ViSP's
     vpHomogeneousMatrix::buildFrom(tx, ty, tz, θux, θuy, θuz)."""
     M = exp_se3(np.r_[0.0, 0.0, 0.0, np.asarray(thetau_rad, dtype=np.float64)])

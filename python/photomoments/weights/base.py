@@ -13,6 +13,7 @@ import warnings
 from abc import ABC, abstractmethod
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import checks
 from ..camera import Camera
@@ -39,7 +40,7 @@ class Weight(ABC):
     closed_form: bool = True
 
     @abstractmethod
-    def evaluate(self, x, y) -> np.ndarray:
+    def evaluate(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         """w at normalized coordinates (arrays of the same shape)."""
 
     def weight_map(self, camera: Camera) -> np.ndarray | None:

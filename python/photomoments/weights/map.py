@@ -4,6 +4,7 @@ does not exist for it and asking for one raises `ClosedFormError` (see `base.py`
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..camera import Camera
 from .base import ClosedFormError, Weight
@@ -18,7 +19,7 @@ class WeightMap(Weight):
 
     closed_form = False
 
-    def __init__(self, weights):
+    def __init__(self, weights: ArrayLike) -> None:
         w = np.asarray(weights)
         if w.dtype.kind not in "uif" or w.dtype == np.bool_:
             raise TypeError(f"weight map must hold real numbers, got dtype {w.dtype}")
@@ -38,7 +39,7 @@ class WeightMap(Weight):
                 f"weight map has shape {self.weights.shape}, the camera takes {camera.shape} (height, width) images"
             )
 
-    def evaluate(self, x, y) -> np.ndarray:
+    def evaluate(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         raise ClosedFormError("a WeightMap is defined on pixels only: use weight_map(camera)")
 
     def weight_map(self, camera: Camera) -> np.ndarray:

@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from math import comb
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import checks
 from ..camera import Camera
@@ -29,7 +30,7 @@ class UniformWeight(Weight):
     (the paper's information-persistence assumption); `border_max` warns about it.
     """
 
-    def evaluate(self, x, y) -> np.ndarray:
+    def evaluate(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         return np.ones(np.broadcast(np.asarray(x), np.asarray(y)).shape)
 
     def weight_map(self, camera: Camera) -> None:
@@ -48,7 +49,7 @@ class UniformWeight(Weight):
     def __repr__(self) -> str:
         return "UniformWeight()"
 
-    def __eq__(self, other) -> bool:
+    def __eq__(self, other: object) -> bool:
         return isinstance(other, UniformWeight)
 
     def __hash__(self) -> int:
@@ -85,7 +86,7 @@ class PolynomialWeight(Weight):
             raise ValueError(f"k (the peak weight factor) must be > 0, got {self.k}")
 
     @classmethod
-    def radial(cls, coefficients, k: float = 1.0) -> PolynomialWeight:
+    def radial(cls, coefficients: Iterable[float], k: float = 1.0) -> PolynomialWeight:
         """P = Σ_n coefficients[n-1] (x² + y²)^n, n = 1, 2, ...: a rotation-symmetric weight,
         which leaves the ωz column of the interaction matrix unchanged."""
         terms: dict[tuple[int, int], float] = {}
@@ -96,14 +97,15 @@ class PolynomialWeight(Weight):
                 terms[key] = terms.get(key, 0.0) + c * comb(n, j)
         return cls(terms, k)
 
-    def evaluate(self, x, y) -> np.ndarray:
+    def evaluate(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         x = np.asarray(x, dtype=np.float64)
         y = np.asarray(y, dtype=np.float64)
         p = np.zeros(np.broadcast(x, y).shape)
         for (i, j), c in self.terms.items():
             p = p + c * x**i * y**j
         with np.errstate(over="ignore", under="ignore"):
-            return self.k * np.exp(-p)
+            w: np.ndarray = self.k * np.exp(-p)
+        return w
 
     def polynomial_terms(self) -> list[tuple[int, int, float]]:
         return [(i, j, c) for (i, j), c in sorted(self.terms.items(), key=lambda t: (-t[0][0], t[0][1]))]
@@ -174,12 +176,13 @@ class RadialWeight(PolynomialWeight):
             raise ValueError(f"{fraction:.0%} of the pixels sit at the principal point: no radial weight covers them")
         return cls(a=-math.log(level) / r4, k=k)
 
-    def evaluate(self, x, y) -> np.ndarray:
+    def evaluate(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         x = np.asarray(x, dtype=np.float64)
         y = np.asarray(y, dtype=np.float64)
         r2 = x * x + y * y
         with np.errstate(under="ignore"):
-            return self.k * np.exp(-self.a * r2 * r2)
+            w: np.ndarray = self.k * np.exp(-self.a * r2 * r2)
+        return w
 
     def __repr__(self) -> str:
         return f"RadialWeight(a={self.a:g}, k={self.k:g})"

@@ -4,7 +4,8 @@ scenes of `app.scenes.SCENES`; nothing is downloaded, and the same command gives
 numbers. The V-C convergence study is `app.study`.
 """
 
-from .paper import EXPERIMENTS, Run, Setup
+from .paper import EXPERIMENTS
 from .runner import ExperimentSummary, RunResult, format_table, run_experiment
+from .setup import Run, Setup
 
 __all__ = ["EXPERIMENTS", "ExperimentSummary", "Run", "RunResult", "Setup", "format_table", "run_experiment"]

@@ -9,7 +9,7 @@ import numpy as np
 
 from ... import sim
 from ..output import number, ssd
-from .paper import Run
+from .setup import Run
 
 
 class FirstBelow(TypedDict):

@@ -16,8 +16,9 @@ from ...features import from_name
 from ...servo import Servo
 from ..output import output_dir
 from ..scenes import scene as bundled_scene
-from .paper import EXPERIMENTS, Run
+from .paper import EXPERIMENTS
 from .results import ExperimentSummary, RunResult, arm_result, format_table, run_result
+from .setup import Run
 
 
 def run_servo(camera: Camera, desired: np.ndarray, depth: float, run: Run) -> Servo:

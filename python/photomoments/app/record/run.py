@@ -158,7 +158,7 @@ class RunRecorder:
             stream.log(f"{run}/log10_error_norm", rr.Scalars(math.log10(norm)))
         stream.log(f"{run}/velocity", rr.Scalars(np.asarray(velocity, dtype=np.float64)))
         if self.cMo_desired is not None:
-            from ..sim.se3 import pose_error
+            from ...sim.se3 import pose_error
 
             t, r = pose_error(cMo, self.cMo_desired)
             stream.log(f"{run}/pose_error/translation_m", rr.Scalars(t))

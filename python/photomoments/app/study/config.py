@@ -185,7 +185,8 @@ class StudyConfig:
         """cMo of a start (see start_poses)."""
         x, y, z, rx, ry, rz = start
         if self.starts == "random":
-            return np.linalg.inv(pose((x, y, z), (rx, ry, rz))) @ pose((0, 0, self.desired_depth))
+            cMo: np.ndarray = np.linalg.inv(pose((x, y, z), (rx, ry, rz))) @ pose((0, 0, self.desired_depth))
+            return cMo
         return pose((x, y, z), (rx, ry, rz))
 
     def as_dict(self) -> dict[str, Any]:

@@ -15,7 +15,7 @@ from ...image import load_image
 from ..scenes import scene as bundled_scene
 from .config import Start, StudyConfig
 
-SceneKey = tuple[str | None, str, float | None, float, str, float]
+SceneKey = tuple[str | None, str, float | None, float, sim.Renderer, float]
 
 
 def scene_key(cfg: StudyConfig) -> SceneKey:
