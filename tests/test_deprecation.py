@@ -63,6 +63,12 @@ def test_the_merged_old_names_find_every_name(fresh):
     with pytest.warns(pm.PhotomomentsDeprecationWarning):
         from photomoments.experiments import EXPERIMENTS, StudyConfig, run_study
     assert EXPERIMENTS is experiments.EXPERIMENTS and StudyConfig is study.StudyConfig and run_study is study.run_study
+    from photomoments.experiments import classify, format_rates, format_table, ssd, study_run, study_summary
+
+    assert all(callable(f) for f in (classify, format_rates, format_table, ssd, study_run, study_summary))
+    with pytest.warns(pm.PhotomomentsDeprecationWarning):
+        from photomoments.experiments.runner import format_table, number, output_dir, run_experiment
+    assert all(callable(f) for f in (format_table, number, output_dir, run_experiment))
     with pytest.warns(pm.PhotomomentsDeprecationWarning):
         from photomoments.figures import convergence_map, experiment_figures, trajectory_figure
     assert trajectory_figure is sim.plot.trajectory_figure and callable(experiment_figures)

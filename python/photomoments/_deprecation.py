@@ -74,7 +74,12 @@ MOVED_MODULES: dict[str, tuple[str, ...]] = {
     "photomoments.scenes": ("photomoments.app.scenes",),
     "photomoments.record": ("photomoments.app.record",),
     "photomoments.experiments.study": ("photomoments.app.study",),
-    "photomoments.experiments": ("photomoments.app.experiments", "photomoments.app.study"),
+    "photomoments.experiments.runner": (
+        "photomoments.app.experiments.runner",
+        "photomoments.app.experiments.results",
+        "photomoments.app.output",
+    ),
+    "photomoments.experiments": ("photomoments.app.experiments", "photomoments.app.study", "photomoments.app.output"),
     "photomoments.figures": (
         "photomoments.sim.plot",
         "photomoments.app.experiments.figures",

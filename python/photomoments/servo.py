@@ -83,6 +83,8 @@ class _ByName(type):
 
     def __call__(cls, feature: object, desired_image: object, /, *args: Any, **options: Any) -> Any:
         if isinstance(feature, Camera):
+            if options.get("depth", 1.0) is None:  # the shortcut took depth=None for 1 m before 0.2
+                options["depth"] = 1.0
             return cls.from_name(  # type: ignore[attr-defined]  # cls is Servo
                 options.pop("features", "wpm6"), feature, desired_image, *args, **options
             )
