@@ -159,7 +159,7 @@ def blob_image():
     return cam, img / img.max()  # peak 1: "auto" and "paper" give the same shift points
 
 
-@pytest.mark.filterwarnings("ignore::photomoments.BorderLeakWarning")
+@pytest.mark.filterwarnings("ignore::photomoments.BorderLeakWarning")  # UWPM asked for, on a black surround
 @pytest.mark.parametrize("mode", ["scaled", "fixed"])
 def test_auto_shift_is_the_papers_at_peak_one_and_free_of_the_intensity_unit(mode):
     cam, img = blob_image()
@@ -179,7 +179,7 @@ def test_auto_shift_is_the_papers_at_peak_one_and_free_of_the_intensity_unit(mod
         assert not np.allclose(r(paper, scale), r(paper, 1.0), rtol=1e-3)  # the paper's moves
 
 
-@pytest.mark.filterwarnings("ignore::photomoments.BorderLeakWarning")
+@pytest.mark.filterwarnings("ignore::photomoments.BorderLeakWarning")  # UWPM asked for, on a black surround
 def test_shift_options_are_checked():
     cam = pm.Camera.default()
     with pytest.raises(ValueError, match="shift"):

@@ -199,7 +199,6 @@ def test_the_shortcut_builds_the_named_feature():
         (dict(desired_plane=(0, 0)), TypeError, "desired_plane"),
     ],
 )
-@pytest.mark.filterwarnings("ignore::photomoments.BorderLeakWarning")
 def test_bad_options(kw, exc, match):
     with pytest.raises(exc, match=match):
         pm.Servo(pm.Camera.default(), pm.bundled_image(), **kw)

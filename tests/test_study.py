@@ -1,0 +1,204 @@
+"""The V-C study: outcomes, rows and summary, pool and Dask, interruption, its options in
+library words and as flags."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from photomoments.app import cli
+from photomoments.app.cli import study as cli_study
+from photomoments.app.study import StudyConfig, run_study
+from pngs import check_figures
+
+
+@pytest.mark.parametrize(
+    "ok,feat,ssd,t,r,has_features,outcome",
+    [
+        (True, True, 0.5, 1e-4, 0.01, True, "converged"),
+        (True, False, 0.5, 1e-4, 0.01, True, "above-threshold"),  # at the pose, ‖e‖ not below 1e-10
+        (True, True, 0.5, 5e-3, 0.01, True, "wrong-equilibrium"),  # features agree, 5 mm off
+        (True, True, 3.0, 1e-4, 0.01, True, "wrong-equilibrium"),  # features agree, images do not
+        (True, False, 0.5, 1e-4, 2.0, True, "wrong-equilibrium"),  # images agree, 2 deg off
+        (True, False, 50.0, 0.1, 10.0, True, "failed"),
+        (False, False, math.inf, 1e-4, 0.01, True, "failed"),  # left the scene
+        (True, False, 0.5, 1e-4, 0.01, False, "converged"),  # luminance: SSD and pose decide
+        (True, False, 0.5, 0.1, 10.0, False, "wrong-equilibrium"),
+    ],
+)
+def test_study_outcomes(ok, feat, ssd, t, r, has_features, outcome):
+    from photomoments.app.study import classify
+
+    assert classify(StudyConfig(), ok, feat, ssd, t, r, has_features=has_features) == outcome
+
+
+def _rows(out):
+    return [json.loads(line) for line in (out / "rows.jsonl").read_text().splitlines()]
+
+
+def test_study_small_grid(tmp_path, capsys):
+    out = tmp_path / "study"
+    args = [
+        "study",
+        "--grid",
+        "1",
+        "--iterations",
+        "30",
+        "--method",
+        "wpm",
+        "luminance",
+        "--workers",
+        "2",
+        "--out",
+        str(out),
+    ]
+    assert cli.main(args) == 0
+    assert "rate" in capsys.readouterr().out
+    rows = _rows(out)
+    assert len(rows) == 2 * 3  # 2 methods x 3 depths x 1 x 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary) == {"wpm", "luminance"}
+    for m, s in summary.items():
+        assert (
+            s["runs"] == 3
+            and 0 <= s["rate"] <= 1
+            and s["converged"] == sum(r["converged"] for r in rows if r["method"] == m)
+        )
+    assert (out / "rows.csv").read_text().count("\n") == 7
+    check_figures(out, ["convergence_map.png"])
+    assert json.loads((out / "config.json").read_text())["grid"] == 1
+
+
+def test_study_summary_statistics_are_over_the_converged_runs():
+    from photomoments.app.study.report import format_rates, study_summary
+
+    t = [1e-4, 3e-4, 2e-4, 9e-4, 5e-1]  # the last did not converge: left out
+    rows = [
+        dict(
+            method="wpm",
+            converged=i < 4,
+            outcome="converged" if i < 4 else "failed",
+            status="ok",
+            translation_error_m=v,
+            rotation_error_deg=10 * v,
+        )
+        for i, v in enumerate(t)
+    ]
+    rows.append(dict(rows[-1], status="left-scene", translation_error_m=3.5))  # not in the in-scene group
+    rows.append(
+        dict(
+            method="luminance",
+            converged=False,
+            outcome="failed",
+            status="ok",
+            translation_error_m=1.0,
+            rotation_error_deg=1.0,
+        )
+    )
+    s = study_summary(rows)
+    assert s["wpm"]["converged"] == 4 and s["wpm"]["rate"] == 4 / 6
+    assert s["wpm"]["median_translation_error_m"] == pytest.approx(2.5e-4, rel=1e-12)
+    assert s["wpm"]["p95_translation_error_m"] == pytest.approx(np.percentile(t[:4], 95), rel=1e-12)
+    assert s["wpm"]["max_rotation_error_deg"] == pytest.approx(9e-3, rel=1e-12)
+    assert s["luminance"]["median_translation_error_m"] is None
+    assert s["wpm"]["in_scene_max_translation_error_m"] == 0.5  # the run that did not converge
+    assert s["luminance"]["in_scene_median_translation_error_m"] == 1.0
+    table = format_rates(s)
+    assert "0.00025 / 0.00081" in table and table.splitlines()[1].split()[0] == "luminance"
+
+
+def test_each_study_run_has_its_own_sensor_noise():
+    from photomoments.app.study.scene import current_sensor
+
+    cfg = StudyConfig(sensor="8bit+noise", grid=1)
+    a, b = list(cfg.start_poses())[:2]
+    img = np.full((480, 640), 0.5)
+    frame = current_sensor(cfg, a).capture(img, frame=3)
+    assert np.array_equal(frame, current_sensor(cfg, a).capture(img, frame=3))  # reproducible
+    assert not np.array_equal(frame, current_sensor(cfg, b).capture(img, frame=3))
+    assert current_sensor(StudyConfig(), a) is None  # exact: no sensor at all
+
+
+def test_study_on_the_photograph_with_blur(tmp_path):
+    out = tmp_path / "photo"
+    args = [
+        "study",
+        "--scene",
+        "photo",
+        "--blur",
+        "1.5",
+        "--grid",
+        "1",
+        "--iterations",
+        "5",
+        "--method",
+        "wpm",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+    ]
+    assert cli.main(args) == 0
+    config = json.loads((out / "config.json").read_text())
+    assert config["scene"] == "photo" and config["blur"] == 1.5
+    assert len(_rows(out)) == 3
+
+
+def test_study_on_a_local_dask_cluster(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        cfg = StudyConfig(methods=("wpm",), grid=1, iterations=20)
+        summary = run_study(cfg, tmp_path, scheduler=cluster.scheduler_address, progress=None)
+    assert summary["wpm"]["runs"] == 3
+    assert len(_rows(tmp_path)) == 3
+
+
+def test_interrupted_study_keeps_its_rows(tmp_path):
+    def progress(done, total):
+        assert total == 4
+        if done == 2:
+            raise KeyboardInterrupt
+
+    cfg = StudyConfig(methods=("wpm",), grid=2, depths=(1.8,), iterations=10)
+    with pytest.raises(KeyboardInterrupt):
+        run_study(cfg, tmp_path, workers=1, progress=progress)
+    rows = _rows(tmp_path)
+    assert len(rows) == 2 and all(r["method"] == "wpm" for r in rows)
+    assert (tmp_path / "rows.csv").read_text().count("\n") == 3
+
+
+def test_progress_bar_writes_one_line_per_tenth_in_a_log():
+    import io
+
+    stream = io.StringIO()
+    bar = cli_study.ProgressBar(stream)
+    for done in range(1, 21):
+        bar(done, 20)
+    assert stream.getvalue().count("\r") == 10 and "20/20 runs" in stream.getvalue()
+
+
+@pytest.mark.parametrize(
+    "kw,option",
+    [
+        (dict(gain=0.0), "gain"),
+        (dict(iterations=0), "iterations"),
+        (dict(grid=2.5), "grid"),
+        (dict(methods=("sift",)), "methods"),
+        (dict(scene="moon"), "scene"),
+        (dict(texture_path="x.png"), "plane_width"),
+        (dict(depths=()), "depths"),
+        (dict(dof=5), "dof"),
+        (dict(threshold=-1.0), "threshold"),
+    ],
+)
+def test_study_config_is_checked_in_library_words(kw, option):
+    from photomoments.app.study import StudyConfigError
+
+    with pytest.raises(StudyConfigError) as info:
+        StudyConfig(**kw)
+    assert info.value.option == option and str(info.value).startswith(option) and "--" not in str(info.value)
