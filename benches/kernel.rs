@@ -1,6 +1,7 @@
 //! Criterion benchmarks of the Rust kernel alone (no Python): `cargo bench`.
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use photomoments::{interaction_matrix, Geometry, GradientTerm, ImageView, MomentEngine};
+use photomoments::solve::solve_square;
+use photomoments::{features, interaction_matrix, FeatureSet, Geometry, GradientTerm, ImageView, MomentEngine};
 use std::hint::black_box;
 
 fn geometry(width: usize, height: usize) -> Geometry {
@@ -77,5 +78,40 @@ fn interaction(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, moments, interaction);
+/// The control law's square solve and the features with their Jacobian: the small algebra of
+/// a step (the README's "why nalgebra" line is measured here).
+fn control_algebra(c: &mut Criterion) {
+    let mut group = c.benchmark_group("control_algebra");
+    for k in [4usize, 6] {
+        // U(0, 1) + I, as benches/test_bench_servo.py's part: well conditioned.
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let l: Vec<f64> = (0..k * k)
+            .map(|i| next() + if i / k == i % k { 1.0 } else { 0.0 })
+            .collect();
+        let e = vec![1.0; k];
+        group.bench_function(BenchmarkId::new("solve_square", k), |b| {
+            b.iter(|| solve_square(black_box(&l), k, black_box(&e), 1.0, 1e12).unwrap())
+        });
+    }
+    let g = geometry(640, 480);
+    let eng = MomentEngine::new(g, 3, Some(radial_map(&g, 650.0))).unwrap();
+    let m = eng
+        .moments(ImageView::from_slice(&image_u8(&g), 480, 640).unwrap())
+        .unwrap();
+    let dim = 4;
+    for (name, set) in [("scara", FeatureSet::Scara), ("six_dof", FeatureSet::SixDof)] {
+        group.bench_function(BenchmarkId::new("features", name), |b| {
+            b.iter(|| features(black_box(&m), dim, set, 1.1 * m[0], 1.0).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, moments, interaction, control_algebra);
 criterion_main!(benches);
