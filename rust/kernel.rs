@@ -14,10 +14,10 @@
 //!
 //! The engine then moves the moments from ξ back to x = ξ + x* (binomial theorem).
 //! The SIMD width is chosen at run time by `pulp` (AVX-512, AVX2+FMA, or scalar), never by
-//! `target-cpu=native`, so the wheel stays portable.
+//! `target-cpu=native`, so the wheel stays portable; `PHOTOMOMENTS_SIMD` caps it (crate::simd).
 
 use crate::image::{ImageView, Pixel};
-use pulp::{Arch, Simd, WithSimd};
+use pulp::{Simd, WithSimd};
 
 /// Width of the padded column tables: a multiple of the widest SIMD vector (8 f64).
 pub(crate) const PAD: usize = 8;
@@ -144,28 +144,13 @@ struct MomentsOp<'a, 'b, T> {
 /// (n * n, `out[p * n + q]`, zero where p + q >= n).
 pub(crate) fn raw_moments<T: Pixel>(t: &Tables<'_>, img: ImageView<'_, T>, out: &mut [f64]) {
     debug_assert_eq!(out.len(), t.n * t.n);
-    Arch::new().dispatch(MomentsOp { t, img, out });
+    crate::simd::arch().dispatch(MomentsOp { t, img, out });
 }
 
-/// Name of the SIMD instruction set the kernel dispatches to on this CPU.
+/// Name of the SIMD level the kernels run at: the CPU's best, or `PHOTOMOMENTS_SIMD`'s cap
+/// (see [`crate::simd`]).
 pub fn simd_level() -> &'static str {
-    #[cfg(target_arch = "x86_64")]
-    {
-        match Arch::new() {
-            #[allow(unreachable_patterns)]
-            Arch::V4(_) => "avx512",
-            Arch::V3(_) => "avx2+fma",
-            _ => "scalar",
-        }
-    }
-    #[cfg(target_arch = "aarch64")]
-    {
-        "neon"
-    }
-    #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
-    {
-        "scalar"
-    }
+    crate::simd::level().name()
 }
 
 /// (vector registers, largest power group) by vector width: 32 registers with AVX-512, 16

@@ -4,7 +4,8 @@
 //!   `m[p][q] = Σ x^p y^q w(x, y) I(x, y) dA` up to an order, in one pass over the pixels
 //!   (eq. 1 of Bakthavatchalam, Tahri & Chaumette, T-RO 2018).
 //! * [`kernel`] holds the SIMD inner loop (run-time dispatch with `pulp`); `quad` its AVX-512
-//!   fast path, the image folded about the principal point in both axes.
+//!   fast path, the image folded about the principal point in both axes; [`simd`] the level
+//!   every dispatch point runs at (the CPU's best, or `PHOTOMOMENTS_SIMD`'s cap).
 //! * [`interaction`] assembles the interaction matrices of the moments, eq. (15) with the
 //!   closed-form image-gradient moments of eqs. (22) and (27), for any weight
 //!   `w = K exp(-P(x, y))` with a polynomial `P` (uniform: `P = 0`; radial: `P = a (x²+y²)²`).
@@ -26,6 +27,7 @@ pub mod moments;
 pub mod pool;
 mod quad;
 pub mod render;
+pub mod simd;
 pub mod solve;
 
 #[cfg(feature = "python")]

@@ -22,7 +22,7 @@ use crate::image::{ImageView, Pixel};
 use crate::moments::Geometry;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
-use pulp::{Arch, Simd, WithSimd};
+use pulp::{Simd, WithSimd};
 
 /// The desired image's luminance feature: its interior pixels, L_I and H.
 pub struct Luminance {
@@ -261,7 +261,7 @@ impl Luminance {
         let (mut mx, mut my) = ([0.0f64; 6], [0.0f64; 6]); // [00, 10, 01, 20, 11, 02]
         let mut ssd = 0.0;
         let mut row_buf = vec![0.0f64; inner];
-        let arch = Arch::new();
+        let arch = crate::simd::arch();
         for (j, r) in (b..h - b).enumerate() {
             match img.row_slice(r) {
                 Some(row) => {
@@ -368,58 +368,63 @@ mod tests {
 
     #[test]
     fn rows_follow_eq11_for_a_linear_ramp() {
-        // I = 3u + 2v: Ix = 3 px, Iy = 2 py exactly (the stencil is exact on polynomials).
-        let (g, img) = ramp();
-        let lum = Luminance::new(
-            g,
-            ImageView::from_slice(&img, 9, 12).unwrap(),
-            [0.1, -0.2, 1.5],
-            2,
-            Stencil::FivePoint,
-        )
-        .unwrap();
-        let rows = lum.interaction_rows();
-        assert_eq!(rows.len(), 8 * 5);
-        let (r, c) = (3usize, 7usize); // pixel -> index in the interior
-        let k = (r - 2) * 8 + (c - 2);
-        let (x, y) = ((c as f64 - 6.0) / 100.0, (r as f64 - 4.0) / 80.0);
-        let (ix, iy, iz) = (300.0, 160.0, 0.1 * x - 0.2 * y + 1.5);
-        let want = [
-            ix * iz,
-            iy * iz,
-            -(x * ix + y * iy) * iz,
-            -x * y * ix - (1.0 + y * y) * iy,
-            (1.0 + x * x) * ix + x * y * iy,
-            -y * ix + x * iy,
-        ];
-        for j in 0..6 {
-            assert!(
-                (rows[k][j] - want[j]).abs() < 1e-9 * want[j].abs().max(1.0),
-                "col {j}: {} vs {}",
-                rows[k][j],
-                want[j]
-            );
-        }
-        // L_Iᵀ e against a plain sum, and the SSD.
-        let cur: Vec<f64> = img.iter().enumerate().map(|(i, v)| v + (i % 7) as f64).collect();
-        let (gvec, ssd) = lum.project(ImageView::from_slice(&cur, 9, 12).unwrap()).unwrap();
-        let mut want_g = [0.0; 6];
-        let mut want_ssd = 0.0;
-        let mut kk = 0;
-        for r in 2..7 {
-            for c in 2..10 {
-                let e = ((r * 12 + c) % 7) as f64;
-                for j in 0..6 {
-                    want_g[j] += rows[kk][j] * e;
-                }
-                want_ssd += e * e;
-                kk += 1;
+        crate::simd::testing::each_level(|level| {
+            // I = 3u + 2v: Ix = 3 px, Iy = 2 py exactly (the stencil is exact on polynomials).
+            let (g, img) = ramp();
+            let lum = Luminance::new(
+                g,
+                ImageView::from_slice(&img, 9, 12).unwrap(),
+                [0.1, -0.2, 1.5],
+                2,
+                Stencil::FivePoint,
+            )
+            .unwrap();
+            let rows = lum.interaction_rows();
+            assert_eq!(rows.len(), 8 * 5);
+            let (r, c) = (3usize, 7usize); // pixel -> index in the interior
+            let k = (r - 2) * 8 + (c - 2);
+            let (x, y) = ((c as f64 - 6.0) / 100.0, (r as f64 - 4.0) / 80.0);
+            let (ix, iy, iz) = (300.0, 160.0, 0.1 * x - 0.2 * y + 1.5);
+            let want = [
+                ix * iz,
+                iy * iz,
+                -(x * ix + y * iy) * iz,
+                -x * y * ix - (1.0 + y * y) * iy,
+                (1.0 + x * x) * ix + x * y * iy,
+                -y * ix + x * iy,
+            ];
+            for j in 0..6 {
+                assert!(
+                    (rows[k][j] - want[j]).abs() < 1e-9 * want[j].abs().max(1.0),
+                    "{level:?} col {j}: {} vs {}",
+                    rows[k][j],
+                    want[j]
+                );
             }
-        }
-        for j in 0..6 {
-            assert!((gvec[j] - want_g[j]).abs() < 1e-9 * want_g[j].abs().max(1.0));
-        }
-        assert!((ssd - want_ssd).abs() < 1e-9);
+            // L_Iᵀ e against a plain sum, and the SSD.
+            let cur: Vec<f64> = img.iter().enumerate().map(|(i, v)| v + (i % 7) as f64).collect();
+            let (gvec, ssd) = lum.project(ImageView::from_slice(&cur, 9, 12).unwrap()).unwrap();
+            let mut want_g = [0.0; 6];
+            let mut want_ssd = 0.0;
+            let mut kk = 0;
+            for r in 2..7 {
+                for c in 2..10 {
+                    let e = ((r * 12 + c) % 7) as f64;
+                    for j in 0..6 {
+                        want_g[j] += rows[kk][j] * e;
+                    }
+                    want_ssd += e * e;
+                    kk += 1;
+                }
+            }
+            for j in 0..6 {
+                assert!(
+                    (gvec[j] - want_g[j]).abs() < 1e-9 * want_g[j].abs().max(1.0),
+                    "{level:?} g{j}"
+                );
+            }
+            assert!((ssd - want_ssd).abs() < 1e-9, "{level:?} ssd");
+        });
     }
 
     #[test]

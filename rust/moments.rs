@@ -263,8 +263,9 @@ impl MomentEngine {
         })
     }
 
-    /// Whether images go through the AVX-512 pass folded in both axes (see quad): this CPU
-    /// has it, the weight is the same at (±ξ, ±η), the image is folded and order <= 10.
+    /// Whether images go through the AVX-512 pass folded in both axes (see quad): the SIMD
+    /// level (crate::simd) is AVX-512, the weight is the same at (±ξ, ±η), the image is
+    /// folded and order <= 10.
     pub fn fast_path(&self) -> bool {
         self.quad.is_some() && self.fold.folded && quad::available()
     }
@@ -458,34 +459,36 @@ mod tests {
 
     #[test]
     fn matches_naive_sum_for_many_sizes_orders_and_weights() {
-        for &(w, h) in &[(1, 1), (7, 3), (8, 8), (17, 9), (33, 21), (64, 5)] {
-            let g = geom(w, h);
-            let img = pseudo_random(w * h, (w * 31 + h) as u64);
-            let wmap = pseudo_random(w * h, 99);
-            for order in [0usize, 1, 3, 8, 15, 16, 17, 23] {
-                for weight in [None, Some(wmap.clone())] {
-                    let e = MomentEngine::new(g, order, weight.clone()).unwrap();
-                    let m = e.moments(ImageView::from_slice(&img, h, w).unwrap()).unwrap();
-                    let want = naive(&g, order, &img, weight.as_deref());
-                    // Compare moment by moment relative to its own sum of magnitudes.
-                    let n = order + 1;
-                    for p in 0..n {
-                        for q in 0..n {
-                            let (got, exp) = (m[p * n + q], want[p * n + q]);
-                            if p + q > order {
-                                assert_eq!(got, 0.0);
-                                continue;
+        crate::simd::testing::each_level(|level| {
+            for &(w, h) in &[(1, 1), (7, 3), (8, 8), (17, 9), (33, 21), (64, 5)] {
+                let g = geom(w, h);
+                let img = pseudo_random(w * h, (w * 31 + h) as u64);
+                let wmap = pseudo_random(w * h, 99);
+                for order in [0usize, 1, 3, 8, 15, 16, 17, 23] {
+                    for weight in [None, Some(wmap.clone())] {
+                        let e = MomentEngine::new(g, order, weight.clone()).unwrap();
+                        let m = e.moments(ImageView::from_slice(&img, h, w).unwrap()).unwrap();
+                        let want = naive(&g, order, &img, weight.as_deref());
+                        // Compare moment by moment relative to its own sum of magnitudes.
+                        let n = order + 1;
+                        for p in 0..n {
+                            for q in 0..n {
+                                let (got, exp) = (m[p * n + q], want[p * n + q]);
+                                if p + q > order {
+                                    assert_eq!(got, 0.0);
+                                    continue;
+                                }
+                                let absum = naive_abs(&g, p, q, &img, weight.as_deref());
+                                assert!(
+                                    (got - exp).abs() <= 1e-13 * absum,
+                                    "{level:?} {w}x{h} order {order} m{p}{q}: {got} vs {exp}"
+                                );
                             }
-                            let absum = naive_abs(&g, p, q, &img, weight.as_deref());
-                            assert!(
-                                (got - exp).abs() <= 1e-13 * absum,
-                                "{w}x{h} order {order} m{p}{q}: {got} vs {exp}"
-                            );
                         }
                     }
                 }
             }
-        }
+        });
     }
 
     fn naive_abs(g: &Geometry, p: usize, q: usize, img: &[f64], w: Option<&[f64]>) -> f64 {
@@ -503,29 +506,31 @@ mod tests {
 
     #[test]
     fn strided_views_and_dtypes_agree() {
-        let (w, h) = (19, 11);
-        let g = geom(w, h);
-        let e = MomentEngine::new(g, 5, None).unwrap();
-        let bytes: Vec<u8> = (0..w * h).map(|k| (k * 37 % 251) as u8).collect();
-        let floats: Vec<f64> = bytes.iter().map(|&b| b as f64).collect();
-        let m8 = e.moments(ImageView::from_slice(&bytes, h, w).unwrap()).unwrap();
-        let mf = e.moments(ImageView::from_slice(&floats, h, w).unwrap()).unwrap();
-        assert_eq!(m8, mf);
-        // The transpose of a (w, h) buffer, read with strides, is the same image.
-        let mut t = vec![0.0; w * h];
-        for r in 0..h {
-            for c in 0..w {
-                t[c * h + r] = floats[r * w + c];
+        crate::simd::testing::each_level(|_| {
+            let (w, h) = (19, 11);
+            let g = geom(w, h);
+            let e = MomentEngine::new(g, 5, None).unwrap();
+            let bytes: Vec<u8> = (0..w * h).map(|k| (k * 37 % 251) as u8).collect();
+            let floats: Vec<f64> = bytes.iter().map(|&b| b as f64).collect();
+            let m8 = e.moments(ImageView::from_slice(&bytes, h, w).unwrap()).unwrap();
+            let mf = e.moments(ImageView::from_slice(&floats, h, w).unwrap()).unwrap();
+            assert_eq!(m8, mf);
+            // The transpose of a (w, h) buffer, read with strides, is the same image.
+            let mut t = vec![0.0; w * h];
+            for r in 0..h {
+                for c in 0..w {
+                    t[c * h + r] = floats[r * w + c];
+                }
             }
-        }
-        let view = unsafe { ImageView::from_raw(t.as_ptr(), h, w, 1, h as isize) };
-        assert_close(&e.moments(view).unwrap(), &mf, 1e-15);
-        // Rows read bottom-up through a negative stride.
-        let last = unsafe { floats.as_ptr().add((h - 1) * w) };
-        let flipped_img: Vec<f64> = (0..h).rev().flat_map(|r| floats[r * w..(r + 1) * w].to_vec()).collect();
-        let view = unsafe { ImageView::from_raw(last, h, w, -(w as isize), 1) };
-        let want = e.moments(ImageView::from_slice(&flipped_img, h, w).unwrap()).unwrap();
-        assert_eq!(e.moments(view).unwrap(), want);
+            let view = unsafe { ImageView::from_raw(t.as_ptr(), h, w, 1, h as isize) };
+            assert_close(&e.moments(view).unwrap(), &mf, 1e-15);
+            // Rows read bottom-up through a negative stride.
+            let last = unsafe { floats.as_ptr().add((h - 1) * w) };
+            let flipped_img: Vec<f64> = (0..h).rev().flat_map(|r| floats[r * w..(r + 1) * w].to_vec()).collect();
+            let view = unsafe { ImageView::from_raw(last, h, w, -(w as isize), 1) };
+            let want = e.moments(ImageView::from_slice(&flipped_img, h, w).unwrap()).unwrap();
+            assert_eq!(e.moments(view).unwrap(), want);
+        });
     }
 
     /// The fast path (both axes folded) against the definition, for a principal point on a
@@ -533,62 +538,65 @@ mod tests {
     /// odd sizes, every pixel type, strided views, and weights symmetric or not about it.
     #[test]
     fn fast_path_matches_naive_sum() {
-        for &(w, h) in &[(8, 8), (17, 9), (40, 31), (64, 5), (33, 48)] {
-            for (u0, v0) in [
-                (w as f64 / 2.0, h as f64 / 2.0),
-                ((w as f64 - 1.0) / 2.0, (h as f64 - 1.0) / 2.0),
-                (w as f64 / 2.0 + 0.5, h as f64 / 3.0),
-            ] {
-                let g = Geometry { width: w, height: h, px: 30.0, py: 33.0, u0, v0 };
-                let radial: Vec<f64> = (0..h)
-                    .flat_map(|r| (0..w).map(move |c| ((c as f64 - u0) / 30.0, (r as f64 - v0) / 33.0)))
-                    .map(|(x, y)| (-0.7 * (x * x + y * y).powi(2)).exp())
-                    .collect();
-                let bytes: Vec<u8> = (0..w * h).map(|k| (k * 37 % 251) as u8).collect();
-                let img: Vec<f64> = bytes.iter().map(|&b| b as f64).collect();
-                for order in [0usize, 1, 3, 8, 10, 11] {
-                    for weight in [None, Some(radial.clone())] {
-                        let e = MomentEngine::new(g, order, weight.clone()).unwrap();
-                        // The radial weight is even about (u0, v0) only on the half-pixel grid.
-                        let grid = (2.0 * v0).fract() == 0.0;
-                        if quad::available() && order <= 10 {
-                            assert_eq!(
-                                e.fast_path(),
-                                weight.is_none() || grid,
-                                "{w}x{h} ({u0}, {v0}) order {order}"
-                            );
-                        }
-                        let m = e.moments(ImageView::from_slice(&img, h, w).unwrap()).unwrap();
-                        let want = naive(&g, order, &img, weight.as_deref());
-                        let n = order + 1;
-                        for p in 0..n {
-                            for q in 0..n - p {
-                                let absum = naive_abs(&g, p, q, &img, weight.as_deref());
-                                let (got, exp) = (m[p * n + q], want[p * n + q]);
-                                assert!(
-                                    (got - exp).abs() <= 1e-13 * absum,
-                                    "{w}x{h} ({u0}, {v0}) order {order} m{p}{q}: {got} vs {exp}"
+        crate::simd::testing::each_level(|level| {
+            for &(w, h) in &[(8, 8), (17, 9), (40, 31), (64, 5), (33, 48)] {
+                for (u0, v0) in [
+                    (w as f64 / 2.0, h as f64 / 2.0),
+                    ((w as f64 - 1.0) / 2.0, (h as f64 - 1.0) / 2.0),
+                    (w as f64 / 2.0 + 0.5, h as f64 / 3.0),
+                ] {
+                    let g = Geometry { width: w, height: h, px: 30.0, py: 33.0, u0, v0 };
+                    let radial: Vec<f64> = (0..h)
+                        .flat_map(|r| (0..w).map(move |c| ((c as f64 - u0) / 30.0, (r as f64 - v0) / 33.0)))
+                        .map(|(x, y)| (-0.7 * (x * x + y * y).powi(2)).exp())
+                        .collect();
+                    let bytes: Vec<u8> = (0..w * h).map(|k| (k * 37 % 251) as u8).collect();
+                    let img: Vec<f64> = bytes.iter().map(|&b| b as f64).collect();
+                    for order in [0usize, 1, 3, 8, 10, 11] {
+                        for weight in [None, Some(radial.clone())] {
+                            let e = MomentEngine::new(g, order, weight.clone()).unwrap();
+                            // The radial weight is even about (u0, v0) only on the half-pixel grid.
+                            let grid = (2.0 * v0).fract() == 0.0;
+                            assert_eq!(quad::available(), level == crate::simd::Level::Avx512);
+                            if quad::available() && order <= 10 {
+                                assert_eq!(
+                                    e.fast_path(),
+                                    weight.is_none() || grid,
+                                    "{level:?} {w}x{h} ({u0}, {v0}) order {order}"
                                 );
                             }
-                        }
-                        // Every pixel type and layout gives the same bits.
-                        let floats: Vec<f32> = bytes.iter().map(|&b| b as f32).collect();
-                        let words: Vec<u16> = bytes.iter().map(|&b| b as u16).collect();
-                        assert_eq!(e.moments(ImageView::from_slice(&bytes, h, w).unwrap()).unwrap(), m);
-                        assert_eq!(e.moments(ImageView::from_slice(&floats, h, w).unwrap()).unwrap(), m);
-                        assert_eq!(e.moments(ImageView::from_slice(&words, h, w).unwrap()).unwrap(), m);
-                        let mut t = vec![0.0; w * h];
-                        for r in 0..h {
-                            for c in 0..w {
-                                t[c * h + r] = img[r * w + c];
+                            let m = e.moments(ImageView::from_slice(&img, h, w).unwrap()).unwrap();
+                            let want = naive(&g, order, &img, weight.as_deref());
+                            let n = order + 1;
+                            for p in 0..n {
+                                for q in 0..n - p {
+                                    let absum = naive_abs(&g, p, q, &img, weight.as_deref());
+                                    let (got, exp) = (m[p * n + q], want[p * n + q]);
+                                    assert!(
+                                        (got - exp).abs() <= 1e-13 * absum,
+                                        "{level:?} {w}x{h} ({u0}, {v0}) order {order} m{p}{q}: {got} vs {exp}"
+                                    );
+                                }
                             }
+                            // Every pixel type and layout gives the same bits.
+                            let floats: Vec<f32> = bytes.iter().map(|&b| b as f32).collect();
+                            let words: Vec<u16> = bytes.iter().map(|&b| b as u16).collect();
+                            assert_eq!(e.moments(ImageView::from_slice(&bytes, h, w).unwrap()).unwrap(), m);
+                            assert_eq!(e.moments(ImageView::from_slice(&floats, h, w).unwrap()).unwrap(), m);
+                            assert_eq!(e.moments(ImageView::from_slice(&words, h, w).unwrap()).unwrap(), m);
+                            let mut t = vec![0.0; w * h];
+                            for r in 0..h {
+                                for c in 0..w {
+                                    t[c * h + r] = img[r * w + c];
+                                }
+                            }
+                            let view = unsafe { ImageView::from_raw(t.as_ptr(), h, w, 1, h as isize) };
+                            assert_eq!(e.moments(view).unwrap(), m);
                         }
-                        let view = unsafe { ImageView::from_raw(t.as_ptr(), h, w, 1, h as isize) };
-                        assert_eq!(e.moments(view).unwrap(), m);
                     }
                 }
             }
-        }
+        });
     }
 
     #[test]

@@ -373,7 +373,7 @@ fn required_order(order: usize, terms: Vec<(usize, usize, f64)>) -> usize {
     interaction::required_order(order, &terms)
 }
 
-/// SIMD instruction set the moment kernel runs on this CPU.
+/// SIMD level the kernels run at: the CPU's best, or the cap PHOTOMOMENTS_SIMD sets.
 #[pyfunction]
 fn simd_level() -> &'static str {
     crate::kernel::simd_level()
@@ -382,6 +382,9 @@ fn simd_level() -> &'static str {
 #[pymodule]
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // A wrong PHOTOMOMENTS_SIMD (unknown, or above this CPU) fails the import, here, so that
+    // no dispatch point meets it later (they would panic).
+    crate::simd::configured().map_err(PyValueError::new_err)?;
     m.add_class::<PyMomentKernel>()?;
     m.add_class::<PyLuminance>()?;
     m.add_function(wrap_pyfunction!(py_interaction_matrix, m)?)?;

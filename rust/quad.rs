@@ -73,19 +73,11 @@ pub(crate) struct QuadTables<'a> {
     pub weight: &'a (dyn Fn(&RowPair) -> Option<&'a [f64]> + Sync),
 }
 
-/// Whether this CPU runs the fast path.
+/// Whether the fast path runs: the level (crate::simd) is AVX-512, x86-64-v4, whose
+/// avx512f, avx512dq and avx512vl it needs (avx512vl: without it LLVM allocated only
+/// zmm0-16 and spilled accumulators).
 pub(crate) fn available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        // avx512vl too: without it LLVM allocated only zmm0-16 and spilled accumulators.
-        std::is_x86_feature_detected!("avx512f")
-            && std::is_x86_feature_detected!("avx512dq")
-            && std::is_x86_feature_detected!("avx512vl")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    crate::simd::level() == crate::simd::Level::Avx512
 }
 
 /// Raw moments in (ξ, η) into `out` (n * n, `out[p * n + q]`), or false (nothing written)
@@ -112,7 +104,8 @@ pub(crate) fn raw_moments<T: Pixel>(t: &QuadTables<'_>, img: ImageView<'_, T>, o
             let top = row_of(&img, pair.top, &zero, &mut gather_top);
             let bottom = row_of(&img, pair.bottom, &zero, &mut gather_bottom);
             let w = (t.weight)(pair);
-            // SAFETY: available() checked the CPU features; rows are `width` long; `next`
+            // SAFETY: available() checked the CPU features (the level is x86-64-v4 only on a
+            // CPU that has it); rows are `width` long; `next`
             // points at rows of `width` pixels (prefetches do not fault anyway).
             unsafe { x86::pair_dispatch(t, top, bottom, next(j), w, s0, s1) };
         }

@@ -851,12 +851,16 @@ mod tests {
         let (w, h) = (64usize, 48usize);
         let tex: Vec<f32> = (0..w * h).map(|k| ((k * 7919) % 251) as f32 / 251.0).collect();
         let mt = MipTexture::new(&tex, w, h, Edge::Background, 0.25).unwrap();
-        let row = simd::plane_row_fn();
-        for g in [
-            [0.3, 0.05, -2.0, -0.04, 0.31, 1.0, 0.0, 0.0, 1.0],
-            [2.5, 0.4, -30.0, -0.3, 2.6, -10.0, 0.001, 0.002, 0.9],
-            [1.2, 0.1, -8.0, 0.0, 1.1, -3.0, 0.004, -0.001, 1.0],
-        ] {
+        // Every level this CPU has: AVX-512 (which hands the checked runs to AVX2), AVX2.
+        for (level, g) in crate::simd::Level::available().into_iter().flat_map(|l| {
+            [
+                [0.3, 0.05, -2.0, -0.04, 0.31, 1.0, 0.0, 0.0, 1.0],
+                [2.5, 0.4, -30.0, -0.3, 2.6, -10.0, 0.001, 0.002, 0.9],
+                [1.2, 0.1, -8.0, 0.0, 1.1, -3.0, 0.004, -0.001, 1.0],
+            ]
+            .map(|g| (l, g))
+        }) {
+            let row = simd::plane_row_fn_at(level);
             for antialias in [false, true] {
                 let opt = RenderOptions { width: 83, height: 7, antialias, bias: 0.3 };
                 for v in 0..opt.height {
@@ -865,7 +869,8 @@ mod tests {
                     plane_row(&mt, &g, &opt, v, &mut b);
                     assert_eq!(
                         a.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-                        b.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+                        b.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                        "{level:?}"
                     );
                 }
             }

@@ -61,7 +61,7 @@ except PackageNotFoundError:  # pragma: no cover - run from a source tree that i
 
 
 def simd_level() -> str:
-    """The SIMD instruction set the moment kernel dispatches to on this CPU."""
+    """The SIMD level the kernels run at: this CPU's best, or the cap PHOTOMOMENTS_SIMD sets."""
     return _core.simd_level()
 
 

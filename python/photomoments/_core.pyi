@@ -113,7 +113,7 @@ def solve_square(
     """-gain L⁻¹ e for a square L, or None (singular, 1-norm condition >= max_condition, not finite)."""
 
 def simd_level() -> str:
-    """SIMD instruction set of the moment kernel on this CPU: "avx512", "avx2+fma", "neon" or "scalar"."""
+    """SIMD level the kernels run at: "avx512", "avx2+fma", "neon" or "scalar" (the CPU's best, or PHOTOMOMENTS_SIMD's cap)."""
 
 @final
 class MipTexture:

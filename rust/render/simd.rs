@@ -1,36 +1,45 @@
 //! The plane renderer's row loop with SIMD, chosen at run time: runs that need no per-pixel
 //! check eight pixels at a time with AVX-512, the others four at a time with AVX2; the scalar
-//! loop on other CPUs and for the pixels a group cannot take.
+//! loop on other CPUs and for the pixels a group cannot take. The level is crate::simd's
+//! (the CPU's best, or `PHOTOMOMENTS_SIMD`'s cap): AVX-512 is x86-64-v4, AVX2 x86-64-v3.
 //!
 //! Every lane makes the scalar code's operations in the same order (multiplies and adds, no
 //! fused multiply-add), so both paths give the same bits and a pixel's value never depends
 //! on which path rendered it.
 
 use super::{plane_row, Lod, MipTexture, RenderOptions};
+use crate::simd::Level;
 
 type RowFn = fn(&MipTexture, &[f64; 9], &RenderOptions, usize, &mut [f64]);
 
-/// The row loop for this CPU.
+/// The row loop at the process's SIMD level.
 pub(super) fn plane_row_fn() -> RowFn {
+    plane_row_fn_at(crate::simd::level())
+}
+
+/// The row loop at `level` (one this CPU has: crate::simd::Level::available).
+pub(super) fn plane_row_fn_at(level: Level) -> RowFn {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx2") {
+        if level >= Level::Avx512 && std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx2") {
             return avx512::plane_row_safe;
         }
-        if std::is_x86_feature_detected!("avx2") {
+        if level >= Level::Avx2 && std::is_x86_feature_detected!("avx2") {
             return avx2::plane_row_safe;
         }
     }
+    let _ = level;
     plane_row
 }
 
 type SampleFn = fn(&MipTexture, Lod, &[f64], &[f64], &mut [f64]);
 
-/// Samples at the texel coordinates (s[i], t[i]) from the levels `lod`, for this CPU.
+/// Samples at the texel coordinates (s[i], t[i]) from the levels `lod`, at the process's
+/// SIMD level.
 pub(super) fn sample_fn() -> SampleFn {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::is_x86_feature_detected!("avx2") {
+        if crate::simd::level() >= Level::Avx2 && std::is_x86_feature_detected!("avx2") {
             return avx2::sample_safe;
         }
     }
