@@ -14,6 +14,9 @@
 //! accumulators (2n - 1 vectors) live in registers; the power table (n vectors per chunk of
 //! eight folded columns) is read from L1.
 
+// The fast path is x86_64 only: elsewhere raw_moments returns false and the rest is unused.
+#![cfg_attr(not(target_arch = "x86_64"), allow(dead_code, unused_imports))]
+
 use crate::image::{ImageView, Pixel, PixelKind};
 use crate::kernel::{Fold, PAD};
 
@@ -114,7 +117,7 @@ pub(crate) fn raw_moments<T: Pixel>(t: &QuadTables<'_>, img: ImageView<'_, T>, o
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = out;
+        let _ = (img, out);
         false
     }
 }

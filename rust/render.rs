@@ -433,6 +433,7 @@ pub(crate) fn run_lod(tex: &MipTexture, g: &[f64; 9], opt: &RenderOptions, row: 
 /// and reads, at every level `lod` samples, texels inside the stored arrays. Along a row Q is
 /// affine in u and s, t are ratios of affine functions (monotone where Q > 0), so the two end
 /// pixels bound the whole run.
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))] // the SIMD rows (x86_64) use it
 pub(crate) fn run_inside(
     tex: &MipTexture,
     g: &[f64; 9],
@@ -465,6 +466,7 @@ pub(crate) fn run_inside(
 
 /// True when every pixel u_first..=u_last of the row meets the plane and reads only
 /// background at the levels `lod` samples (s, t are monotone along the run, see run_inside).
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))] // the SIMD rows (x86_64) use it
 pub(crate) fn run_beyond(
     tex: &MipTexture,
     g: &[f64; 9],
