@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import math
-import warnings
 
 import numpy as np
 import pytest
@@ -18,13 +17,6 @@ from photomoments.app import cli
 from photomoments.sim.arm import VIPER850_DH
 
 rtb = pytest.importorskip("roboticstoolbox")
-
-
-@pytest.fixture(autouse=True)
-def _quiet():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", pm.BorderLeakWarning)
-        yield
 
 
 def visp_fMw(q):
@@ -282,6 +274,7 @@ def test_bad_arms_and_runs_are_named():
     np.testing.assert_array_equal(sim.Arm(rtb.models.DH.Puma560()).q0, rtb.models.DH.Puma560().qn)
 
 
+@pytest.mark.slow
 def test_iv_b2_on_the_arm_from_the_command_line(tmp_path, capsys):
     # The paper's 6-dof experiment on its Viper 850: 1239 iterations to 1.8e-10 m and 2.0e-8 deg
     # (the camera alone: 1236, 1.8e-10 m); ViSP's joint speed limit slows the first 4 steps.

@@ -159,6 +159,7 @@ def test_v_e_needs_the_scale_free_shift(tmp_path):
     assert ours["final_rotation_error_deg"] == pytest.approx(2.47e-3, rel=0.01)
 
 
+@pytest.mark.slow
 @needs_klimt
 def test_visps_photometric_example(tmp_path):
     # ViSP's example (docs/visp.md): its stop test at step 271, 5.0e-6 m after 399 steps, the
