@@ -47,28 +47,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn solves_and_refuses() {
-        // A 6 x 6 with a known solution, against L v = -gain e.
-        let k = 6;
-        let l: Vec<f64> = (0..k * k)
-            .map(|i| ((i * 7919 % 23) as f64 - 11.0) / 7.0 + if i / k == i % k { 5.0 } else { 0.0 })
-            .collect();
-        let e: Vec<f64> = (0..k).map(|i| i as f64 - 2.5).collect();
-        let v = solve_square(&l, k, &e, 0.5, 1e12).unwrap();
-        for r in 0..k {
-            let lv: f64 = (0..k).map(|c| l[r * k + c] * v[c]).sum();
-            assert!((lv + 0.5 * e[r]).abs() < 1e-14, "row {r}: {lv} vs {}", -0.5 * e[r]);
-        }
-        // Singular, ill-conditioned, not finite, bad shapes: None.
-        let mut s = l.clone();
-        for c in 0..k {
-            s[k + c] = 2.0 * s[c];
-        }
-        assert!(solve_square(&s, k, &e, 1.0, 1e12).is_none());
-        assert!(solve_square(&[1.0, 0.0, 0.0, 1e-13], 2, &[1.0, 1.0], 1.0, 1e12).is_none());
-        assert!(solve_square(&[1.0, 0.0, 0.0, 1e-11], 2, &[1.0, 1.0], 1.0, 1e12).is_some());
+    fn refuses_nan_and_mismatched_shapes() {
+        // (every_size_solves_and_refuses below has the solutions and the singular cases.)
         assert!(solve_square(&[f64::NAN, 0.0, 0.0, 1.0], 2, &[1.0, 1.0], 1.0, 1e12).is_none());
-        assert!(solve_square(&l, k, &e[..5], 1.0, 1e12).is_none());
+        assert!(solve_square(&[1.0, 0.0, 0.0, 1.0], 2, &[1.0], 1.0, 1e12).is_none());
+        assert!(solve_square(&[1.0, 0.0, 0.0], 2, &[1.0, 1.0], 1.0, 1e12).is_none());
+        assert!(solve_square(&[], 0, &[], 1.0, 1e12).is_none());
     }
 
     #[test]
