@@ -3,7 +3,7 @@
 
 * `dense_texture`: a smooth random texture (Gaussian blobs at several scales), a stand-in for
   the paper's dense photograph of Fig. 11; the image bundled as `data/texture.png` (uint8,
-  regenerate with `python -m photomoments.scenes`).
+  regenerate with `python -m photomoments.app.scenes`).
 * `polygon_blocks`: grey polygonal blocks sprinkled on a black plane, like Fig. 10, so that
   blocks enter and leave the view during a servo.
 * `target_on_black`: a textured target fading to a black surround, for UWPM (Section IV-A).
