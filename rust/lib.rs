@@ -17,6 +17,7 @@
 //!
 //! Nothing here panics on user input: every entry point validates and returns [`Error`].
 
+pub mod dct;
 pub mod error;
 pub mod features;
 pub mod image;

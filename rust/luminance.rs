@@ -46,7 +46,7 @@ const H_BLOCK: usize = 32 * 1024;
 
 /// The row of L_I (eq. 11) at normalized (x, y) for the gradient (ix, iy) and the plane.
 #[inline(always)]
-fn l_row(plane: [f64; 3], x: f64, y: f64, ix: f64, iy: f64) -> [f64; 6] {
+pub(crate) fn l_row(plane: [f64; 3], x: f64, y: f64, ix: f64, iy: f64) -> [f64; 6] {
     let [a, b, c] = plane;
     let iz = a * x + b * y + c;
     [
@@ -139,6 +139,55 @@ impl Stencil {
     }
 }
 
+/// An image's interior pixels and their gradient, (I, Ix, Iy), row by row.
+pub(crate) type Interior = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// The interior pixels of `img` (all but `border` on each side, row by row) and their
+/// gradient in normalized coordinates, (I, px ∂I/∂u, py ∂I/∂v); the caller checked the
+/// border against the stencil's reach and the image's size. An error if any is not finite.
+pub(crate) fn gradients<T: Pixel>(
+    geom: &Geometry,
+    img: ImageView<'_, T>,
+    border: usize,
+    stencil: Stencil,
+) -> Result<Interior, Error> {
+    let (w, h) = (geom.width, geom.height);
+    let n = (w - 2 * border) * (h - 2 * border);
+    let mut values = Vec::with_capacity(n);
+    let (mut gx, mut gy) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for r in border..h - border {
+        for col in border..w - border {
+            let px = |dc: isize| img.get(r, (col as isize + dc) as usize).to_f64();
+            let py = |dr: isize| img.get((r as isize + dr) as usize, col).to_f64();
+            gx.push(geom.px * stencil.apply(px));
+            gy.push(geom.py * stencil.apply(py));
+            values.push(px(0));
+        }
+    }
+    if values.iter().chain(&gx).chain(&gy).any(|v| !v.is_finite()) {
+        return Err(Error::NonFinite);
+    }
+    Ok((values, gx, gy))
+}
+
+/// The checks of a luminance-type feature's border: at least the stencil's reach, and
+/// something left of the image.
+pub(crate) fn check_border(geom: &Geometry, border: usize, stencil: Stencil) -> Result<(), Error> {
+    if border < stencil.reach() {
+        return Err(Error::BadParameter(format!(
+            "border must be at least {} pixels (the gradient stencil), got {border}",
+            stencil.reach()
+        )));
+    }
+    if 2 * border >= geom.width || 2 * border >= geom.height {
+        return Err(Error::BadParameter(format!(
+            "a border of {border} pixels leaves nothing of a {}x{} image",
+            geom.width, geom.height
+        )));
+    }
+    Ok(())
+}
+
 impl Luminance {
     /// `border`: pixels left out on each side (at least the stencil's reach).
     pub fn new<T: Pixel>(
@@ -155,39 +204,14 @@ impl Luminance {
                 got: (desired.rows(), desired.cols()),
             });
         }
-        if border < stencil.reach() {
-            return Err(Error::BadParameter(format!(
-                "border must be at least {} pixels (the gradient stencil), got {border}",
-                stencil.reach()
-            )));
-        }
-        if 2 * border >= geom.width || 2 * border >= geom.height {
-            return Err(Error::BadParameter(format!(
-                "a border of {border} pixels leaves nothing of a {}x{} image",
-                geom.width, geom.height
-            )));
-        }
+        check_border(&geom, border, stencil)?;
         if let Some(v) = plane.iter().find(|v| !v.is_finite()) {
             return Err(Error::BadParameter(format!(
                 "plane (A, B, C) must be finite, found {v}"
             )));
         }
-        let (w, h) = (geom.width, geom.height);
-        let n = (w - 2 * border) * (h - 2 * border);
-        let mut i_star = Vec::with_capacity(n);
-        let (mut gx, mut gy) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        for r in border..h - border {
-            for col in border..w - border {
-                let px = |dc: isize| desired.get(r, (col as isize + dc) as usize).to_f64();
-                let py = |dr: isize| desired.get((r as isize + dr) as usize, col).to_f64();
-                gx.push(geom.px * stencil.apply(px));
-                gy.push(geom.py * stencil.apply(py));
-                i_star.push(px(0));
-            }
-        }
-        if i_star.iter().chain(&gx).chain(&gy).any(|v| !v.is_finite()) {
-            return Err(Error::NonFinite);
-        }
+        let (i_star, gx, gy) = gradients(&geom, desired, border, stencil)?;
+        let w = geom.width;
         let xs: Vec<f64> = (border..w - border).map(|c| (c as f64 - geom.u0) / geom.px).collect();
         let xs2 = xs.iter().map(|x| x * x).collect();
         let mut lum = Luminance {

@@ -72,6 +72,17 @@ def test_study_small_grid(tmp_path, capsys):
     assert json.loads((out / "config.json").read_text())["grid"] == 1
 
 
+def test_a_dct_run_of_the_study_reaches_the_pose(tmp_path):
+    # One V-C start (the grid's centre at the desired depth, 25 deg about z) by DCT-VS, judged
+    # by SSD and pose as luminance is (its features are in intensity units): measured 5.5e-7 m
+    # and 6.2e-5 deg after 150 iterations.
+    cfg = StudyConfig(methods=("dct",), grid=1, depths=(1.8,), iterations=150, scene="photo")
+    summary = run_study(cfg, tmp_path, workers=1)
+    row = _rows(tmp_path)[0]
+    assert row["method"] == "dct" and row["status"] == "ok" and row["outcome"] == "converged"
+    assert summary["dct"]["rate"] == 1.0 and row["translation_error_m"] < 5e-6
+
+
 def test_study_summary_statistics_are_over_the_converged_runs():
     from photomoments.app.study.report import format_rates, study_summary
 

@@ -11,7 +11,7 @@ The library, one module or package per step of the pipeline:
     weights/      UniformWeight (UWPM), RadialWeight (WPM), PolynomialWeight, WeightMap
     moments       MomentEngine: all moments up to an order in one pass (Rust, SIMD)
     interaction   interaction_matrix: eqs. (23) and (28), assembled in Rust
-    features/     VisualFeature; MomentFeatures (eqs. 33, 44), LuminanceFeature (eqs. 10-11)
+    features/     VisualFeature; MomentFeatures (eqs. 33, 44), LuminanceFeature (eqs. 10-11), DCTFeature
     servo         Servo: the control law of eq. (31), Step, Status
     hybrid        HybridServo: moments far from the goal, luminance near it
     sim/          SE(3), scenes rendered exactly, the sensor, the closed loop (simulate), the arm
@@ -28,6 +28,7 @@ from ._deprecation import PhotomomentsDeprecationWarning
 from .calibration import Calibration
 from .camera import Camera
 from .features import (
+    DCTFeature,
     DenseFeature,
     LuminanceFeature,
     Measurement,
@@ -85,6 +86,7 @@ __all__ = [
     "Calibration",
     "Camera",
     "ClosedFormError",
+    "DCTFeature",
     "DenseFeature",
     "HybridServo",
     "LuminanceFeature",

@@ -10,6 +10,7 @@ import numpy.typing as npt
 __all__ = [
     "MomentKernel",
     "Luminance",
+    "Dct",
     "interaction_matrix",
     "moment_indices",
     "features",
@@ -79,6 +80,34 @@ class Luminance:
         """L_I at the desired image, (N, 6)."""
     def __len__(self) -> int:
         """N, the number of pixels in the feature."""
+
+@final
+class Dct:
+    """DCT-VS: the first `components` zig-zag coefficients of the orthonormal 2-D DCT-II of
+    the image minus `border` pixels, and their interaction matrix (rust/dct.rs)."""
+
+    def __new__(
+        cls,
+        width: int,
+        height: int,
+        px: float,
+        py: float,
+        u0: float,
+        v0: float,
+        border: int,
+        components: int,
+        stencil: str = "5-point",
+    ) -> Dct: ...
+    def coefficients(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+        """The k coefficients (k,); releases the GIL."""
+    def interaction(
+        self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64], plane: tuple[float, float, float]
+    ) -> npt.NDArray[np.float64]:
+        """L_s (k, 6) at the image for the plane; releases the GIL."""
+    def frequencies(self) -> list[tuple[int, int]]:
+        """The (row, column) frequency of each coefficient, zig-zag order."""
+    def __len__(self) -> int:
+        """k, the number of coefficients."""
 
 def interaction_matrix(
     m: npt.NDArray[np.float64],

@@ -3,9 +3,10 @@
     base        the protocol: VisualFeature (measure, error, interaction), DenseFeature
     moments     MomentFeatures: eqs. (33) and (44) of WPM / UWPM moments, exact ∂s/∂m
     luminance   LuminanceFeature: the pure-luminance baseline (eqs. 10-11)
+    dct         DCTFeature: DCT-VS, low-frequency DCT coefficients (Marchand 2020)
 
 `from_name` builds the named feature sets of the `Servo` shortcut: "wpm6", "wpm4" (radial
-weight, a = 650 unless given), "uwpm6", "uwpm4" (uniform weight) and "luminance".
+weight, a = 650 unless given), "uwpm6", "uwpm4" (uniform weight), "luminance" and "dct".
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from .. import checks
 from ..camera import Camera
 from ..weights import RadialWeight, UniformWeight, Weight
 from .base import ALL_DOF, DOF, SCARA_DOF, DenseFeature, Dof, Measurement, TargetLost, Term, VisualFeature
+from .dct import DCTFeature, DCTMeasurement
 from .luminance import STENCIL, LuminanceFeature, LuminanceMeasurement, Stencil
 from .moments import (
     FEATURE_MOMENTS,
@@ -34,7 +36,7 @@ from .moments import (
     wrap_alpha,
 )
 
-FeatureName = Literal["wpm6", "wpm4", "uwpm6", "uwpm4", "luminance"]
+FeatureName = Literal["wpm6", "wpm4", "uwpm6", "uwpm4", "luminance", "dct"]
 FEATURE_NAME: checks.Choice[FeatureName] = checks.Choice("features", FeatureName)
 FEATURE_NAMES: tuple[FeatureName, ...] = FEATURE_NAME.choices
 
@@ -52,10 +54,12 @@ def from_name(
     shift_mode: ShiftMode | None = None,
     stencil: Stencil | None = None,
     warn_border: bool | None = None,
+    components: int | None = None,
 ) -> VisualFeature:
     """The feature set `name` (one of FEATURE_NAMES) for `camera`, with the options that
     apply to it (`orientation`, `shift`, `shift_mode`, `warn_border`: see MomentFeatures;
-    `border`, `stencil`: see LuminanceFeature); an option that does not apply, or a value
+    `border`, `stencil`: see LuminanceFeature; `components`, `border`, `stencil`: see
+    DCTFeature); an option that does not apply, or a value
     that is not one of its choices, raises a ValueError naming it. A named set does not warn
     about its default weight's border leak (the README documents it); a `weight` you pass does.
 
@@ -71,10 +75,21 @@ def from_name(
     if dof is not None:
         dof = DOF(dof)
     moment_options = dict(orientation=orientation, shift=shift, shift_mode=shift_mode, warn_border=warn_border)
-    if name == "luminance":
+    if name in ("luminance", "dct"):
         given = [k for k, v in dict(weight=weight, **moment_options).items() if v is not None]
         if given:
-            raise ValueError(f"{', '.join(given)}: options of the moment features, not of the luminance feature")
+            raise ValueError(f"{', '.join(given)}: options of the moment features, not of the {name} feature")
+        if name == "dct":
+            return DCTFeature(
+                camera,
+                components=32 if components is None else components,
+                border=10 if border is None else border,
+                dof=6 if dof is None else dof,
+                depth=depth,
+                stencil="5-point" if stencil is None else stencil,
+            )
+        if components is not None:
+            raise ValueError("components: an option of the dct feature, not of the luminance feature")
         return LuminanceFeature(
             camera,
             border=10 if border is None else border,
@@ -82,8 +97,8 @@ def from_name(
             depth=depth,
             stencil="5-point" if stencil is None else stencil,
         )
-    if border is not None or stencil is not None:
-        raise ValueError(f"border and stencil are options of the luminance feature, not of {name!r}")
+    if border is not None or stencil is not None or components is not None:
+        raise ValueError(f"border, stencil and components are options of the dense features, not of {name!r}")
     n: Dof = 4 if name.endswith("4") else 6
     if dof is not None and dof != n:
         raise ValueError(f"features {name!r} control {n} dof, not {dof}")
@@ -112,6 +127,8 @@ __all__ = [
     "SCARA_DOF",
     "SHIFT_MODE",
     "STENCIL",
+    "DCTFeature",
+    "DCTMeasurement",
     "DenseFeature",
     "Dof",
     "FeatureName",

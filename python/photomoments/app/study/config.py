@@ -17,8 +17,8 @@ from ..scenes import SCENES
 Start = tuple[float, float, float, float, float, float]
 
 #: The methods of the study: the feature each one servos on (study.run builds them); hybrid is
-#: WPM, then luminance near the goal (HybridServo).
-Method = Literal["wpm", "uwpm", "luminance", "hybrid"]
+#: WPM, then luminance near the goal (HybridServo); dct is DCT-VS (features/dct.py).
+Method = Literal["wpm", "uwpm", "luminance", "hybrid", "dct"]
 METHOD: checks.Choice[Method] = checks.Choice("method", Method)
 METHODS: tuple[Method, ...] = METHOD.choices
 #: How a run counts as converged: the paper's (‖e‖ below the threshold too) or the pose alone
@@ -64,7 +64,7 @@ class StudyConfig:
     """
 
     methods: tuple[Method, ...] = opt(
-        ("wpm", "uwpm", "luminance"), "the methods (hybrid: WPM, then luminance)", "--method"
+        ("wpm", "uwpm", "luminance"), "the methods (hybrid: WPM, then luminance; dct: DCT-VS)", "--method"
     )
     scene: str = opt("blocks", "bundled planar scene: blocks, photo, texture, target, target-dark, klimt")
     texture_path: str | None = opt(None, "an image file to use as the scene plane", "--texture")

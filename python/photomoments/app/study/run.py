@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, TypedDict
 
 from ... import sim
 from ...camera import Camera
-from ...features import LuminanceFeature, MomentFeatures
+from ...features import DCTFeature, LuminanceFeature, MomentFeatures
 from ...hybrid import HybridServo
 from ...servo import Servo, Status
 from ...weights import RadialWeight, UniformWeight
@@ -64,6 +64,8 @@ def moment_feature(cfg: StudyConfig, method: Method, camera: Camera) -> MomentFe
 def method_servo(cfg: StudyConfig, method: Method, camera: Camera) -> Servo | HybridServo:
     """The law of a study method, on the desired image, with L̂ = L_s(s*, Ẑ*)."""
     desired = desired_image(cfg)
+    if method == "dct":  # its defaults: Gauss-Newton, L at the desired image, k = 32
+        return Servo(DCTFeature(camera, dof=cfg.dof, depth=cfg.desired_depth), desired, gain=cfg.gain)
     luminance = LuminanceFeature(camera, dof=cfg.dof, depth=cfg.desired_depth)
     if method == "luminance":
         return Servo(luminance, desired, interaction="desired", gain=cfg.gain)
@@ -80,9 +82,9 @@ def study_run(cfg: StudyConfig, method: Method, start: Start, *, recording: Reco
     scene = scene_of(cfg)
     cdMo = sim.pose((0, 0, cfg.desired_depth))
     servo = method_servo(cfg, method, cam)
-    # Luminance has no feature threshold, and a noisy sensor none that can be met: the SSD
-    # and pose criteria decide.
-    has_features = method != "luminance" and cfg.criterion == "paper"
+    # Luminance and DCT (features in intensity units) have no feature threshold, and a noisy
+    # sensor none that can be met: the SSD and pose criteria decide.
+    has_features = method not in ("luminance", "dct") and cfg.criterion == "paper"
     tr = sim.simulate(
         servo,
         scene,
