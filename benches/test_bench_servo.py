@@ -57,6 +57,15 @@ def test_step_luminance(benchmark, images, mu):
     assert benchmark(s.step, current).status == "ok"
 
 
+@pytest.mark.benchmark(group=GROUP)
+@pytest.mark.parametrize("interaction", ["desired", "current"])
+def test_step_dct(benchmark, images, interaction):
+    # DCT-VS, k = 32: the coefficients (and, with the current L̂, L_s from the gradient) in Rust.
+    desired, current = images
+    s = servo(desired, features="dct", interaction=interaction)
+    assert benchmark(s.step, current).status == "ok"
+
+
 PARTS = "parts of the wpm6 step (current L̂)"
 
 

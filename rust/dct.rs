@@ -28,9 +28,10 @@ pub struct Dct {
     border: usize,
     /// (a, b): the row and column frequency of each coefficient, zig-zag order.
     freqs: Vec<(usize, usize)>,
-    /// D_H's rows 0..A (A x H) and D_W's rows 0..B (B x W), row-major.
+    /// D_H's rows 0..A (A x H, row-major) and D_W's rows 0..B held column by column
+    /// (W x B, row-major: D_W[b][c] at c B + b).
     dh: Vec<f64>,
-    dw: Vec<f64>,
+    dwt: Vec<f64>,
     rows_b: usize,
     /// The image gradient of L_I.
     stencil: Stencil,
@@ -77,6 +78,11 @@ fn dct_rows(n: usize, m: usize) -> Vec<f64> {
     d
 }
 
+/// The n x m transpose of an m x n row-major matrix.
+fn transpose(a: &[f64], m: usize, n: usize) -> Vec<f64> {
+    (0..n).flat_map(|j| (0..m).map(move |i| a[i * n + j])).collect()
+}
+
 impl Dct {
     /// The first `k` coefficients of the DCT of the images of `geom` minus `border` pixels on
     /// each side (at least the stencil's reach: L_s needs the gradient there).
@@ -98,7 +104,7 @@ impl Dct {
             border,
             freqs,
             dh: dct_rows(h, rows_a),
-            dw: dct_rows(w, rows_b),
+            dwt: transpose(&dct_rows(w, rows_b), rows_b, w),
             rows_b,
             stencil,
         })
@@ -140,15 +146,15 @@ impl Dct {
         let mut out = vec![0.0; self.len() * D];
         for r in 0..h {
             row(r, &mut vals);
-            for (b, tb) in t.iter_mut().enumerate() {
-                let basis = &self.dw[b * w..(b + 1) * w];
-                let mut acc = [0.0; D];
-                for (v, &k) in vals.iter().zip(basis) {
+            // T[b] = Σ_c D_W[b][c] v[c], pixel by pixel over the B rows at once (D_W is held
+            // column by column, so that the B x D accumulations are independent lanes).
+            t.iter_mut().for_each(|tb| *tb = [0.0; D]);
+            for (v, col) in vals.iter().zip(self.dwt.chunks_exact(rb)) {
+                for (tb, &k) in t.iter_mut().zip(col) {
                     for d in 0..D {
-                        acc[d] += k * v[d];
+                        tb[d] += k * v[d];
                     }
                 }
-                *tb = acc;
             }
             for (n, &(a, b)) in self.freqs.iter().enumerate() {
                 let k = self.dh[a * h + r];
@@ -164,10 +170,13 @@ impl Dct {
     pub fn coefficients<T: Pixel>(&self, img: ImageView<'_, T>) -> Result<Vec<f64>, Error> {
         self.check(&img)?;
         let b = self.border;
-        let s = self.project::<1>(|r, out| {
-            for (c, v) in out.iter_mut().enumerate() {
-                *v = [img.get(b + r, b + c).to_f64()];
-            }
+        let w = self.geom.width - 2 * b;
+        let s = self.project::<1>(|r, out| match img.row_slice(b + r) {
+            Some(row) => out.iter_mut().zip(&row[b..b + w]).for_each(|(v, p)| *v = [p.to_f64()]),
+            None => out
+                .iter_mut()
+                .enumerate()
+                .for_each(|(c, v)| *v = [img.get(b + r, b + c).to_f64()]),
         });
         if s.iter().any(|v| !v.is_finite()) {
             return Err(Error::NonFinite);
