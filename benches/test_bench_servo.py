@@ -66,6 +66,18 @@ def test_step_dct(benchmark, images, interaction):
     assert benchmark(s.step, current).status == "ok"
 
 
+@pytest.mark.benchmark(group=GROUP)
+@pytest.mark.parametrize("interaction", ["desired", "current"])
+def test_step_pca(benchmark, images, interaction):
+    # PCA-VS, k = 32, learnt from 100 views: s = U (x - x̄) reads the 32 x 285 200 basis (73 MB)
+    # once a step; with the current L̂ (its default) L_s = U L_I reads it again.
+    desired, current = images
+    scene = sim.PlanarScene(pm.bundled_image(), 1.6)
+    f = pm.PCAFeature.learn(CAM, sim.learning_views(scene, CAM, sim.pose((0, 0, 1.0)), 100, seed=1))
+    s = pm.Servo(f, desired, interaction=interaction)
+    assert benchmark(s.step, current).status == "ok"
+
+
 PARTS = "parts of the wpm6 step (current L̂)"
 
 

@@ -25,6 +25,7 @@ pub mod interaction;
 pub mod kernel;
 pub mod luminance;
 pub mod moments;
+pub mod pca;
 pub mod pool;
 mod quad;
 pub mod render;
@@ -33,6 +34,8 @@ pub mod solve;
 
 #[cfg(feature = "python")]
 mod python;
+#[cfg(feature = "python")]
+mod python_mapping;
 #[cfg(feature = "python")]
 mod python_render;
 

@@ -4,7 +4,6 @@
 //! layer converts NumPy arrays to views, releases the GIL around the kernel and turns every
 //! core error into a Python exception. The signatures are mirrored in `_core.pyi`.
 
-use crate::dct::Dct;
 use crate::error::Error;
 use crate::features::{FeatureSet, NM};
 use crate::image::{ImageView, Pixel};
@@ -20,11 +19,11 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use std::sync::Arc;
 
-fn value_error(e: Error) -> PyErr {
+pub(crate) fn value_error(e: Error) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-fn dtype_error(obj: &Bound<'_, PyAny>, what: &str) -> PyErr {
+pub(crate) fn dtype_error(obj: &Bound<'_, PyAny>, what: &str) -> PyErr {
     let desc = match (obj.getattr("dtype"), obj.getattr("ndim")) {
         (Ok(d), Ok(n)) => format!("a {}-D array of dtype {}", n, d),
         _ => format!("an object of type {}", obj.get_type()),
@@ -36,7 +35,7 @@ fn dtype_error(obj: &Bound<'_, PyAny>, what: &str) -> PyErr {
 }
 
 /// View of a 2-D NumPy array (any strides, negative included).
-fn view2<'a, T: Pixel + Element>(a: &'a PyReadonlyArray2<'_, T>) -> ImageView<'a, T> {
+pub(crate) fn view2<'a, T: Pixel + Element>(a: &'a PyReadonlyArray2<'_, T>) -> ImageView<'a, T> {
     let v = a.as_array();
     let s = v.strides();
     // SAFETY: the readonly borrow keeps the array alive and unmodified for 'a, and NumPy's
@@ -60,6 +59,18 @@ macro_rules! with_image {
             Err(dtype_error($obj, $what))
         }
     }};
+}
+pub(crate) use with_image;
+
+/// The gradient stencil named by `name`.
+pub(crate) fn stencil_of(name: &str) -> PyResult<Stencil> {
+    match name {
+        "5-point" => Ok(Stencil::FivePoint),
+        "visp-7-tap" => Ok(Stencil::Visp7),
+        other => Err(PyValueError::new_err(format!(
+            "stencil must be '5-point' or 'visp-7-tap', got {other:?}"
+        ))),
+    }
 }
 
 #[pyclass(name = "MomentKernel", module = "photomoments._core", frozen)]
@@ -260,88 +271,6 @@ impl PyLuminance {
     }
 }
 
-#[pyclass(name = "Dct", module = "photomoments._core", frozen)]
-struct PyDct {
-    inner: Dct,
-}
-
-fn stencil_of(name: &str) -> PyResult<Stencil> {
-    match name {
-        "5-point" => Ok(Stencil::FivePoint),
-        "visp-7-tap" => Ok(Stencil::Visp7),
-        other => Err(PyValueError::new_err(format!(
-            "stencil must be '5-point' or 'visp-7-tap', got {other:?}"
-        ))),
-    }
-}
-
-fn dct_coefficients<T: Pixel + Element>(py: Python<'_>, dct: &Dct, a: &Bound<'_, PyArray2<T>>) -> PyResult<Vec<f64>> {
-    let ro = a.try_readonly()?;
-    let view = view2(&ro);
-    py.detach(|| dct.coefficients(view)).map_err(value_error)
-}
-
-fn dct_interaction<T: Pixel + Element>(
-    py: Python<'_>,
-    dct: &Dct,
-    a: &Bound<'_, PyArray2<T>>,
-    plane: [f64; 3],
-) -> PyResult<Vec<f64>> {
-    let ro = a.try_readonly()?;
-    let view = view2(&ro);
-    py.detach(|| dct.interaction(view, plane)).map_err(value_error)
-}
-
-#[pymethods]
-impl PyDct {
-    #[new]
-    #[pyo3(signature = (width, height, px, py, u0, v0, border, components, stencil = "5-point"))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        width: usize,
-        height: usize,
-        px: f64,
-        py: f64,
-        u0: f64,
-        v0: f64,
-        border: usize,
-        components: usize,
-        stencil: &str,
-    ) -> PyResult<Self> {
-        let geom = Geometry { width, height, px, py, u0, v0 };
-        let inner = Dct::new(geom, border, components, stencil_of(stencil)?).map_err(value_error)?;
-        Ok(PyDct { inner })
-    }
-
-    /// The k DCT coefficients of the image's interior, zig-zag order; releases the GIL.
-    fn coefficients<'py>(&self, py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let s = with_image!(image, "image", |a| dct_coefficients(py, &self.inner, a))?;
-        Ok(s.into_pyarray(py))
-    }
-
-    /// L_s (k, 6) at the image for the plane (A, B, C); releases the GIL.
-    fn interaction<'py>(
-        &self,
-        py: Python<'py>,
-        image: &Bound<'py, PyAny>,
-        plane: (f64, f64, f64),
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let plane = [plane.0, plane.1, plane.2];
-        let l = with_image!(image, "image", |a| dct_interaction(py, &self.inner, a, plane))?;
-        let k = self.inner.len();
-        Ok(Array2::from_shape_vec((k, 6), l).expect("k*6 entries").into_pyarray(py))
-    }
-
-    /// The (row, column) frequency of each coefficient.
-    fn frequencies(&self) -> Vec<(usize, usize)> {
-        self.inner.frequencies().to_vec()
-    }
-
-    fn __len__(&self) -> usize {
-        self.inner.len()
-    }
-}
-
 /// `-gain · L⁻¹ e` for a square L, or None (singular, condition >= max_condition, not finite).
 #[pyfunction]
 fn solve_square<'py>(
@@ -462,7 +391,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     crate::simd::configured().map_err(PyValueError::new_err)?;
     m.add_class::<PyMomentKernel>()?;
     m.add_class::<PyLuminance>()?;
-    m.add_class::<PyDct>()?;
     m.add_function(wrap_pyfunction!(py_interaction_matrix, m)?)?;
     m.add_function(wrap_pyfunction!(moment_indices, m)?)?;
     m.add_function(wrap_pyfunction!(py_features, m)?)?;
@@ -471,5 +399,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_square, m)?)?;
     m.add("MAX_ORDER", crate::moments::MAX_ORDER)?;
     crate::python_render::register(m)?;
+    crate::python_mapping::register(m)?;
     Ok(())
 }

@@ -118,7 +118,7 @@ def test_bad_images_and_options_by_name(view):
     bad[100, 200] = np.nan
     with pytest.raises(ValueError, match=r"row 100, column 200"):
         f.measure(bad)
-    with pytest.raises(TypeError, match="DCTMeasurement"):
+    with pytest.raises(TypeError, match="MappingMeasurement"):
         f.interaction(pm.LuminanceFeature(CAM).measure(img))
     with pytest.raises(ValueError, match="weight: options of the moment features, not of the dct feature"):
         pm.Servo.from_name("dct", CAM, img, weight=pm.UniformWeight())

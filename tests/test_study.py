@@ -11,7 +11,7 @@ import pytest
 
 from photomoments.app import cli
 from photomoments.app.cli import study as cli_study
-from photomoments.app.study import StudyConfig, run_study
+from photomoments.app.study import StudyConfig, StudyConfigError, run_study
 from pngs import check_figures
 
 
@@ -81,6 +81,34 @@ def test_a_dct_run_of_the_study_reaches_the_pose(tmp_path):
     row = _rows(tmp_path)[0]
     assert row["method"] == "dct" and row["status"] == "ok" and row["outcome"] == "converged"
     assert summary["dct"]["rate"] == 1.0 and row["translation_error_m"] < 5e-6
+
+
+def test_a_pca_run_learns_apart_from_its_starts_and_reaches_the_pose(tmp_path):
+    # Two random 6-dof starts (seed 0) by PCA-VS, its basis learnt from 40 views (seed 5) over twice
+    # the starts' range; learning.json reports the learning time. Measured: both converged,
+    # within 2.1e-5 m and 6.5e-4 deg after 120 iterations.
+    from photomoments.app.study.learnt import view_ranges
+
+    cfg = StudyConfig(
+        methods=("pca",),
+        dof=6,
+        starts="random",
+        random_starts=2,
+        iterations=120,
+        scene="texture",
+        pca_views=40,
+        views_seed=5,
+    )
+    assert view_ranges(cfg) == (0.1, 8.0, 20.0)
+    assert view_ranges(StudyConfig(methods=("pca",))) == (0.4, 0.0, 50.0)  # V-C: span, depths, turn
+    summary = run_study(cfg, tmp_path, workers=1)
+    learning = json.loads((tmp_path / "learning.json").read_text())
+    assert learning["pca"]["views"] == 40 and learning["pca"]["seconds"] > 0
+    rows = _rows(tmp_path)
+    assert summary["pca"]["rate"] == 1.0, rows
+    assert max(r["translation_error_m"] for r in rows) < 1e-4
+    with pytest.raises(StudyConfigError, match="pca_views must be >= 1"):
+        StudyConfig(methods=("pca",), pca_views=0)
 
 
 def test_study_summary_statistics_are_over_the_converged_runs():

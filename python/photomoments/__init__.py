@@ -11,7 +11,8 @@ The library, one module or package per step of the pipeline:
     weights/      UniformWeight (UWPM), RadialWeight (WPM), PolynomialWeight, WeightMap
     moments       MomentEngine: all moments up to an order in one pass (Rust, SIMD)
     interaction   interaction_matrix: eqs. (23) and (28), assembled in Rust
-    features/     VisualFeature; MomentFeatures (eqs. 33, 44), LuminanceFeature (eqs. 10-11), DCTFeature
+    features/     VisualFeature; MomentFeatures (eqs. 33, 44), LuminanceFeature (eqs. 10-11),
+                  DCTFeature (DCT-VS), PCAFeature (PCA-VS)
     servo         Servo: the control law of eq. (31), Step, Status
     hybrid        HybridServo: moments far from the goal, luminance near it
     sim/          SE(3), scenes rendered exactly, the sensor, the closed loop (simulate), the arm
@@ -33,6 +34,7 @@ from .features import (
     LuminanceFeature,
     Measurement,
     MomentFeatures,
+    PCAFeature,
     TargetLost,
     VisualFeature,
     feature_interaction,
@@ -93,6 +95,7 @@ __all__ = [
     "Measurement",
     "MomentEngine",
     "MomentFeatures",
+    "PCAFeature",
     "PhotomomentsDeprecationWarning",
     "PolynomialWeight",
     "RadialWeight",

@@ -11,6 +11,7 @@ __all__ = [
     "MomentKernel",
     "Luminance",
     "Dct",
+    "Pca",
     "interaction_matrix",
     "moment_indices",
     "features",
@@ -108,6 +109,33 @@ class Dct:
         """The (row, column) frequency of each coefficient, zig-zag order."""
     def __len__(self) -> int:
         """k, the number of coefficients."""
+
+@final
+class Pca:
+    """PCA-VS: s = U_k (x − x̄) for a learnt basis U_k (k, d) and mean x̄ (d,) over the image's
+    interior minus `border` pixels, and L_s = U_k L_I (rust/pca.rs)."""
+
+    def __new__(
+        cls,
+        width: int,
+        height: int,
+        px: float,
+        py: float,
+        u0: float,
+        v0: float,
+        border: int,
+        basis: npt.NDArray[np.float64],
+        mean: npt.NDArray[np.float64],
+        stencil: str = "5-point",
+    ) -> Pca: ...
+    def coefficients(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+        """The k projections (k,); releases the GIL."""
+    def interaction(
+        self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64], plane: tuple[float, float, float]
+    ) -> npt.NDArray[np.float64]:
+        """L_s (k, 6) at the image for the plane; releases the GIL."""
+    def __len__(self) -> int:
+        """k, the number of components."""
 
 def interaction_matrix(
     m: npt.NDArray[np.float64],

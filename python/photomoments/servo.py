@@ -21,17 +21,25 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum, EnumMeta
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
 from . import _core, _deprecation, checks
 from .camera import Camera
 from .checks import Plane
-from .features import DenseFeature, FeatureName, Measurement, TargetLost, Term, VisualFeature, from_name
+from .features import (
+    INTERACTION,
+    DenseFeature,
+    FeatureName,
+    Interaction,
+    Measurement,
+    TargetLost,
+    Term,
+    VisualFeature,
+    from_name,
+)
 
-Interaction = Literal["current", "desired", "mean"]
-INTERACTION: checks.Choice[Interaction] = checks.Choice("interaction", Interaction)
 INTERACTIONS: tuple[Interaction, ...] = INTERACTION.choices
 
 #: Largest condition number of L̂ (or of the damped H) accepted before the status "singular".
@@ -95,7 +103,8 @@ class Servo(metaclass=_ByName):
     """Visual servoing: the camera velocity that drives `feature`'s error to zero.
 
     `feature` is a VisualFeature (`Servo.from_name` builds one by name). Options:
-    `interaction` (which L̂), `gain` λ (1/s) or `adaptive_gain` (λ(0), λ(∞), slope λ'(0)) as
+    `interaction` (which L̂; None: the feature's `default_interaction`, "desired" for all but
+    PCA's), `gain` λ (1/s) or `adaptive_gain` (λ(0), λ(∞), slope λ'(0)) as
     ViSP's vpAdaptiveGain, `mu` the Levenberg-Marquardt damping (None: the feature's; 0:
     Gauss-Newton), `desired_plane` (A, B, C) of the scene at the desired pose (None: the
     feature's default).
@@ -114,7 +123,7 @@ class Servo(metaclass=_ByName):
         feature: VisualFeature,
         desired_image: np.ndarray,
         *,
-        interaction: Interaction = "desired",
+        interaction: Interaction | None = None,
         gain: float = 1.0,
         adaptive_gain: tuple[float, float, float] | None = None,
         mu: float | None = None,
@@ -124,7 +133,7 @@ class Servo(metaclass=_ByName):
             raise TypeError(f"feature must be a VisualFeature (or use Servo.from_name), got {type(feature).__name__}")
         self.feature = feature
         self.camera = feature.camera
-        self.interaction: Interaction = INTERACTION(interaction)
+        self.interaction: Interaction = INTERACTION(feature.default_interaction if interaction is None else interaction)
         self.gain = checks.real("gain", gain, positive=True)
         self.adaptive_gain = checks.adaptive_gain(adaptive_gain)
         self.mu = feature.damping if mu is None else checks.real("mu", mu, non_negative=True)
@@ -147,7 +156,7 @@ class Servo(metaclass=_ByName):
         camera: Camera,
         desired_image: np.ndarray,
         *,
-        interaction: Interaction = "desired",
+        interaction: Interaction | None = None,
         gain: float = 1.0,
         adaptive_gain: tuple[float, float, float] | None = None,
         mu: float | None = None,

@@ -3,10 +3,13 @@
     base        the protocol: VisualFeature (measure, error, interaction), DenseFeature
     moments     MomentFeatures: eqs. (33) and (44) of WPM / UWPM moments, exact ∂s/∂m
     luminance   LuminanceFeature: the pure-luminance baseline (eqs. 10-11)
+    mapping     LuminanceMapping: s = M x of the image x, L_s = M L_I (what dct and pca share)
     dct         DCTFeature: DCT-VS, low-frequency DCT coefficients (Marchand 2020)
+    pca         PCAFeature: PCA-VS, projections on principal directions of views (Marchand 2019)
 
 `from_name` builds the named feature sets of the `Servo` shortcut: "wpm6", "wpm4" (radial
-weight, a = 650 unless given), "uwpm6", "uwpm4" (uniform weight), "luminance" and "dct".
+weight, a = 650 unless given), "uwpm6", "uwpm4" (uniform weight), "luminance" and "dct". PCA
+has no name: its basis is learnt from views (`PCAFeature.learn`, `sim.learning_views`).
 """
 
 from __future__ import annotations
@@ -16,9 +19,22 @@ from typing import Literal
 from .. import checks
 from ..camera import Camera
 from ..weights import RadialWeight, UniformWeight, Weight
-from .base import ALL_DOF, DOF, SCARA_DOF, DenseFeature, Dof, Measurement, TargetLost, Term, VisualFeature
-from .dct import DCTFeature, DCTMeasurement
+from .base import (
+    ALL_DOF,
+    DOF,
+    INTERACTION,
+    SCARA_DOF,
+    DenseFeature,
+    Dof,
+    Interaction,
+    Measurement,
+    TargetLost,
+    Term,
+    VisualFeature,
+)
+from .dct import DCTFeature
 from .luminance import STENCIL, LuminanceFeature, LuminanceMeasurement, Stencil
+from .mapping import LuminanceMapping, MappingMeasurement
 from .moments import (
     FEATURE_MOMENTS,
     ORIENTATION,
@@ -35,6 +51,7 @@ from .moments import (
     six_dof_features,
     wrap_alpha,
 )
+from .pca import PCAFeature
 
 FeatureName = Literal["wpm6", "wpm4", "uwpm6", "uwpm4", "luminance", "dct"]
 FEATURE_NAME: checks.Choice[FeatureName] = checks.Choice("features", FeatureName)
@@ -71,6 +88,11 @@ def from_name(
     ...
     ValueError: orientation must be one of paper, full-turn, got 'fullturn'
     """
+    if str(name) == "pca":
+        raise ValueError(
+            "features 'pca' is learnt from views, not built by name: "
+            "pm.Servo(pm.PCAFeature.learn(camera, views), desired) (sim.learning_views renders views)"
+        )
     name = FEATURE_NAME(name)
     if dof is not None:
         dof = DOF(dof)
@@ -123,22 +145,26 @@ __all__ = [
     "FEATURE_MOMENTS",
     "FEATURE_NAME",
     "FEATURE_NAMES",
+    "INTERACTION",
     "ORIENTATION",
     "SCARA_DOF",
     "SHIFT_MODE",
     "STENCIL",
     "DCTFeature",
-    "DCTMeasurement",
     "DenseFeature",
     "Dof",
     "FeatureName",
     "Features",
+    "Interaction",
     "LuminanceFeature",
+    "LuminanceMapping",
     "LuminanceMeasurement",
+    "MappingMeasurement",
     "Measurement",
     "MomentFeatures",
     "MomentMeasurement",
     "Orientation",
+    "PCAFeature",
     "ShiftMode",
     "ShiftRule",
     "Stencil",

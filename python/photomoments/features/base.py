@@ -33,6 +33,9 @@ SCARA_DOF: tuple[int, ...] = (0, 1, 2, 5)
 #: The `dof` option of the feature families: all six, or the SCARA four.
 Dof = Literal[4, 6]
 DOF: checks.Choice[Dof] = checks.Choice("dof", Dof)
+#: Where the law evaluates L̂: at the current measurement, the desired one, or their mean.
+Interaction = Literal["current", "desired", "mean"]
+INTERACTION: checks.Choice[Interaction] = checks.Choice("interaction", Interaction)
 
 
 class TargetLost(ValueError):
@@ -53,14 +56,16 @@ class VisualFeature(ABC):
     Attributes every feature sets: `camera` (the Camera its images come from), `names`
     (labels of the entries of s; for a dense feature, a one-element summary label), `dof`
     (indices of the velocity components it controls, ALL_DOF or SCARA_DOF), `damping` (the
-    Levenberg-Marquardt μ it asks of the law by default; 0 for Gauss-Newton) and
-    `default_plane` (the plane (A, B, C) used when the law passes None).
+    Levenberg-Marquardt μ it asks of the law by default; 0 for Gauss-Newton),
+    `default_interaction` (the L̂ the law uses unless told: the measured best of the family)
+    and `default_plane` (the plane (A, B, C) used when the law passes None).
     """
 
     camera: Camera
     names: tuple[str, ...]
     dof: tuple[int, ...] = ALL_DOF
     damping: float = 0.0
+    default_interaction: Interaction = "desired"
     default_plane: Plane = (0.0, 0.0, 1.0)
 
     @abstractmethod

@@ -1,7 +1,8 @@
 """The simulated robot camera: poses and motions (se3), a textured plane (planar) or a 3-D
 scene of textured quads (scene3d) rendered exactly, the camera's sensor (sensor), the closed
 loop (loop) on a platform (the free camera, or an eye-in-hand arm: arm, arm_loop, the extra
-photomoments[robot]), why a run stopped (status), and a figure of one run (plot).
+photomoments[robot]), why a run stopped (status), a figure of one run (plot), and seeded
+views around a pose to learn from (views).
 
     scene = pm.sim.PlanarScene(texture, width_m=1.6)
     traj = pm.sim.simulate(servo, scene, cMo_start, cMo_desired, iterations=300, dt=0.1)
@@ -27,6 +28,7 @@ from .se3 import (
 )
 from .sensor import SENSORS, Sensor, sensor
 from .status import RunStatus, StopReason
+from .views import learning_views, view_poses
 
 __all__ = [
     "RENDERER",
@@ -56,6 +58,7 @@ __all__ = [
     "box",
     "exp_se3",
     "frame",
+    "learning_views",
     "move",
     "pose",
     "pose_error",
@@ -67,5 +70,6 @@ __all__ = [
     "simulate_arm",
     "skew",
     "thetau",
+    "view_poses",
     "viper850",
 ]

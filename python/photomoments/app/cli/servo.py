@@ -26,7 +26,9 @@ def add_servo_parser(sub: Any) -> None:
     p.add_argument("--features", default="wpm4", choices=list(FEATURE_NAMES))
     p.add_argument("--depth", type=float, default=1.0, help="Z*, the desired depth in metres (default 1)")
     p.add_argument("--gain", type=float, default=0.5, help="lambda (default 0.5)")
-    p.add_argument("--interaction", default="desired", choices=list(INTERACTIONS))
+    p.add_argument(
+        "--interaction", default=None, choices=list(INTERACTIONS), help="which L (default: the feature's, desired)"
+    )
     p.add_argument("--max-frames", type=int, default=None, help="stop after this many frames")
 
 

@@ -12,17 +12,18 @@ from ... import sim
 from ...checks import Choice
 from ...features import (
     FEATURE_NAME,
+    INTERACTION,
     ORIENTATION,
     SHIFT_MODE,
     STENCIL,
     FeatureName,
+    Interaction,
     Orientation,
     ShiftMode,
     ShiftRule,
     Stencil,
     check_shift,
 )
-from ...servo import INTERACTION, Interaction
 from ...sim import pose
 from ...sim.se3 import pose_thetau
 from ...weights import Weight

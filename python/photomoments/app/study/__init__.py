@@ -2,6 +2,7 @@
 
 config    StudyConfig: what to run, validated (StudyConfigError names the option)
 scene     what a run sees: the scene, the desired image, the current images' sensor
+learnt    what a learnt method (pca) learns first, once per process
 run       one run (study_run), its row (StudyRow) and its outcome (classify)
 execute   where runs execute: this process, a process pool, a Dask cluster
 report    rows written as they arrive, the summary (MethodSummary) and its table
@@ -19,6 +20,7 @@ from typing import Any
 from ..output import atomic_write_text, output_dir
 from .config import METHODS, Method, StudyConfig, StudyConfigError
 from .execute import Task, execute
+from .learnt import learn_pca
 from .report import MethodSummary, RowWriter, format_rates, read_rows, study_summary
 from .run import ROW_FIELDS, StudyRow, classify, record_start, study_run
 from .scene import check_scene_fills_view, scene_of
@@ -38,7 +40,8 @@ def run_study(
     recording_start: int = 0,
 ) -> dict[str, MethodSummary]:
     """Run the V-C protocol for every method in `cfg`, on `workers` local processes or the
-    Dask cluster at `scheduler`; write config.json first, rows.jsonl and rows.csv as runs
+    Dask cluster at `scheduler`; write config.json first (learning.json next when a method
+    learns first: its seconds, apart from the runs'), rows.jsonl and rows.csv as runs
     finish, then summary.json, config.json (with the time) and convergence_map.png into
     `out`, each file atomically. `progress(done, total)` is called after each run. Returns
     the summary. A KeyboardInterrupt (or any exception, or a kill) keeps the rows already
@@ -61,6 +64,10 @@ def run_study(
         tasks = [t for t in tasks if _key(t[1], t[2]) not in have]
     else:
         atomic_write_text(folder / "config.json", json.dumps(cfg.as_dict(), indent=2))
+    if "pca" in cfg.methods:  # learnt here once, timed apart from the runs
+        _, seconds = learn_pca(cfg)
+        learning = {"pca": {"views": cfg.pca_views, "seconds": round(seconds, 1)}}
+        atomic_write_text(folder / "learning.json", json.dumps(learning, indent=2))
     if recording is not None:
         record_start(cfg, recording_start, recording)
     t0 = time.perf_counter()

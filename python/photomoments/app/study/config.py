@@ -17,8 +17,9 @@ from ..scenes import SCENES
 Start = tuple[float, float, float, float, float, float]
 
 #: The methods of the study: the feature each one servos on (study.run builds them); hybrid is
-#: WPM, then luminance near the goal (HybridServo); dct is DCT-VS (features/dct.py).
-Method = Literal["wpm", "uwpm", "luminance", "hybrid", "dct"]
+#: WPM, then luminance near the goal (HybridServo); dct is DCT-VS (features/dct.py), pca
+#: PCA-VS (features/pca.py, learnt from views of the scene: learnt.py).
+Method = Literal["wpm", "uwpm", "luminance", "hybrid", "dct", "pca"]
 METHOD: checks.Choice[Method] = checks.Choice("method", Method)
 METHODS: tuple[Method, ...] = METHOD.choices
 #: How a run counts as converged: the paper's (‖e‖ below the threshold too) or the pose alone
@@ -64,7 +65,7 @@ class StudyConfig:
     """
 
     methods: tuple[Method, ...] = opt(
-        ("wpm", "uwpm", "luminance"), "the methods (hybrid: WPM, then luminance; dct: DCT-VS)", "--method"
+        ("wpm", "uwpm", "luminance"), "the methods (hybrid: WPM, then luminance; dct: DCT-VS; pca: PCA-VS)", "--method"
     )
     scene: str = opt("blocks", "bundled planar scene: blocks, photo, texture, target, target-dark, klimt")
     texture_path: str | None = opt(None, "an image file to use as the scene plane", "--texture")
@@ -103,6 +104,9 @@ class StudyConfig:
     lighting_offset: float = opt(0.0, "offset of the current images only")
     occlusion: float = opt(0.0, "fraction of each current image hidden by a grey patch")
     hybrid_switch: float = opt(1e-3, "moment error below which hybrid switches to luminance")
+    pca_views: int = opt(200, "pca: how many views of the scene it learns from")
+    pca_range: float = opt(2.0, "pca: the views cover this many times the starts' extent")
+    views_seed: int = opt(1, "pca: seed of its views (apart from the starts')")
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "methods", tuple(self.methods))
@@ -144,12 +148,13 @@ class StudyConfig:
         yield "orientation", ORIENTATION
         yield "shift", lambda v: check_shift(v, self.dof == 6)
         yield "shift_mode", SHIFT_MODE
-        for name in ("grid", "iterations", "random_starts"):
+        for name in ("grid", "iterations", "random_starts", "pca_views"):
             yield name, count(name)
         yield "seed", lambda v: checks.integer("seed", v, minimum=0)
+        yield "views_seed", lambda v: checks.integer("views_seed", v, minimum=0)
         for name in ("gain", "dt", "desired_depth", "ssd_max", "t_max_m", "r_max_deg", "intensity_scale"):
             yield name, positive(name)
-        for name in ("lighting_gain", "hybrid_switch"):
+        for name in ("lighting_gain", "hybrid_switch", "pca_range"):
             yield name, positive(name)
         for name in ("a", "blur", "threshold", "span", "max_offset_m", "max_tilt_deg", "max_turn_deg"):
             yield name, non_negative(name)

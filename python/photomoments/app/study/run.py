@@ -14,6 +14,7 @@ from ...servo import Servo, Status
 from ...weights import RadialWeight, UniformWeight
 from ..output import number, ssd
 from .config import Method, Start, StudyConfig
+from .learnt import learn_pca
 from .scene import current_sensor, desired_image, scene_of
 
 if TYPE_CHECKING:
@@ -66,6 +67,8 @@ def method_servo(cfg: StudyConfig, method: Method, camera: Camera) -> Servo | Hy
     desired = desired_image(cfg)
     if method == "dct":  # its defaults: Gauss-Newton, L at the desired image, k = 32
         return Servo(DCTFeature(camera, dof=cfg.dof, depth=cfg.desired_depth), desired, gain=cfg.gain)
+    if method == "pca":  # its defaults: Gauss-Newton, L at the current image, k = 32
+        return Servo(learn_pca(cfg)[0], desired, gain=cfg.gain)
     luminance = LuminanceFeature(camera, dof=cfg.dof, depth=cfg.desired_depth)
     if method == "luminance":
         return Servo(luminance, desired, interaction="desired", gain=cfg.gain)
@@ -82,9 +85,9 @@ def study_run(cfg: StudyConfig, method: Method, start: Start, *, recording: Reco
     scene = scene_of(cfg)
     cdMo = sim.pose((0, 0, cfg.desired_depth))
     servo = method_servo(cfg, method, cam)
-    # Luminance and DCT (features in intensity units) have no feature threshold, and a noisy
-    # sensor none that can be met: the SSD and pose criteria decide.
-    has_features = method not in ("luminance", "dct") and cfg.criterion == "paper"
+    # Luminance, DCT and PCA (features in intensity units) have no feature threshold, and a
+    # noisy sensor none that can be met: the SSD and pose criteria decide.
+    has_features = method not in ("luminance", "dct", "pca") and cfg.criterion == "paper"
     tr = sim.simulate(
         servo,
         scene,
