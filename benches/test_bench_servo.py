@@ -78,6 +78,15 @@ def test_step_pca(benchmark, images, interaction):
     assert benchmark(s.step, current).status == "ok"
 
 
+@pytest.mark.benchmark(group=GROUP)
+def test_step_pgm(benchmark, images):
+    # PGM-VS, λ_g = 4 px, L̂ at the desired image: the current image's mixture (two separable
+    # passes of 25 taps) and the luminance pass over it.
+    desired, current = images
+    s = servo(desired, features="pgm")
+    assert benchmark(s.step, current).status == "ok"
+
+
 PARTS = "parts of the wpm6 step (current L̂)"
 
 

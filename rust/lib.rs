@@ -26,6 +26,7 @@ pub mod kernel;
 pub mod luminance;
 pub mod moments;
 pub mod pca;
+pub mod pgm;
 pub mod pool;
 mod quad;
 pub mod render;

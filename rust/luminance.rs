@@ -210,7 +210,33 @@ impl Luminance {
                 "plane (A, B, C) must be finite, found {v}"
             )));
         }
-        let (i_star, gx, gy) = gradients(&geom, desired, border, stencil)?;
+        let interior = gradients(&geom, desired, border, stencil)?;
+        Self::from_interior(geom, interior, plane, border)
+    }
+
+    /// The feature of a desired image given as its interior values and their gradient in
+    /// normalized coordinates (row by row, as `gradients` returns them): how a filtered image
+    /// with an analytic gradient (PGM-VS's Gaussian mixture, pgm.rs) reuses this one's sums.
+    pub fn from_interior(geom: Geometry, interior: Interior, plane: [f64; 3], border: usize) -> Result<Self, Error> {
+        geom.validate()?;
+        let (i_star, gx, gy) = interior;
+        let n = (geom.width.saturating_sub(2 * border)) * (geom.height.saturating_sub(2 * border));
+        if n == 0 || i_star.len() != n || gx.len() != n || gy.len() != n {
+            return Err(Error::BadParameter(format!(
+                "the interior must hold {n} values and gradients, got {}, {}, {}",
+                i_star.len(),
+                gx.len(),
+                gy.len()
+            )));
+        }
+        if let Some(v) = plane.iter().find(|v| !v.is_finite()) {
+            return Err(Error::BadParameter(format!(
+                "plane (A, B, C) must be finite, found {v}"
+            )));
+        }
+        if i_star.iter().chain(&gx).chain(&gy).any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite);
+        }
         let w = geom.width;
         let xs: Vec<f64> = (border..w - border).map(|c| (c as f64 - geom.u0) / geom.px).collect();
         let xs2 = xs.iter().map(|x| x * x).collect();

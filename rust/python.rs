@@ -193,8 +193,8 @@ impl PyMomentKernel {
 
 /// The pure-luminance feature of a desired image: L_I and H at the desired image.
 #[pyclass(name = "Luminance", module = "photomoments._core", frozen)]
-struct PyLuminance {
-    inner: Luminance,
+pub(crate) struct PyLuminance {
+    pub(crate) inner: Luminance,
 }
 
 fn luminance_new<T: Pixel + Element>(

@@ -1,12 +1,15 @@
 //! pyo3 binding of the luminance mappings (`dct.rs`, `pca.rs`): `_core.Dct`, `_core.Pca`,
-//! each a k-vector s of the image and its k x 6 interaction matrix. The GIL is released around
+//! each a k-vector s of the image and its k x 6 interaction matrix; and of PGM-VS's Gaussian
+//! mixture (`pgm.rs`), `_core.Pgm`, an image mapped to an image. The GIL is released around
 //! every pass.
 
 use crate::dct::Dct;
 use crate::image::Pixel;
+use crate::luminance::Luminance;
 use crate::moments::Geometry;
 use crate::pca::Pca;
-use crate::python::{dtype_error, stencil_of, value_error, view2, with_image};
+use crate::pgm::Pgm;
+use crate::python::{dtype_error, stencil_of, value_error, view2, with_image, PyLuminance};
 use numpy::ndarray::Array2;
 use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -162,8 +165,80 @@ impl PyPca {
     }
 }
 
+#[pyclass(name = "Pgm", module = "photomoments._core", frozen)]
+struct PyPgm {
+    inner: Pgm,
+    geom: Geometry,
+}
+
+fn pgm_mixture<T: Pixel + Element>(py: Python<'_>, pgm: &Pgm, a: &Bound<'_, PyArray2<T>>) -> PyResult<Vec<f64>> {
+    let ro = a.try_readonly()?;
+    let view = view2(&ro);
+    py.detach(|| pgm.mixture(view)).map_err(value_error)
+}
+
+fn pgm_luminance<T: Pixel + Element>(
+    py: Python<'_>,
+    pgm: &Pgm,
+    geom: Geometry,
+    a: &Bound<'_, PyArray2<T>>,
+    plane: [f64; 3],
+    border: usize,
+) -> PyResult<Luminance> {
+    let ro = a.try_readonly()?;
+    let view = view2(&ro);
+    py.detach(|| Luminance::from_interior(geom, pgm.interior(view, border)?, plane, border))
+        .map_err(value_error)
+}
+
+#[pymethods]
+impl PyPgm {
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    fn new(width: usize, height: usize, px: f64, py: f64, u0: f64, v0: f64, spread: f64) -> PyResult<Self> {
+        let geom = Geometry { width, height, px, py, u0, v0 };
+        let inner = Pgm::new(geom, spread).map_err(value_error)?;
+        Ok(PyPgm { inner, geom })
+    }
+
+    /// G (H, W) of the image; releases the GIL.
+    fn mixture<'py>(&self, py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let g = with_image!(image, "image", |a| pgm_mixture(py, &self.inner, a))?;
+        let (h, w) = (self.geom.height, self.geom.width);
+        Ok(Array2::from_shape_vec((h, w), g).expect("h*w entries").into_pyarray(py))
+    }
+
+    /// The luminance feature of G (the image's mixture, its analytic gradient) over the
+    /// pixels `border` or more from the edge, for the plane: L_G and H = L_Gᵀ L_G, and
+    /// `project` of another mixture; releases the GIL.
+    fn luminance(
+        &self,
+        py: Python<'_>,
+        image: &Bound<'_, PyAny>,
+        plane: (f64, f64, f64),
+        border: usize,
+    ) -> PyResult<PyLuminance> {
+        let plane = [plane.0, plane.1, plane.2];
+        let inner = with_image!(image, "image", |a| pgm_luminance(
+            py,
+            &self.inner,
+            self.geom,
+            a,
+            plane,
+            border
+        ))?;
+        Ok(PyLuminance { inner })
+    }
+
+    /// h, the window's half-width in pixels (⌊3 spread + 0.5⌋).
+    fn half_width(&self) -> usize {
+        self.inner.half_width()
+    }
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyDct>()?;
     m.add_class::<PyPca>()?;
+    m.add_class::<PyPgm>()?;
     Ok(())
 }

@@ -46,7 +46,7 @@ def test_the_basis_is_numpys_svd_of_the_centred_views(learnt):
 
 
 def test_s_and_L_are_the_projections_of_the_image_and_of_L_I(learnt):
-    scene, goal, views, f = learnt
+    scene, _, _, f = learnt
     cMo = sim.pose((0.01, -0.01, 1.02), (2.0, -1.0, 3.0))
     img = scene.render(CAM, cMo)
     b = f.border
@@ -69,7 +69,7 @@ def test_L_is_the_derivative_of_s_through_the_renderer(learnt):
     # Central differences of s through camera motions of 1e-4 (m, rad) against L_s: measured,
     # per column, at most 1.2e-6 of the column's largest entry (as the DCT's: the 5-point
     # gradient on this smooth texture).
-    scene, goal, _, f = learnt
+    scene, _, _, f = learnt
     cMo = sim.pose((0.02, -0.01, 1.0), (4.0, -3.0, 5.0))
     L = f.interaction(f.measure(scene.render(CAM, cMo)), scene.plane(cMo))
     h = 1e-4
@@ -145,7 +145,7 @@ def test_views_are_seeded_and_within_their_ranges():
     for cMo in a:
         cdMc = goal @ np.linalg.inv(cMo)
         assert np.abs(cdMc[:3, 3]).max() <= 0.1
-        t_err, r_err = sim.pose_error(cMo, goal)
+        _, r_err = sim.pose_error(cMo, goal)
         assert r_err <= np.sqrt(2 * 8.0**2 + 20.0**2) + 1e-9
 
 

@@ -12,7 +12,7 @@ The library, one module or package per step of the pipeline:
     moments       MomentEngine: all moments up to an order in one pass (Rust, SIMD)
     interaction   interaction_matrix: eqs. (23) and (28), assembled in Rust
     features/     VisualFeature; MomentFeatures (eqs. 33, 44), LuminanceFeature (eqs. 10-11),
-                  DCTFeature (DCT-VS), PCAFeature (PCA-VS)
+                  DCTFeature (DCT-VS), PCAFeature (PCA-VS), PGMFeature (PGM-VS)
     servo         Servo: the control law of eq. (31), Step, Status
     hybrid        HybridServo: moments far from the goal, luminance near it
     sim/          SE(3), scenes rendered exactly, the sensor, the closed loop (simulate), the arm
@@ -35,6 +35,7 @@ from .features import (
     Measurement,
     MomentFeatures,
     PCAFeature,
+    PGMFeature,
     TargetLost,
     VisualFeature,
     feature_interaction,
@@ -96,6 +97,7 @@ __all__ = [
     "MomentEngine",
     "MomentFeatures",
     "PCAFeature",
+    "PGMFeature",
     "PhotomomentsDeprecationWarning",
     "PolynomialWeight",
     "RadialWeight",

@@ -12,6 +12,7 @@ __all__ = [
     "Luminance",
     "Dct",
     "Pca",
+    "Pgm",
     "interaction_matrix",
     "moment_indices",
     "features",
@@ -136,6 +137,25 @@ class Pca:
         """L_s (k, 6) at the image for the plane; releases the GIL."""
     def __len__(self) -> int:
         """k, the number of components."""
+
+@final
+class Pgm:
+    """PGM-VS: the image's photometric Gaussian mixture of one spread (pixels), and the
+    luminance feature of the mixture with its analytic gradient (rust/pgm.rs)."""
+
+    def __new__(cls, width: int, height: int, px: float, py: float, u0: float, v0: float, spread: float) -> Pgm: ...
+    def mixture(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+        """G (H, W); releases the GIL."""
+    def luminance(
+        self,
+        image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64],
+        plane: tuple[float, float, float],
+        border: int,
+    ) -> Luminance:
+        """L_G and H = L_Gᵀ L_G of the image's mixture over the pixels `border` or more from
+        the edge; releases the GIL."""
+    def half_width(self) -> int:
+        """h = ⌊3 spread + 0.5⌋, the window's half-width."""
 
 def interaction_matrix(
     m: npt.NDArray[np.float64],

@@ -6,14 +6,16 @@
     mapping     LuminanceMapping: s = M x of the image x, L_s = M L_I (what dct and pca share)
     dct         DCTFeature: DCT-VS, low-frequency DCT coefficients (Marchand 2020)
     pca         PCAFeature: PCA-VS, projections on principal directions of views (Marchand 2019)
+    pgm         PGMFeature: PGM-VS, the image as a mixture of Gaussians (Crombez et al. 2019)
 
 `from_name` builds the named feature sets of the `Servo` shortcut: "wpm6", "wpm4" (radial
-weight, a = 650 unless given), "uwpm6", "uwpm4" (uniform weight), "luminance" and "dct". PCA
+weight, a = 650 unless given), "uwpm6", "uwpm4" (uniform weight), "luminance", "dct" and "pgm". PCA
 has no name: its basis is learnt from views (`PCAFeature.learn`, `sim.learning_views`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Literal
 
 from .. import checks
@@ -52,10 +54,19 @@ from .moments import (
     wrap_alpha,
 )
 from .pca import PCAFeature
+from .pgm import PGMFeature, PGMMeasurement
 
-FeatureName = Literal["wpm6", "wpm4", "uwpm6", "uwpm4", "luminance", "dct"]
+FeatureName = Literal["wpm6", "wpm4", "uwpm6", "uwpm4", "luminance", "dct", "pgm"]
 FEATURE_NAME: checks.Choice[FeatureName] = checks.Choice("features", FeatureName)
 FEATURE_NAMES: tuple[FeatureName, ...] = FEATURE_NAME.choices
+
+
+#: The dense and image-mapping families by name, and the options of theirs that from_name takes.
+_DENSE: dict[str, tuple[Callable[..., VisualFeature], tuple[str, ...]]] = {
+    "luminance": (LuminanceFeature, ("border", "stencil")),
+    "dct": (DCTFeature, ("components", "border", "stencil")),
+    "pgm": (PGMFeature, ("spread", "border")),
+}
 
 
 def from_name(
@@ -72,11 +83,12 @@ def from_name(
     stencil: Stencil | None = None,
     warn_border: bool | None = None,
     components: int | None = None,
+    spread: float | None = None,
 ) -> VisualFeature:
     """The feature set `name` (one of FEATURE_NAMES) for `camera`, with the options that
     apply to it (`orientation`, `shift`, `shift_mode`, `warn_border`: see MomentFeatures;
     `border`, `stencil`: see LuminanceFeature; `components`, `border`, `stencil`: see
-    DCTFeature); an option that does not apply, or a value
+    DCTFeature; `spread`, `border`: see PGMFeature); an option that does not apply, or a value
     that is not one of its choices, raises a ValueError naming it. A named set does not warn
     about its default weight's border leak (the README documents it); a `weight` you pass does.
 
@@ -97,30 +109,24 @@ def from_name(
     if dof is not None:
         dof = DOF(dof)
     moment_options = dict(orientation=orientation, shift=shift, shift_mode=shift_mode, warn_border=warn_border)
-    if name in ("luminance", "dct"):
+    dense_options = dict(border=border, stencil=stencil, components=components, spread=spread)
+    if name in _DENSE:
         given = [k for k, v in dict(weight=weight, **moment_options).items() if v is not None]
         if given:
             raise ValueError(f"{', '.join(given)}: options of the moment features, not of the {name} feature")
-        if name == "dct":
-            return DCTFeature(
-                camera,
-                components=32 if components is None else components,
-                border=10 if border is None else border,
-                dof=6 if dof is None else dof,
-                depth=depth,
-                stencil="5-point" if stencil is None else stencil,
+        family, allowed = _DENSE[name]
+        if foreign := [k for k, v in dense_options.items() if v is not None and k not in allowed]:
+            owners = {k: [n for n, (_, a) in _DENSE.items() if k in a] for k in foreign}
+            raise ValueError(
+                "; ".join(
+                    f"{k}: an option of the {' and '.join(owners[k])} feature, not of the {name} feature"
+                    for k in foreign
+                )
             )
-        if components is not None:
-            raise ValueError("components: an option of the dct feature, not of the luminance feature")
-        return LuminanceFeature(
-            camera,
-            border=10 if border is None else border,
-            dof=6 if dof is None else dof,
-            depth=depth,
-            stencil="5-point" if stencil is None else stencil,
-        )
-    if border is not None or stencil is not None or components is not None:
-        raise ValueError(f"border, stencil and components are options of the dense features, not of {name!r}")
+        chosen = {k: v for k, v in dense_options.items() if v is not None}
+        return family(camera, dof=6 if dof is None else dof, depth=depth, **chosen)
+    if given := [k for k, v in dense_options.items() if v is not None]:
+        raise ValueError(f"{', '.join(given)}: options of the dense features, not of {name!r}")
     n: Dof = 4 if name.endswith("4") else 6
     if dof is not None and dof != n:
         raise ValueError(f"features {name!r} control {n} dof, not {dof}")
@@ -165,6 +171,8 @@ __all__ = [
     "MomentMeasurement",
     "Orientation",
     "PCAFeature",
+    "PGMFeature",
+    "PGMMeasurement",
     "ShiftMode",
     "ShiftRule",
     "Stencil",

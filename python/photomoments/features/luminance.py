@@ -10,6 +10,7 @@ servoing example). The current and mean L̂ are built from L_I at the current im
 from __future__ import annotations
 
 import math
+from abc import abstractmethod
 from collections.abc import Callable, Sequence
 from typing import Literal, TypeVar
 
@@ -31,6 +32,45 @@ _REACH: dict[Stencil, int] = {"5-point": 2, "visp-7-tap": 3}
 T = TypeVar("T")
 
 
+class ImageFeature(DenseFeature):
+    """A dense feature whose s is an image (the image itself, or an image of it) read over its
+    interior, with L̂ and H from a native `_core.Luminance` of the measurement: what
+    LuminanceFeature and PGMFeature share (error, interaction, normal_equations)."""
+
+    border: int
+
+    @abstractmethod
+    def _native(self, m: Measurement, plane: Plane | None) -> _core.Luminance:
+        """The core's L and H of the measurement `m` for `plane` (cached on `m`)."""
+
+    def error(self, current: Measurement, desired: Measurement) -> np.ndarray:
+        b = self.border
+        inner = (slice(b, -b), slice(b, -b))
+        return (np.asarray(current.s, np.float64)[inner] - np.asarray(desired.s, np.float64)[inner]).ravel()
+
+    def interaction(self, measurement: Measurement, plane: Plane | None = None) -> np.ndarray:
+        """L_I (N, 6), one row per interior pixel, row by row: 14 MB at 640x480."""
+        return self._native(measurement, plane).interaction()
+
+    def normal_equations(
+        self, current: Measurement, desired: Measurement, terms: Sequence[Term]
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        if len(terms) == 1 and terms[0][0] == 1.0:
+            _, at, plane = terms[0]
+            native = self._native(at, plane)
+            if at is desired:  # L̂ = L_I(I*): one pass, g = L̂ᵀ (I - I*)
+                g, ssd = _guarded(lambda: native.project(current.s), current.s)
+                return native.hessian(), g, math.sqrt(ssd)
+            if at is current:  # L̂ = L_I(I): the pass from the other side, g = -L̂ᵀ (I* - I)
+                g, ssd = _guarded(lambda: native.project(desired.s), desired.s)
+                return native.hessian(), -g, math.sqrt(ssd)
+        e = self.error(current, desired)
+        L = np.zeros((len(e), 6))
+        for c, m, pl in terms:
+            L += c * self.interaction(m, pl)
+        return L.T @ L, L.T @ e, float(np.linalg.norm(e))
+
+
 class LuminanceMeasurement(Measurement):
     """An image measured by the luminance feature. `s` is the image as given (validated);
     the native L_I of the image is kept per plane once asked for."""
@@ -40,7 +80,7 @@ class LuminanceMeasurement(Measurement):
         self._native: dict[Plane, _core.Luminance] = {}
 
 
-class LuminanceFeature(DenseFeature):
+class LuminanceFeature(ImageFeature):
     """Every pixel's intensity, minus `border` pixels on each side (at least the gradient
     stencil's reach: 2 for "5-point", 3 for "visp-7-tap"; `stencil`: STENCILS). `dof` 6 or 4
     (vx, vy, vz, ωz); `depth` (m) sets the default plane
@@ -102,33 +142,6 @@ class LuminanceFeature(DenseFeature):
                 m.s,
             )
         return m._native[pl]
-
-    def error(self, current: Measurement, desired: Measurement) -> np.ndarray:
-        b = self.border
-        inner = (slice(b, -b), slice(b, -b))
-        return (np.asarray(current.s, np.float64)[inner] - np.asarray(desired.s, np.float64)[inner]).ravel()
-
-    def interaction(self, measurement: Measurement, plane: Plane | None = None) -> np.ndarray:
-        """L_I (N, 6), one row per interior pixel, row by row: 14 MB at 640x480."""
-        return self._native(measurement, plane).interaction()
-
-    def normal_equations(
-        self, current: Measurement, desired: Measurement, terms: Sequence[Term]
-    ) -> tuple[np.ndarray, np.ndarray, float]:
-        if len(terms) == 1 and terms[0][0] == 1.0:
-            _, at, plane = terms[0]
-            native = self._native(at, plane)
-            if at is desired:  # L̂ = L_I(I*): one pass, g = L̂ᵀ (I - I*)
-                g, ssd = _guarded(lambda: native.project(current.s), current.s)
-                return native.hessian(), g, math.sqrt(ssd)
-            if at is current:  # L̂ = L_I(I): the pass from the other side, g = -L̂ᵀ (I* - I)
-                g, ssd = _guarded(lambda: native.project(desired.s), desired.s)
-                return native.hessian(), -g, math.sqrt(ssd)
-        e = self.error(current, desired)
-        L = np.zeros((len(e), 6))
-        for c, m, pl in terms:
-            L += c * self.interaction(m, pl)
-        return L.T @ L, L.T @ e, float(np.linalg.norm(e))
 
 
 def _guarded(call: Callable[[], T], image: np.ndarray) -> T:

@@ -18,8 +18,9 @@ Start = tuple[float, float, float, float, float, float]
 
 #: The methods of the study: the feature each one servos on (study.run builds them); hybrid is
 #: WPM, then luminance near the goal (HybridServo); dct is DCT-VS (features/dct.py), pca
-#: PCA-VS (features/pca.py, learnt from views of the scene: learnt.py).
-Method = Literal["wpm", "uwpm", "luminance", "hybrid", "dct", "pca"]
+#: PCA-VS (features/pca.py, learnt from views of the scene: learnt.py), pgm PGM-VS
+#: (features/pgm.py).
+Method = Literal["wpm", "uwpm", "luminance", "hybrid", "dct", "pca", "pgm"]
 METHOD: checks.Choice[Method] = checks.Choice("method", Method)
 METHODS: tuple[Method, ...] = METHOD.choices
 #: How a run counts as converged: the paper's (‖e‖ below the threshold too) or the pose alone
@@ -65,7 +66,9 @@ class StudyConfig:
     """
 
     methods: tuple[Method, ...] = opt(
-        ("wpm", "uwpm", "luminance"), "the methods (hybrid: WPM, then luminance; dct: DCT-VS; pca: PCA-VS)", "--method"
+        ("wpm", "uwpm", "luminance"),
+        "the methods (hybrid: WPM, then luminance; dct, pca, pgm: DCT-, PCA-, PGM-VS)",
+        "--method",
     )
     scene: str = opt("blocks", "bundled planar scene: blocks, photo, texture, target, target-dark, klimt")
     texture_path: str | None = opt(None, "an image file to use as the scene plane", "--texture")

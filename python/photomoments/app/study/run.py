@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, TypedDict
 
 from ... import sim
 from ...camera import Camera
-from ...features import DCTFeature, LuminanceFeature, MomentFeatures
+from ...features import DCTFeature, LuminanceFeature, MomentFeatures, PGMFeature
 from ...hybrid import HybridServo
 from ...servo import Servo, Status
 from ...weights import RadialWeight, UniformWeight
@@ -69,6 +69,8 @@ def method_servo(cfg: StudyConfig, method: Method, camera: Camera) -> Servo | Hy
         return Servo(DCTFeature(camera, dof=cfg.dof, depth=cfg.desired_depth), desired, gain=cfg.gain)
     if method == "pca":  # its defaults: Gauss-Newton, L at the current image, k = 32
         return Servo(learn_pca(cfg)[0], desired, gain=cfg.gain)
+    if method == "pgm":  # its defaults: Gauss-Newton, L at the desired image, λ_g = 4 px
+        return Servo(PGMFeature(camera, dof=cfg.dof, depth=cfg.desired_depth), desired, gain=cfg.gain)
     luminance = LuminanceFeature(camera, dof=cfg.dof, depth=cfg.desired_depth)
     if method == "luminance":
         return Servo(luminance, desired, interaction="desired", gain=cfg.gain)
@@ -85,9 +87,9 @@ def study_run(cfg: StudyConfig, method: Method, start: Start, *, recording: Reco
     scene = scene_of(cfg)
     cdMo = sim.pose((0, 0, cfg.desired_depth))
     servo = method_servo(cfg, method, cam)
-    # Luminance, DCT and PCA (features in intensity units) have no feature threshold, and a
-    # noisy sensor none that can be met: the SSD and pose criteria decide.
-    has_features = method not in ("luminance", "dct", "pca") and cfg.criterion == "paper"
+    # The dense methods (features in intensity units) have no feature threshold, and a noisy
+    # sensor none that can be met: the SSD and pose criteria decide.
+    has_features = method in ("wpm", "uwpm", "hybrid") and cfg.criterion == "paper"
     tr = sim.simulate(
         servo,
         scene,
