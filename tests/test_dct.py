@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import photomoments as pm
+from direct import fd_error, smooth_texture
 from photomoments import sim
 
 CAM = pm.Camera.default()
@@ -28,14 +29,6 @@ def zigzag(h: int, w: int, k: int) -> list[tuple[int, int]]:
         rows = range(max(0, s - w + 1), min(s, h - 1) + 1)
         out += [(r, s - r) for r in (reversed(rows) if s % 2 == 0 else rows)]
     return out[:k]
-
-
-def smooth_texture(n: int = 2000) -> np.ndarray:
-    """A few low-frequency waves: a texture whose renders the 5-point gradient differentiates
-    to ~1e-6 (the bundled one, magnified bilinearly, has kinks at every texel edge)."""
-    yy, xx = np.mgrid[0:n, 0:n] / n
-    tex = 0.5 + 0.2 * np.sin(2 * np.pi * (3 * xx + yy)) + 0.15 * np.cos(2 * np.pi * (2 * xx - 4 * yy) + 0.3)
-    return (tex + 0.1 * np.sin(2 * np.pi * 7 * xx * yy)).astype(np.float32)
 
 
 @pytest.fixture(scope="module")
@@ -75,18 +68,8 @@ def test_L_is_the_derivative_of_the_coefficients_through_the_renderer(view):
     # Central differences of s through camera motions of 1e-4 (m, rad) against L_s at the
     # view: measured, per column, at most 2.0e-6 of the column's largest entry (the rest is the
     # 5-point gradient's error on this smooth texture; 1e-5 steps give 7e-6, rounding).
-    scene, cMo, img = view
-    f = pm.DCTFeature(CAM, components=32)
-    L = f.interaction(f.measure(img), scene.plane(cMo))
-    h = 1e-4
-    Lfd = np.empty_like(L)
-    for j in range(6):
-        e = np.zeros(6)
-        e[j] = h
-        plus = f.measure(scene.render(CAM, sim.move(cMo, e, 1.0))).s
-        minus = f.measure(scene.render(CAM, sim.move(cMo, -e, 1.0))).s
-        Lfd[:, j] = (plus - minus) / (2 * h)
-    worst = (np.abs(L - Lfd).max(axis=0) / np.abs(Lfd).max(axis=0)).max()
+    scene, cMo, _ = view
+    worst = fd_error(pm.DCTFeature(CAM, components=32), scene, CAM, cMo)
     assert worst < 1e-5, worst
 
 

@@ -8,17 +8,11 @@ import numpy as np
 import pytest
 
 import photomoments as pm
+from direct import HALF, fd_error, final_errors, smooth_texture
 from photomoments import sim
 
 CAM = pm.Camera.default()
 SMALL = pm.Camera(width=64, height=48, px=80.0, py=80.0, u0=31.5, v0=23.5)
-
-
-def smooth_texture(n: int = 2000) -> np.ndarray:
-    """Low-frequency waves (as tests/test_dct.py: the 5-point gradient is exact to ~1e-6)."""
-    yy, xx = np.mgrid[0:n, 0:n] / n
-    tex = 0.5 + 0.2 * np.sin(2 * np.pi * (3 * xx + yy)) + 0.15 * np.cos(2 * np.pi * (2 * xx - 4 * yy) + 0.3)
-    return (tex + 0.1 * np.sin(2 * np.pi * 7 * xx * yy)).astype(np.float32)
 
 
 @pytest.fixture(scope="module")
@@ -70,17 +64,7 @@ def test_L_is_the_derivative_of_s_through_the_renderer(learnt):
     # per column, at most 1.2e-6 of the column's largest entry (as the DCT's: the 5-point
     # gradient on this smooth texture).
     scene, _, _, f = learnt
-    cMo = sim.pose((0.02, -0.01, 1.0), (4.0, -3.0, 5.0))
-    L = f.interaction(f.measure(scene.render(CAM, cMo)), scene.plane(cMo))
-    h = 1e-4
-    Lfd = np.empty_like(L)
-    for j in range(6):
-        e = np.zeros(6)
-        e[j] = h
-        plus = f.measure(scene.render(CAM, sim.move(cMo, e, 1.0))).s
-        minus = f.measure(scene.render(CAM, sim.move(cMo, -e, 1.0))).s
-        Lfd[:, j] = (plus - minus) / (2 * h)
-    worst = (np.abs(L - Lfd).max(axis=0) / np.abs(Lfd).max(axis=0)).max()
+    worst = fd_error(f, scene, CAM, sim.pose((0.02, -0.01, 1.0), (4.0, -3.0, 5.0)))
     assert worst < 1.2e-5, worst
 
 
@@ -159,18 +143,10 @@ def test_the_loop_reaches_the_pose_from_ten_seeded_starts():
     # reach it and 2 diverge, docs/methods.md).
     from photomoments.app import scenes
 
-    half = pm.Camera(width=320, height=240, px=400.0, py=400.0, u0=160.0, v0=120.0)
     scene = scenes.scene("texture")
     goal = sim.pose((0, 0, 1.8))
-    f = pm.PCAFeature.learn(half, sim.learning_views(scene, half, goal, seed=11), depth=1.8)
-    servo = pm.Servo(f, scene.render(half, goal))
+    f = pm.PCAFeature.learn(HALF, sim.learning_views(scene, HALF, goal, seed=11), depth=1.8)
+    servo = pm.Servo(f, scene.render(HALF, goal))
     assert servo.interaction == "current"
-    rng = np.random.default_rng(1)
-    errors = []
-    for _ in range(10):
-        t, tilt, turn = rng.uniform(-0.05, 0.05, 3), rng.uniform(-4, 4, 2), rng.uniform(-10, 10)
-        start = np.linalg.inv(sim.pose(t, (tilt[0], tilt[1], turn))) @ goal
-        tr = sim.simulate(servo, scene, start, goal, iterations=150, dt=0.1, threshold=0.0, true_depth=False)
-        errors.append((tr.final_translation_error, tr.final_rotation_error_deg))
-    t_err, r_err = np.max(errors, axis=0)
-    assert t_err < 1e-6 and r_err < 5e-5, errors
+    t_err, r_err = final_errors(servo, scene, goal)
+    assert t_err < 1e-6 and r_err < 5e-5, (t_err, r_err)

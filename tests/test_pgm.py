@@ -9,17 +9,11 @@ import numpy as np
 import pytest
 
 import photomoments as pm
+from direct import HALF, fd_error, final_errors, smooth_texture
 from photomoments import sim
 from photomoments.features import PGMFeature
 
 CAM = pm.Camera.default()
-
-
-def smooth_texture(n: int = 2000) -> np.ndarray:
-    """Low-frequency waves (as tests/test_dct.py)."""
-    yy, xx = np.mgrid[0:n, 0:n] / n
-    tex = 0.5 + 0.2 * np.sin(2 * np.pi * (3 * xx + yy)) + 0.15 * np.cos(2 * np.pi * (2 * xx - 4 * yy) + 0.3)
-    return (tex + 0.1 * np.sin(2 * np.pi * 7 * xx * yy)).astype(np.float32)
 
 
 def mixture(img: np.ndarray, spread: float, half: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -68,19 +62,8 @@ def test_L_against_finite_differences_of_G_through_the_renderer(view):
     # largest difference to central differences of G (motions of 1e-4) over the column's
     # largest entry: 1.85e-2 at λ_g = 4 with that window (the cut tail: with a 6 λ_g window,
     # 4.4e-5 for vx, vy and 2.2e-3 for vz, the motion's variation over the Gaussian).
-    scene, cMo, img = view
-    f = PGMFeature(CAM, spread=4.0)
-    m = f.measure(img)
-    L = f.interaction(m, scene.plane(cMo))
-    h = 1e-4
-    Lfd = np.empty_like(L)
-    for j in range(6):
-        e = np.zeros(6)
-        e[j] = h
-        plus = f.measure(scene.render(CAM, sim.move(cMo, e, 1.0)))
-        minus = f.measure(scene.render(CAM, sim.move(cMo, -e, 1.0)))
-        Lfd[:, j] = (f.error(plus, m) - f.error(minus, m)) / (2 * h)
-    worst = (np.abs(L - Lfd).max(axis=0) / np.abs(Lfd).max(axis=0)).max()
+    scene, cMo, _ = view
+    worst = fd_error(PGMFeature(CAM, spread=4.0), scene, CAM, cMo)
     assert worst < 0.025, worst
 
 
@@ -130,16 +113,8 @@ def test_the_loop_reaches_the_pose_from_ten_seeded_starts():
     # and 5.8e-6 deg of the pose after 150 iterations (λ = 1, dt = 0.1: e shrinks 0.9x a step).
     from photomoments.app import scenes
 
-    half = pm.Camera(width=320, height=240, px=400.0, py=400.0, u0=160.0, v0=120.0)
     scene = scenes.scene("texture")
     goal = sim.pose((0, 0, 1.8))
-    servo = pm.Servo(half, scene.render(half, goal), features="pgm", depth=1.8)
-    rng = np.random.default_rng(1)
-    errors = []
-    for _ in range(10):
-        t, tilt, turn = rng.uniform(-0.05, 0.05, 3), rng.uniform(-4, 4, 2), rng.uniform(-10, 10)
-        start = np.linalg.inv(sim.pose(t, (tilt[0], tilt[1], turn))) @ goal
-        tr = sim.simulate(servo, scene, start, goal, iterations=150, dt=0.1, threshold=0.0, true_depth=False)
-        errors.append((tr.final_translation_error, tr.final_rotation_error_deg))
-    t_err, r_err = np.max(errors, axis=0)
-    assert t_err < 1e-6 and r_err < 5e-5, errors
+    servo = pm.Servo(HALF, scene.render(HALF, goal), features="pgm", depth=1.8)
+    t_err, r_err = final_errors(servo, scene, goal)
+    assert t_err < 1e-6 and r_err < 5e-5, (t_err, r_err)

@@ -68,6 +68,16 @@ class VisualFeature(ABC):
     default_interaction: Interaction = "desired"
     default_plane: Plane = (0.0, 0.0, 1.0)
 
+    def _set_camera(self, camera: Camera, dof: Dof, depth: float) -> None:
+        """Check and set what every image feature has: `camera`, `dof` (6, or the SCARA 4),
+        the desired depth `depth` (m) and the default plane (0, 0, 1/Z*) it gives."""
+        if not isinstance(camera, Camera):
+            raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
+        self.dof = ALL_DOF if DOF(dof) == 6 else SCARA_DOF
+        self.camera = camera
+        self.depth = checks.depth("depth (Z*)", depth)
+        self.default_plane = (0.0, 0.0, 1.0 / self.depth)
+
     @abstractmethod
     def measure(self, image: np.ndarray, *, reference: Measurement | None = None) -> Measurement:
         """Measure one image. `reference` is the desired measurement, for features

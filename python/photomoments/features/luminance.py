@@ -20,7 +20,7 @@ from .. import _core, checks
 from ..camera import Camera
 from ..checks import Plane
 from ..image import as_image, describe_non_finite
-from .base import ALL_DOF, DOF, SCARA_DOF, DenseFeature, Dof, Measurement, Term
+from .base import DenseFeature, Dof, Measurement, Term
 
 #: Gradient stencils the core implements: a five-point central difference (exact on
 #: polynomials of degree <= 4), and ViSP's 7-tap smoothing derivative
@@ -30,6 +30,15 @@ STENCIL: checks.Choice[Stencil] = checks.Choice("stencil", Stencil)
 STENCILS = STENCIL.choices
 _REACH: dict[Stencil, int] = {"5-point": 2, "visp-7-tap": 3}
 T = TypeVar("T")
+
+
+def check_border(camera: Camera, border: int, stencil: Stencil) -> int:
+    """`border` checked: at least the gradient stencil's reach (2 for "5-point", 3 for
+    "visp-7-tap"), and leaving some of the camera's image."""
+    b = checks.integer("border", border, minimum=_REACH[STENCIL(stencil)])
+    if 2 * b >= min(camera.width, camera.height):
+        raise ValueError(f"a border of {b} pixels leaves nothing of a {camera.width}x{camera.height} image")
+    return b
 
 
 class ImageFeature(DenseFeature):
@@ -101,19 +110,9 @@ class LuminanceFeature(ImageFeature):
         depth: float = 1.0,
         stencil: Stencil = "5-point",
     ) -> None:
-        if not isinstance(camera, Camera):
-            raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
-        six_dof = DOF(dof) == 6
+        self._set_camera(camera, dof, depth)
         self.stencil: Stencil = STENCIL(stencil)
-        self.border = checks.integer("border", border, minimum=_REACH[self.stencil])
-        if 2 * self.border >= min(camera.width, camera.height):
-            raise ValueError(
-                f"a border of {self.border} pixels leaves nothing of a {camera.width}x{camera.height} image"
-            )
-        self.camera = camera
-        self.depth = checks.depth("depth (Z*)", depth)
-        self.dof = ALL_DOF if six_dof else SCARA_DOF
-        self.default_plane = (0.0, 0.0, 1.0 / self.depth)
+        self.border = check_border(camera, border, self.stencil)
 
     def __repr__(self) -> str:
         extra = f", stencil={self.stencil!r}" if self.stencil != "5-point" else ""

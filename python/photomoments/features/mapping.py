@@ -24,8 +24,8 @@ from .. import checks
 from ..camera import Camera
 from ..checks import Plane
 from ..image import as_image, describe_non_finite
-from .base import ALL_DOF, DOF, SCARA_DOF, Dof, Measurement, VisualFeature
-from .luminance import _REACH, STENCIL, Stencil, _guarded
+from .base import Dof, Measurement, VisualFeature
+from .luminance import STENCIL, Stencil, _guarded, check_border
 
 
 class MappingMeasurement(Measurement):
@@ -42,15 +42,6 @@ class _MappingCore(Protocol):
     def interaction(self, image: np.ndarray, plane: tuple[float, float, float]) -> np.ndarray: ...
 
 
-def check_border(camera: Camera, border: int, stencil: Stencil) -> int:
-    """`border` checked: at least the gradient stencil's reach (2 for "5-point", 3 for
-    "visp-7-tap"), and leaving some of the camera's image."""
-    b = checks.integer("border", border, minimum=_REACH[STENCIL(stencil)])
-    if 2 * b >= min(camera.width, camera.height):
-        raise ValueError(f"a border of {b} pixels leaves nothing of a {camera.width}x{camera.height} image")
-    return b
-
-
 class LuminanceMapping(VisualFeature):
     """The common part of the mappings; a subclass sets `_core`, `names` and `components`
     after calling `_configure`."""
@@ -62,15 +53,9 @@ class LuminanceMapping(VisualFeature):
         """Check and set the options every mapping has: `border` at least the gradient
         stencil's reach (2 for "5-point", 3 for "visp-7-tap") and leaving some image, `dof`
         6 or 4 (vx, vy, vz, ωz), `depth` (m) for the default plane (0, 0, 1/Z*)."""
-        if not isinstance(camera, Camera):
-            raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
-        six_dof = DOF(dof) == 6
+        self._set_camera(camera, dof, depth)
         self.stencil: Stencil = STENCIL(stencil)
         self.border = check_border(camera, border, self.stencil)
-        self.camera = camera
-        self.depth = checks.depth("depth (Z*)", depth)
-        self.dof = ALL_DOF if six_dof else SCARA_DOF
-        self.default_plane = (0.0, 0.0, 1.0 / self.depth)
 
     @property
     def pixels(self) -> int:

@@ -30,8 +30,8 @@ from .. import _core, checks
 from ..camera import Camera
 from ..image import as_image, describe_non_finite
 from .base import Dof
-from .luminance import Stencil
-from .mapping import LuminanceMapping, check_border
+from .luminance import Stencil, check_border
+from .mapping import LuminanceMapping
 
 
 class PCAFeature(LuminanceMapping):

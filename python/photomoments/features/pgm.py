@@ -30,7 +30,7 @@ from .. import _core, checks
 from ..camera import Camera
 from ..checks import Plane
 from ..image import as_image, describe_non_finite
-from .base import ALL_DOF, DOF, SCARA_DOF, Dof, Measurement
+from .base import Dof, Measurement
 from .luminance import ImageFeature, _guarded
 
 
@@ -72,9 +72,7 @@ class PGMFeature(ImageFeature):
         dof: Dof = 6,
         depth: float = 1.0,
     ) -> None:
-        if not isinstance(camera, Camera):
-            raise TypeError(f"camera must be a photomoments.Camera, got {type(camera).__name__}")
-        six_dof = DOF(dof) == 6
+        self._set_camera(camera, dof, depth)
         self.spread = checks.real("spread", spread, positive=True)
         c = camera
         self._core = _core.Pgm(c.width, c.height, c.px, c.py, c.u0, c.v0, self.spread)
@@ -84,10 +82,6 @@ class PGMFeature(ImageFeature):
             raise ValueError(
                 f"a border of {self.border} pixels leaves nothing of a {camera.width}x{camera.height} image"
             )
-        self.camera = camera
-        self.depth = checks.depth("depth (Z*)", depth)
-        self.dof = ALL_DOF if six_dof else SCARA_DOF
-        self.default_plane = (0.0, 0.0, 1.0 / self.depth)
 
     def __repr__(self) -> str:
         return f"PGMFeature(spread={self.spread:g}, border={self.border}, dof={len(self.dof)}, depth={self.depth:g})"
