@@ -28,17 +28,8 @@ import numpy as np
 from . import _core, _deprecation, checks
 from .camera import Camera
 from .checks import Plane
-from .features import (
-    INTERACTION,
-    DenseFeature,
-    FeatureName,
-    Interaction,
-    Measurement,
-    TargetLost,
-    Term,
-    VisualFeature,
-    from_name,
-)
+from .features import DenseFeature, FeatureName, Measurement, TargetLost, Term, VisualFeature, from_name
+from .features.base import INTERACTION, Interaction
 
 INTERACTIONS: tuple[Interaction, ...] = INTERACTION.choices
 
