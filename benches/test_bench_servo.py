@@ -87,6 +87,16 @@ def test_step_pgm(benchmark, images):
     assert benchmark(s.step, current).status == "ok"
 
 
+@pytest.mark.benchmark(group=GROUP)
+@pytest.mark.parametrize("bins", [8, 64])
+def test_step_mi(benchmark, images, bins):
+    # MI-VS, H at the desired image: the current image's 5-point gradient, the joint
+    # histogram, then the per-pixel weights' pass for the gradient.
+    desired, current = images
+    s = servo(desired, features="mi", bins=bins)
+    assert benchmark(s.step, current).status == "ok"
+
+
 PARTS = "parts of the wpm6 step (current L̂)"
 
 

@@ -24,6 +24,7 @@ pub mod image;
 pub mod interaction;
 pub mod kernel;
 pub mod luminance;
+pub mod mi;
 pub mod moments;
 pub mod pca;
 pub mod pgm;
@@ -35,6 +36,8 @@ pub mod solve;
 
 #[cfg(feature = "python")]
 mod python;
+#[cfg(feature = "python")]
+mod python_cost;
 #[cfg(feature = "python")]
 mod python_mapping;
 #[cfg(feature = "python")]

@@ -400,5 +400,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_ORDER", crate::moments::MAX_ORDER)?;
     crate::python_render::register(m)?;
     crate::python_mapping::register(m)?;
+    crate::python_cost::register(m)?;
     Ok(())
 }

@@ -12,9 +12,11 @@ The library, one module or package per step of the pipeline:
     moments       MomentEngine: all moments up to an order in one pass (Rust, SIMD)
     interaction   interaction_matrix: eqs. (23) and (28), assembled in Rust
     features/     VisualFeature; MomentFeatures (eqs. 33, 44), LuminanceFeature (eqs. 10-11),
-                  DCTFeature (DCT-VS), PCAFeature (PCA-VS), PGMFeature (PGM-VS)
+                  DCTFeature (DCT-VS), PCAFeature (PCA-VS), PGMFeature (PGM-VS),
+                  MutualInformationFeature (MI-VS, a CostFeature)
     servo         Servo: the control law of eq. (31), Step, Status
     hybrid        HybridServo: moments far from the goal, luminance near it
+    staged        StagedServo: coarse to fine (MI's bins, PGM's spread), one-way
     sim/          SE(3), scenes rendered exactly, the sensor, the closed loop (simulate), the arm
 
 and the application on top of it, `photomoments.app` (nothing in the library imports it):
@@ -29,11 +31,14 @@ from ._deprecation import PhotomomentsDeprecationWarning
 from .calibration import Calibration
 from .camera import Camera
 from .features import (
+    Cost,
+    CostFeature,
     DCTFeature,
     DenseFeature,
     LuminanceFeature,
     Measurement,
     MomentFeatures,
+    MutualInformationFeature,
     PCAFeature,
     PGMFeature,
     TargetLost,
@@ -46,7 +51,9 @@ from .hybrid import HybridServo
 from .image import bundled_image, load_image
 from .interaction import interaction_matrix
 from .moments import MomentEngine, moment_indices
-from .servo import Servo, Status, Step
+from .servo import Servo
+from .staged import StagedServo
+from .step import Status, Step
 from .weights import (
     BORDER_LEAK_TOLERANCE,
     BorderLeakWarning,
@@ -89,6 +96,8 @@ __all__ = [
     "Calibration",
     "Camera",
     "ClosedFormError",
+    "Cost",
+    "CostFeature",
     "DCTFeature",
     "DenseFeature",
     "HybridServo",
@@ -96,12 +105,14 @@ __all__ = [
     "Measurement",
     "MomentEngine",
     "MomentFeatures",
+    "MutualInformationFeature",
     "PCAFeature",
     "PGMFeature",
     "PhotomomentsDeprecationWarning",
     "PolynomialWeight",
     "RadialWeight",
     "Servo",
+    "StagedServo",
     "Status",
     "Step",
     "TargetLost",

@@ -13,6 +13,7 @@ __all__ = [
     "Dct",
     "Pca",
     "Pgm",
+    "MutualInformation",
     "interaction_matrix",
     "moment_indices",
     "features",
@@ -156,6 +157,44 @@ class Pgm:
         the edge; releases the GIL."""
     def half_width(self) -> int:
         """h = ⌊3 spread + 0.5⌋, the window's half-width."""
+
+@final
+class MutualInformation:
+    """MI-VS: the B-spline Parzen mutual information of current images with one desired
+    image, its gradient in v and its Hessian's two parts (rust/mi.rs)."""
+
+    def __new__(
+        cls,
+        width: int,
+        height: int,
+        px: float,
+        py: float,
+        u0: float,
+        v0: float,
+        desired: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64],
+        border: int,
+        bins: int,
+        low: float,
+        high: float,
+        stencil: str = "5-point",
+    ) -> MutualInformation: ...
+    def evaluate(
+        self,
+        image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64],
+        plane: tuple[float, float, float],
+        derivatives: bool = True,
+        hessian: bool = False,
+    ) -> tuple[
+        float,
+        npt.NDArray[np.float64] | None,
+        tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None,
+    ]:
+        """(MI, ∂MI/∂v or None, (Σ ∂²p log(p/p_t), Σ ∂p∂pᵀ/p − Σ ∂p_t∂p_tᵀ/p_t) or None);
+        releases the GIL."""
+    def joint(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+        """p(r, t), (bins + 2)², r the desired image's bins."""
+    def marginal(self) -> npt.NDArray[np.float64]:
+        """The desired image's p_r (bins + 2,)."""
 
 def interaction_matrix(
     m: npt.NDArray[np.float64],

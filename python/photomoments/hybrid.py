@@ -19,7 +19,8 @@ import math
 import numpy as np
 
 from . import checks
-from .servo import Servo, Status, Step
+from .servo import Servo
+from .step import Status, Step
 
 
 class HybridServo:

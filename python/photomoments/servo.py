@@ -19,61 +19,21 @@ an explicit status and a zero velocity.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from enum import Enum, EnumMeta
 from typing import Any
 
 import numpy as np
 
-from . import _core, _deprecation, checks
+from . import _core, checks
 from .camera import Camera
 from .checks import Plane
 from .features import DenseFeature, FeatureName, Measurement, TargetLost, Term, VisualFeature, from_name
-from .features.base import INTERACTION, Interaction
+from .features.base import INTERACTION, CostFeature, Interaction
+from .step import Status, Step
 
 INTERACTIONS: tuple[Interaction, ...] = INTERACTION.choices
 
 #: Largest condition number of L̂ (or of the damped H) accepted before the status "singular".
 MAX_CONDITION = 1e12
-
-#: Statuses that moved to the simulator (sim.StopReason); Status.LEFT_SCENE still reads them.
-_MOVED_TO_SIM = ("LEFT_SCENE", "JOINT_LIMIT", "ARM_SINGULAR")
-
-
-class _StatusType(EnumMeta):
-    def __getattr__(cls, name: str) -> Any:
-        if name in _MOVED_TO_SIM:
-            return _deprecation.moved_attribute(f"photomoments.Status.{name}", "photomoments.sim", f"StopReason.{name}")
-        return super().__getattr__(name)  # type: ignore[misc]
-
-
-class Status(str, Enum, metaclass=_StatusType):
-    """How a control step ended. Compares equal to its string value. (Why a simulated run
-    ended, when the law did not end it, is `sim.StopReason`.)"""
-
-    OK = "ok"
-    LOST = "lost"  # nothing in view to measure
-    SINGULAR = "singular"  # L̂ (or the damped H) not invertible
-    NON_FINITE = "non-finite"  # a NaN or infinite value on the way
-
-    def __str__(self) -> str:
-        return str(self.value)
-
-    def __format__(self, spec: str) -> str:
-        return format(str(self.value), spec)
-
-
-@dataclass(frozen=True)
-class Step:
-    """One control step: the camera velocity (6,) in the camera frame (m/s, rad/s), the
-    feature error e = s - s* (a dense feature reports the one-element ‖e‖), its norm, the
-    status, and the feature values s (for a dense feature, ‖e‖ again)."""
-
-    velocity: np.ndarray
-    error: np.ndarray
-    error_norm: float
-    status: Status
-    features: np.ndarray
 
 
 class _ByName(type):
@@ -130,13 +90,15 @@ class Servo(metaclass=_ByName):
         self.mu = feature.damping if mu is None else checks.real("mu", mu, non_negative=True)
         self.desired_plane = None if desired_plane is None else checks.plane(desired_plane, "desired_plane")
         self._cols = list(feature.dof)
-        self._dense = isinstance(feature, DenseFeature)
+        self._scalar = isinstance(feature, (DenseFeature, CostFeature))  # a one-element error
         self.desired: Measurement = feature.measure(desired_image)
         # What stays fixed from step to step, one cache per solver: L* for every L̂ that
-        # reads it, L*⁻¹ for Gauss-Newton on a square L*, the damped H* for a dense feature.
+        # reads it, L*⁻¹ for Gauss-Newton on a square L*, the damped H* for a dense or cost
+        # feature (and a cost feature's undamped H*, for the mean).
         self._L_star: np.ndarray | None = None
         self._L_star_inverse: np.ndarray | None = None
         self._H_star_damped: np.ndarray | None = None
+        self._H_star: np.ndarray | None = None
         if self.interaction != "current":
             self._prepare_desired()
 
@@ -172,6 +134,16 @@ class Servo(metaclass=_ByName):
 
     def _prepare_desired(self) -> None:
         f, cols = self.feature, self._cols
+        if isinstance(f, CostFeature):
+            H = f.cost(self.desired, self.desired, self.desired_plane).hessian
+            assert H is not None
+            self._H_star = H[np.ix_(cols, cols)]
+            A = self._damped(self._H_star)
+            if not (np.isfinite(A).all() and np.linalg.eigvalsh(0.5 * (A + A.T))[0] > 0):
+                raise ValueError("the cost's Hessian at the desired image is not positive definite: too little texture")
+            if self.interaction == "desired":
+                self._H_star_damped = A
+            return
         if isinstance(f, DenseFeature):
             H, _, _ = f.normal_equations(self.desired, self.desired, [(1.0, self.desired, self.desired_plane)])
             A = self._damped(H[np.ix_(cols, cols)])
@@ -224,10 +196,12 @@ class Servo(metaclass=_ByName):
         try:
             cur = f.measure(image, reference=self.desired)
         except TargetLost:
-            nan = np.full(len(self.desired.s) if not self._dense else 1, np.nan)
+            nan = np.full(len(self.desired.s) if not self._scalar else 1, np.nan)
             return Step(np.zeros(6), nan, math.inf, Status.LOST, nan)
         if plane is not None:
             plane = checks.plane(plane)
+        if isinstance(f, CostFeature):
+            return self._newton(f, cur, plane)
         if isinstance(f, DenseFeature):
             H, g, norm = f.normal_equations(cur, self.desired, self._terms(cur, plane))
             e = np.array([norm])
@@ -281,6 +255,24 @@ class Servo(metaclass=_ByName):
         # One Rust call: the solve and the 1-norm condition check.
         v = _solve(A, g, self._gain(norm), MAX_CONDITION if fixed is None else math.inf)
         return Status.SINGULAR if v is None else v
+
+    def _newton(self, f: CostFeature, cur: Measurement, plane: Plane | None) -> Step:
+        """A cost feature's Newton step -λ(δ) Ĥ⁻¹ ∇c, with δ = (∇cᵀ Ĥ⁻¹ ∇c)^½ its error."""
+        c = f.cost(cur, self.desired, plane, hessian=self.interaction != "desired")
+        cols, fixed = self._cols, self._H_star_damped
+        g, value = c.gradient[cols], np.array([c.value])
+        if fixed is None:
+            assert c.hessian is not None and (self.interaction == "current" or self._H_star is not None)
+            H = c.hessian[np.ix_(cols, cols)]
+            fixed = self._damped(H if self.interaction == "current" else 0.5 * (H + self._H_star))
+        if not (np.isfinite(fixed).all() and np.isfinite(g).all() and math.isfinite(c.value)):
+            return Step(np.zeros(6), np.array([math.nan]), math.nan, Status.NON_FINITE, value)
+        u = _solve(fixed, g, 1.0, MAX_CONDITION if fixed is not self._H_star_damped else math.inf)
+        decrement = -float(g @ u) if u is not None else -1.0
+        if u is None or not decrement >= 0:  # singular, or Ĥ not positive definite: no descent
+            return Step(np.zeros(6), np.array([math.nan]), math.nan, Status.SINGULAR, value)
+        delta = math.sqrt(decrement)
+        return self._finish(self._gain(delta) * u, np.array([delta]), delta, value)
 
     def _finish(self, vr: np.ndarray | Status, e: np.ndarray, norm: float, s: np.ndarray) -> Step:
         if isinstance(vr, Status):

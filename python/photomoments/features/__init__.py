@@ -7,9 +7,10 @@
     dct         DCTFeature: DCT-VS, low-frequency DCT coefficients (Marchand 2020)
     pca         PCAFeature: PCA-VS, projections on principal directions of views (Marchand 2019)
     pgm         PGMFeature: PGM-VS, the image as a mixture of Gaussians (Crombez et al. 2019)
+    mi          MutualInformationFeature: MI-VS, a cost the law minimises (Dame & Marchand 2011)
 
 `from_name` builds the named feature sets of the `Servo` shortcut: "wpm6", "wpm4" (radial
-weight, a = 650 unless given), "uwpm6", "uwpm4" (uniform weight), "luminance", "dct" and "pgm". PCA
+weight, a = 650 unless given), "uwpm6", "uwpm4" (uniform weight), "luminance", "dct", "pgm" and "mi". PCA
 has no name: its basis is learnt from views (`PCAFeature.learn`, `sim.learning_views`).
 """
 
@@ -26,6 +27,8 @@ from .base import (
     DOF,
     INTERACTION,
     SCARA_DOF,
+    Cost,
+    CostFeature,
     DenseFeature,
     Dof,
     Interaction,
@@ -37,6 +40,7 @@ from .base import (
 from .dct import DCTFeature
 from .luminance import STENCIL, LuminanceFeature, LuminanceMeasurement, Stencil
 from .mapping import LuminanceMapping, MappingMeasurement
+from .mi import HESSIAN_TERMS, HessianTerms, MIMeasurement, MutualInformationFeature
 from .moments import (
     FEATURE_MOMENTS,
     ORIENTATION,
@@ -56,7 +60,7 @@ from .moments import (
 from .pca import PCAFeature
 from .pgm import PGMFeature, PGMMeasurement
 
-FeatureName = Literal["wpm6", "wpm4", "uwpm6", "uwpm4", "luminance", "dct", "pgm"]
+FeatureName = Literal["wpm6", "wpm4", "uwpm6", "uwpm4", "luminance", "dct", "pgm", "mi"]
 FEATURE_NAME: checks.Choice[FeatureName] = checks.Choice("features", FeatureName)
 FEATURE_NAMES: tuple[FeatureName, ...] = FEATURE_NAME.choices
 
@@ -66,6 +70,7 @@ _DENSE: dict[str, tuple[Callable[..., VisualFeature], tuple[str, ...]]] = {
     "luminance": (LuminanceFeature, ("border", "stencil")),
     "dct": (DCTFeature, ("components", "border", "stencil")),
     "pgm": (PGMFeature, ("spread", "border")),
+    "mi": (MutualInformationFeature, ("bins", "border", "stencil")),
 }
 
 
@@ -84,11 +89,13 @@ def from_name(
     warn_border: bool | None = None,
     components: int | None = None,
     spread: float | None = None,
+    bins: int | None = None,
 ) -> VisualFeature:
     """The feature set `name` (one of FEATURE_NAMES) for `camera`, with the options that
     apply to it (`orientation`, `shift`, `shift_mode`, `warn_border`: see MomentFeatures;
     `border`, `stencil`: see LuminanceFeature; `components`, `border`, `stencil`: see
-    DCTFeature; `spread`, `border`: see PGMFeature); an option that does not apply, or a value
+    DCTFeature; `spread`, `border`: see PGMFeature; `bins`, `border`, `stencil`: see
+    MutualInformationFeature); an option that does not apply, or a value
     that is not one of its choices, raises a ValueError naming it. A named set does not warn
     about its default weight's border leak (the README documents it); a `weight` you pass does.
 
@@ -109,7 +116,7 @@ def from_name(
     if dof is not None:
         dof = DOF(dof)
     moment_options = dict(orientation=orientation, shift=shift, shift_mode=shift_mode, warn_border=warn_border)
-    dense_options = dict(border=border, stencil=stencil, components=components, spread=spread)
+    dense_options = dict(border=border, stencil=stencil, components=components, spread=spread, bins=bins)
     if name in _DENSE:
         given = [k for k, v in dict(weight=weight, **moment_options).items() if v is not None]
         if given:
@@ -151,24 +158,30 @@ __all__ = [
     "FEATURE_MOMENTS",
     "FEATURE_NAME",
     "FEATURE_NAMES",
+    "HESSIAN_TERMS",
     "INTERACTION",
     "ORIENTATION",
     "SCARA_DOF",
     "SHIFT_MODE",
     "STENCIL",
+    "Cost",
+    "CostFeature",
     "DCTFeature",
     "DenseFeature",
     "Dof",
     "FeatureName",
     "Features",
+    "HessianTerms",
     "Interaction",
     "LuminanceFeature",
     "LuminanceMapping",
     "LuminanceMeasurement",
+    "MIMeasurement",
     "MappingMeasurement",
     "Measurement",
     "MomentFeatures",
     "MomentMeasurement",
+    "MutualInformationFeature",
     "Orientation",
     "PCAFeature",
     "PGMFeature",

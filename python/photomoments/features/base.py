@@ -12,12 +12,19 @@ Frames and units: v = (vx, vy, vz, ωx, ωy, ωz) in the camera frame (m/s, rad/
 
 A dense feature (one value per pixel, `DenseFeature`) also provides the normal equations
 L̂ᵀL̂ and L̂ᵀe directly, so that the law never holds an (N, 6) matrix or an N-vector.
+
+A cost feature (`CostFeature`: mutual information) has no error vector to drive to zero: the
+law minimises its scalar cost c by Newton steps, v = -λ (H + μ diag H)⁻¹ ∇c, from the cost's
+gradient and Hessian in v, and reports the Newton decrement δ = (∇cᵀ Ĥ⁻¹ ∇c)^½ as its error
+(δ²/2 is the decrease the quadratic model still predicts: zero at the optimum, whatever the
+optimum's value).
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -107,3 +114,37 @@ class DenseFeature(VisualFeature):
     ) -> tuple[np.ndarray, np.ndarray, float]:
         """(H, g, ‖e‖) for L̂ = Σ c L(measurement, plane) over `terms`: H = L̂ᵀL̂ (6, 6),
         g = L̂ᵀ e (6,) with e = error(current, desired), and the norm of e."""
+
+
+@dataclass(frozen=True)
+class Cost:
+    """A cost feature's cost at a current measurement: its `value`, its `gradient` (6,) in v
+    (∂c/∂v, camera frame) and, when asked for, its `hessian` (6, 6) in v (else None)."""
+
+    value: float
+    gradient: np.ndarray
+    hessian: np.ndarray | None
+
+
+class CostFeature(VisualFeature):
+    """A feature whose law minimises a scalar cost c(current, desired) rather than driving an
+    error e to zero: `cost` gives c, ∇c and ∇²c in v. As a VisualFeature its s is the
+    one-element c, `error` is c − c(desired, desired) (the cost above its value at the goal
+    image, which an optimum under other lighting need not reach) and `interaction` the
+    (1, 6) gradient; `Servo` uses `cost` itself."""
+
+    @abstractmethod
+    def cost(
+        self, current: Measurement, desired: Measurement, plane: Plane | None = None, *, hessian: bool = True
+    ) -> Cost:
+        """c, ∇c at the current measurement for the scene plane (None: default_plane) and,
+        with `hessian`, ∇²c there."""
+
+    def error(self, current: Measurement, desired: Measurement) -> np.ndarray:
+        at_goal = self.cost(desired, desired, hessian=False).value
+        return np.array([self.cost(current, desired, hessian=False).value - at_goal])
+
+    def interaction(self, measurement: Measurement, plane: Plane | None = None) -> np.ndarray:
+        """∇c (1, 6) at `measurement` (whose desired measurement it was measured against)."""
+        reference = getattr(measurement, "reference", None) or measurement
+        return self.cost(measurement, reference, plane, hessian=False).gradient.reshape(1, 6)

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from .. import checks
-from ..servo import Status
+from ..step import Status
 from .se3 import pose, skew
 from .status import RunStatus, StopReason
 

@@ -13,7 +13,7 @@ import numpy as np
 from .. import checks
 from ..camera import Camera
 from ..features import VisualFeature
-from ..servo import Status, Step
+from ..step import Status, Step
 from .se3 import move, pose_error, saturate
 from .sensor import Sensor
 from .status import RunStatus, StopReason

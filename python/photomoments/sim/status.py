@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from enum import Enum
 
-from ..servo import Status
+from ..step import Status
 
 
 class StopReason(str, Enum):

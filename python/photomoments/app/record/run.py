@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ...camera import Camera
-from ...servo import Step
+from ...step import Step
 
 if TYPE_CHECKING:
     from ...sim.loop import Law

@@ -19,8 +19,9 @@ Start = tuple[float, float, float, float, float, float]
 #: The methods of the study: the feature each one servos on (study.run builds them); hybrid is
 #: WPM, then luminance near the goal (HybridServo); dct is DCT-VS (features/dct.py), pca
 #: PCA-VS (features/pca.py, learnt from views of the scene: learnt.py), pgm PGM-VS
-#: (features/pgm.py).
-Method = Literal["wpm", "uwpm", "luminance", "hybrid", "dct", "pca", "pgm"]
+#: (features/pgm.py), mi mutual information, coarse to fine over its bins (features/mi.py,
+#: staged.py).
+Method = Literal["wpm", "uwpm", "luminance", "hybrid", "dct", "pca", "pgm", "mi"]
 METHOD: checks.Choice[Method] = checks.Choice("method", Method)
 METHODS: tuple[Method, ...] = METHOD.choices
 #: How a run counts as converged: the paper's (‖e‖ below the threshold too) or the pose alone
@@ -67,7 +68,7 @@ class StudyConfig:
 
     methods: tuple[Method, ...] = opt(
         ("wpm", "uwpm", "luminance"),
-        "the methods (hybrid: WPM, then luminance; dct, pca, pgm: DCT-, PCA-, PGM-VS)",
+        "the methods (hybrid: WPM, then luminance; dct, pca, pgm, mi: DCT-, PCA-, PGM-, MI-VS)",
         "--method",
     )
     scene: str = opt("blocks", "bundled planar scene: blocks, photo, texture, target, target-dark, klimt")

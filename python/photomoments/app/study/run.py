@@ -10,7 +10,9 @@ from ... import sim
 from ...camera import Camera
 from ...features import DCTFeature, LuminanceFeature, MomentFeatures, PGMFeature
 from ...hybrid import HybridServo
-from ...servo import Servo, Status
+from ...servo import Servo
+from ...staged import StagedServo
+from ...step import Status
 from ...weights import RadialWeight, UniformWeight
 from ..output import number, ssd
 from .config import Method, Start, StudyConfig
@@ -62,7 +64,11 @@ def moment_feature(cfg: StudyConfig, method: Method, camera: Camera) -> MomentFe
     )
 
 
-def method_servo(cfg: StudyConfig, method: Method, camera: Camera) -> Servo | HybridServo:
+#: The MI method's coarse-to-fine bins and hand-over (features/mi.py: measured on the photograph).
+MI_BINS = (8, 16, 32, 64, 128)
+
+
+def method_servo(cfg: StudyConfig, method: Method, camera: Camera) -> Servo | HybridServo | StagedServo:
     """The law of a study method, on the desired image, with L̂ = L_s(s*, Ẑ*)."""
     desired = desired_image(cfg)
     if method == "dct":  # its defaults: Gauss-Newton, L at the desired image, k = 32
@@ -71,6 +77,10 @@ def method_servo(cfg: StudyConfig, method: Method, camera: Camera) -> Servo | Hy
         return Servo(learn_pca(cfg)[0], desired, gain=cfg.gain)
     if method == "pgm":  # its defaults: Gauss-Newton, L at the desired image, λ_g = 4 px
         return Servo(PGMFeature(camera, dof=cfg.dof, depth=cfg.desired_depth), desired, gain=cfg.gain)
+    if method == "mi":  # Newton on −MI, H at the desired image, 8 to 128 bins
+        return StagedServo.coarse_to_fine(
+            "mi", camera, desired, bins=MI_BINS, dof=cfg.dof, depth=cfg.desired_depth, gain=cfg.gain
+        )
     luminance = LuminanceFeature(camera, dof=cfg.dof, depth=cfg.desired_depth)
     if method == "luminance":
         return Servo(luminance, desired, interaction="desired", gain=cfg.gain)
