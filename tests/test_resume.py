@@ -84,3 +84,14 @@ def test_resume_refuses_another_configuration(tmp_path, uninterrupted, capsys):
     before = _rows(uninterrupted)
     assert cli.main([*STUDY, "--resume", str(uninterrupted)]) == 0
     assert _rows(uninterrupted) == before
+
+
+@pytest.mark.slow
+def test_a_resume_may_add_methods(tmp_path, uninterrupted):
+    # The rows of a wpm-only study, resumed with uwpm added: the two-method study's rows.
+    out = tmp_path / "study"
+    assert cli.main([*STUDY[:-4], "wpm", "--workers", "1", "--out", str(out)]) == 0
+    assert cli.main([*STUDY[:-4], "uwpm", "--workers", "1", "--resume", str(out)]) == 2  # not a superset
+    assert cli.main([*STUDY, "--resume", str(out)]) == 0
+    assert _rows(out) == _rows(uninterrupted)
+    assert json.loads((out / "config.json").read_text())["methods"] == ["wpm", "uwpm"]

@@ -47,7 +47,8 @@ def run_study(
     the summary. A KeyboardInterrupt (or any exception, or a kill) keeps the rows already
     written; `resume=True` then runs only the missing starts of the study in `out` (a
     ValueError if its config.json differs from `cfg`), and ends with the summary an
-    uninterrupted run gives. `recording`: an .rrd file to record one start into first, every
+    uninterrupted run gives; a resume may add methods (`cfg.methods` a superset of the
+    saved ones: their runs are the missing ones). `recording`: an .rrd file to record one start into first, every
     method of it, in this process (record_start: start number `recording_start`)."""
     folder = output_dir(out)
     if cfg.surround:
@@ -57,7 +58,8 @@ def run_study(
     tasks: list[Task] = [(cfg, m, s) for m in cfg.methods for s in cfg.start_poses()]
     done: list[StudyRow] = []
     if resume:
-        check_same_config(folder, cfg)
+        if check_same_config(folder, cfg):  # methods added: the study is the larger one now
+            atomic_write_text(folder / "config.json", json.dumps(cfg.as_dict(), indent=2))
         keys = {_key(m, s) for _, m, s in tasks}
         done = [r for r in read_rows(folder) if _row_key(r) in keys]
         have = {_row_key(r) for r in done}
@@ -96,18 +98,23 @@ def _row_key(row: StudyRow) -> tuple[Any, ...]:
     return (row["method"], row["x"], row["y"], row["depth"], row["rx"], row["ry"], row["rz"])
 
 
-def check_same_config(folder: Path, cfg: StudyConfig) -> None:
-    """A ValueError naming the options in which the study in `folder` differs from `cfg`."""
+def check_same_config(folder: Path, cfg: StudyConfig) -> bool:
+    """A ValueError naming the options in which the study in `folder` differs from `cfg`,
+    but for methods that `cfg` adds; whether it adds some."""
     path = folder / "config.json"
     if not path.is_file():
         raise ValueError(f"nothing to resume in {folder}: no config.json (the study never started there)")
     saved = json.loads(path.read_text())
     saved.pop("seconds", None)
     now = cfg.as_dict()
+    added = set(saved.get("methods", ())) < set(now["methods"])
+    if added:
+        saved["methods"] = now["methods"]
     diff = sorted(k for k in set(saved) | set(now) if saved.get(k) != now.get(k))
     if diff:
         shown = ", ".join(f"{k} = {saved.get(k)!r} there, {now.get(k)!r} now" for k in diff)
         raise ValueError(f"the study in {folder} was run with other options: {shown}")
+    return added
 
 
 __all__ = [
