@@ -131,7 +131,7 @@ impl Stencil {
 
     /// The derivative at unit spacing from f(k), k = -3..=3 (f(0) unused).
     #[inline(always)]
-    fn apply(self, f: impl Fn(isize) -> f64) -> f64 {
+    pub(crate) fn apply(self, f: impl Fn(isize) -> f64) -> f64 {
         match self {
             Stencil::FivePoint => (f(-2) - 8.0 * f(-1) + 8.0 * f(1) - f(2)) / 12.0,
             Stencil::Visp7 => (2047.0 * (f(1) - f(-1)) + 913.0 * (f(2) - f(-2)) + 112.0 * (f(3) - f(-3))) / 8418.0,

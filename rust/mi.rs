@@ -22,7 +22,7 @@
 
 use crate::error::Error;
 use crate::image::{ImageView, Pixel};
-use crate::luminance::{check_border, gradients, l_row, Stencil};
+use crate::luminance::{check_border, l_row, Stencil};
 use crate::moments::Geometry;
 
 /// The mutual information of a camera's images with one desired image.
@@ -33,8 +33,9 @@ pub struct MutualInformation {
     bins: usize,
     lo: f64,
     scale: f64,
-    /// ε* of the interior pixels, row by row.
-    eps_star: Vec<f64>,
+    /// ε* of the interior pixels, row by row, as its spline: first bin and three weights.
+    ref_bin: Vec<u16>,
+    ref_w: Vec<[f64; 3]>,
     /// The desired image's marginal p_r, (bins + 2).
     p_r: Vec<f64>,
 }
@@ -90,16 +91,19 @@ impl MutualInformation {
             bins,
             lo,
             scale: (bins - 1) as f64 / (hi - lo),
-            eps_star: Vec::new(),
+            ref_bin: Vec::new(),
+            ref_w: Vec::new(),
             p_r: vec![0.0; bins + 2],
         };
-        mi.eps_star = mi.epsilons(&mi.interior_values(desired)?).0;
-        let n = mi.eps_star.len() as f64;
-        for &e in &mi.eps_star {
+        let (eps, _) = mi.epsilons(&mi.interior_values(desired)?);
+        let n = eps.len() as f64;
+        for &e in &eps {
             let (c, w, _) = spline(e);
             for (i, wi) in w.iter().enumerate() {
                 mi.p_r[c + i] += wi / n;
             }
+            mi.ref_bin.push(c as u16);
+            mi.ref_w.push(w);
         }
         Ok(mi)
     }
@@ -117,7 +121,10 @@ impl MutualInformation {
         let (w, h, b) = (self.geom.width, self.geom.height, self.border);
         let mut v = Vec::with_capacity((w - 2 * b) * (h - 2 * b));
         for r in b..h - b {
-            v.extend((b..w - b).map(|c| img.get(r, c).to_f64()));
+            match img.row_slice(r) {
+                Some(row) => v.extend(row[b..w - b].iter().map(|p| p.to_f64())),
+                None => v.extend((b..w - b).map(|c| img.get(r, c).to_f64())),
+            }
         }
         if v.iter().any(|x| !x.is_finite()) {
             return Err(Error::NonFinite);
@@ -148,20 +155,23 @@ impl MutualInformation {
     }
 
     fn joint_of(&self, eps: &[f64]) -> Vec<f64> {
+        // Two histograms, alternate pixels: neighbours often hit the same cells, and one
+        // histogram would make each add wait for the previous one's store.
         let nb = self.size();
-        let mut p = vec![0.0; nb * nb];
-        for (&es, &e) in self.eps_star.iter().zip(eps) {
-            let ((cr, wr, _), (ct, wt, _)) = (spline(es), spline(e));
+        let mut p = vec![0.0; 2 * nb * nb];
+        for (k, ((&cr, wr), &e)) in self.ref_bin.iter().zip(&self.ref_w).zip(eps).enumerate() {
+            let (ct, wt, _) = spline(e);
+            let base = (k & 1) * nb * nb + cr as usize * nb + ct;
             for (i, a) in wr.iter().enumerate() {
-                let row = &mut p[(cr + i) * nb + ct..(cr + i) * nb + ct + 3];
+                let row = &mut p[base + i * nb..base + i * nb + 3];
                 for (o, b) in row.iter_mut().zip(&wt) {
                     *o += a * b;
                 }
             }
         }
         let n = eps.len() as f64;
-        p.iter_mut().for_each(|v| *v /= n);
-        p
+        let (first, second) = p.split_at(nb * nb);
+        first.iter().zip(second).map(|(a, b)| (a + b) / n).collect()
     }
 
     /// The joint histogram p(r, t) with the current image, (bins + 2)² row-major (r: rows).
@@ -185,11 +195,8 @@ impl MutualInformation {
                 "plane (A, B, C) must be finite, found {v}"
             )));
         }
-        let (values, gx, gy) = if derivatives || hessian {
-            gradients(&self.geom, img, self.border, self.stencil)?
-        } else {
-            (self.interior_values(img)?, Vec::new(), Vec::new())
-        };
+        let (w, h) = (self.geom.width, self.geom.height);
+        let values = self.interior_values(img)?;
         let (eps, inside) = self.epsilons(&values);
         let p = self.joint_of(&eps);
         let nb = self.size();
@@ -210,13 +217,21 @@ impl MutualInformation {
         if !(derivatives || hessian) {
             return Ok(out);
         }
+        // The whole image as f64, for the gradient stencil.
+        let mut buf = Vec::with_capacity(w * h);
+        for r in 0..h {
+            match img.row_slice(r) {
+                Some(row) => buf.extend(row.iter().map(|p| p.to_f64())),
+                None => buf.extend((0..w).map(|c| img.get(r, c).to_f64())),
+            }
+        }
         let (mut g, mut h2, mut dp) = ([0.0; 6], [0.0; 36], vec![[0.0; 6]; if hessian { nb * nb } else { 0 }]);
         let inner = self.geom.width - 2 * self.border;
         for k in 0..eps.len() {
             if !inside[k] {
                 continue;
             }
-            let ((cr, wr, _), (ct, _, dt)) = (spline(self.eps_star[k]), spline(eps[k]));
+            let (cr, wr, (ct, _, dt)) = (self.ref_bin[k] as usize, &self.ref_w[k], spline(eps[k]));
             let (mut w1, mut w2) = (0.0, 0.0);
             for (i, a) in wr.iter().enumerate() {
                 let l = &ell[(cr + i) * nb + ct..(cr + i) * nb + ct + 3];
@@ -229,7 +244,13 @@ impl MutualInformation {
                 ((self.border + k % inner) as f64 - self.geom.u0) / self.geom.px,
                 ((self.border + k / inner) as f64 - self.geom.v0) / self.geom.py,
             );
-            let row = l_row(plane, x, y, gx[k], gy[k]).map(|v| v * self.scale);
+            let at = (self.border + k / inner) * w + self.border + k % inner;
+            let gx = self.geom.px * self.stencil.apply(|d| buf[(at as isize + d) as usize]);
+            let gy = self.geom.py * self.stencil.apply(|d| buf[(at as isize + d * w as isize) as usize]);
+            if !(gx.is_finite() && gy.is_finite()) {
+                return Err(Error::NonFinite);
+            }
+            let row = l_row(plane, x, y, gx, gy).map(|v| v * self.scale);
             for (gi, ri) in g.iter_mut().zip(&row) {
                 *gi += w1 * ri;
             }
