@@ -54,14 +54,54 @@ def visp_flags() -> list[str]:
     return out.stdout.split()
 
 
-def build(name: str) -> Path:
+#: Where benches/visp/build_visp_current.sh installs ViSP's current source (outside the repo);
+#: PHOTOMOMENTS_VISP_CURRENT overrides it.
+CURRENT_PREFIX = Path(os.environ.get("PHOTOMOMENTS_VISP_CURRENT", "/work/visp-current"))
+
+
+def current_pkgconfig() -> Path | None:
+    """The visp.pc of the current-source build, or None."""
+    for lib in ("lib", "lib64", "lib/x86_64-linux-gnu"):
+        pc = CURRENT_PREFIX / lib / "pkgconfig" / "visp.pc"
+        if pc.is_file():
+            return pc
+    return None
+
+
+def current_missing_reason() -> str | None:
+    """Why the programs cannot be built against ViSP's current source here (None if they can)."""
+    if current_pkgconfig() is None:
+        return (
+            f"ViSP's current source is not built in {CURRENT_PREFIX} (no lib/pkgconfig/visp.pc): "
+            "run benches/visp/build_visp_current.sh (10 minutes on 2 busy cores here), or set PHOTOMOMENTS_VISP_CURRENT"
+        )
+    if shutil.which("pkg-config") is None or compiler() is None:
+        return "pkg-config and a C++ compiler are needed to build against ViSP's current source"
+    return None
+
+
+def current_flags() -> list[str]:
+    """Compiler and linker flags for the current-source build, with its lib directory as rpath."""
+    pc = current_pkgconfig()
+    if pc is None:
+        raise RuntimeError(current_missing_reason())
+    env = dict(os.environ, PKG_CONFIG_PATH=str(pc.parent))
+    out = subprocess.run(
+        ["pkg-config", "--cflags", "--libs", "visp"], capture_output=True, text=True, check=True, env=env
+    )
+    return ["-std=c++17", *out.stdout.split(), f"-Wl,-rpath,{pc.parent.parent}"]
+
+
+def build(name: str, *, current: bool = False) -> Path:
     """Build benches/visp/NAME.cpp with `g++ -O2 ... $(pkg-config --cflags --libs visp)`, once:
-    the binary's name carries a hash of the source, the flags and the compiler."""
+    the binary's name carries a hash of the source, the flags and the compiler. `current`:
+    against the build of ViSP's current source (CURRENT_PREFIX), not the system's ViSP 3.5."""
     cxx = compiler()
-    if cxx is None or (reason := missing_reason()):
+    reason = current_missing_reason() if current else missing_reason()
+    if cxx is None or reason:
         raise RuntimeError(reason or "no C++ compiler")
     src = HERE / f"{name}.cpp"
-    flags = visp_flags()
+    flags = current_flags() if current else visp_flags()
     version = subprocess.run([cxx, "--version"], capture_output=True, text=True, check=True).stdout
     key = hashlib.sha256(src.read_bytes() + " ".join(flags).encode() + version.encode()).hexdigest()[:12]
     exe = BUILD / f"{name}-{key}"
