@@ -1,6 +1,8 @@
 """Agreement with ViSP 3.5 (benches/visp/peer.py feeds both the same images): moments,
 interaction matrices of the moments and of x_n, y_n, a_n, L_I, a render and one luminance
-control step. Skipped without ViSP (pkg-config `visp`) or a C++ compiler.
+control step. Skipped without ViSP (pkg-config `visp`) or a C++ compiler. And with ViSP's
+current source (benches/visp/mapping.py): DCT-VS and PCA-VS, skipped without its build
+(benches/visp/build_visp_current.sh, which CI does not run).
 
 The C++ side is built once (benches/visp/build/, keyed by a hash of the source and flags),
 the comparison runs once per session. Tolerances are at most ten times the differences
@@ -15,27 +17,37 @@ from pathlib import Path
 
 import pytest
 
-PEER = Path(__file__).resolve().parents[1] / "benches" / "visp" / "peer.py"
+BENCH = Path(__file__).resolve().parents[1] / "benches" / "visp"
 
 
-def _load_peer():
-    spec = importlib.util.spec_from_file_location("visp_peer", PEER)
+def _load(name: str, module: str):
+    spec = importlib.util.spec_from_file_location(module, BENCH / f"{name}.py")
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)
-    sys.modules["visp_peer"] = mod
+    sys.modules[module] = mod
     spec.loader.exec_module(mod)
     return mod
 
 
-peer = _load_peer()
+peer = _load("peer", "visp_peer")
+mapping = _load("mapping", "visp_mapping")
 _reason = peer.missing_reason()
-pytestmark = pytest.mark.skipif(_reason is not None, reason=_reason or "")
+_current_reason = mapping.current_missing_reason()
+needs_visp = pytest.mark.skipif(_reason is not None, reason=_reason or "")
+needs_current = pytest.mark.skipif(_current_reason is not None, reason=_current_reason or "")
 
 
 @pytest.fixture(scope="session")
 def values(tmp_path_factory):
+    if _reason is not None:
+        pytest.skip(_reason)
     res = peer.compare(tmp_path_factory.mktemp("visp"), timing=False)
     return res["values"]
+
+
+@pytest.fixture(scope="session")
+def mapped(tmp_path_factory):
+    return mapping.compare(tmp_path_factory.mktemp("visp_mapping"))
 
 
 def test_moments_agree(values):
@@ -85,3 +97,38 @@ def test_luminance_step_follows_the_law(values):
     assert st["rel_visp_vs_numpy7"] < 9e-13  # measured 9.2e-14
     assert st["rel_ours_vs_numpy5"] < 9e-11  # measured 9.3e-12 (normal equations against a pseudo-inverse)
     assert 0.02 < st["rel"] < 0.5  # measured 0.10: the filters differ
+
+
+# ViSP's current source: vpLuminanceDCT and vpLuminancePCA (docs/visp.md, "ViSP's current
+# source"), on the example's camera, Z = 0.8, border 10.
+
+
+@needs_current
+def test_dct_agrees_with_visps(mapped):
+    # vpLuminanceDCT(k) in vpFeatureLuminanceMapping = DCTFeature(stencil="visp-7-tap"): s to
+    # max |Δ| / max |s| 1.0e-15 (k = 32 and 300), L row by row 9.5e-15 (k = 32), 3.5e-14 (300).
+    for k in (32, 300):
+        r = mapped[f"dct{k}"]
+        assert r["visp-7-tap"]["s"] < 1e-14
+        assert r["visp-7-tap"]["L"] < 3e-13
+        assert r["5-point"]["L"] > 1e-3  # measured 7.5e-3 (k = 32) and 8.1e-2 (300): the filters differ
+    assert mapped["dct32"]["frequencies_first"] == [[0, 0], [0, 1], [1, 0], [2, 0], [1, 1], [0, 2]]
+
+
+@needs_current
+def test_pca_agrees_with_visps(mapped):
+    # vpLuminancePCA::learn and PCAFeature.learn on the same 120 views (d = 66000).
+    p = mapped["pca"]
+    assert p["mean"] < 1e-15  # measured 0
+    assert p["basis_cos_min"] > 1 - 4e-13  # the same directions up to sign: measured 1 - 4.1e-14
+    assert p["basis_max_abs_after_sign"] < 9e-13  # measured 9.0e-14
+    # Given the same basis, s and L agree to rounding, each way: measured 6.9e-15 and 2.5e-14
+    # (ours in ViSP), 7.9e-15 and 5.3e-14 (ViSP's in ours).
+    assert p["s_ours_basis_in_visp"] < 8e-14
+    assert p["L_ours_basis_in_visp"] < 5e-13
+    assert p["s_visp_basis_in_ours"] < 8e-14
+    assert p["L_visp_basis_in_ours"] < 5e-13
+    # Each side's own learning, signs aligned: measured 3.9e-14 (s) and 4.4e-13 (L).
+    assert p["s_learnt"] < 3.9e-13
+    assert p["L_learnt"] < 4e-12
+    assert p["explained_sigma_ratio"] < 3.5e-13  # ViSP's σ_i / Σσ from our σ: measured 3.5e-14
