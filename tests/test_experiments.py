@@ -38,9 +38,11 @@ def _klimt_missing() -> bool:
 needs_klimt = pytest.mark.skipif(_klimt_missing(), reason="ViSP's Klimt image: apt-get install visp-images-data")
 
 
-@pytest.mark.parametrize(
-    "name", [pytest.param(n, marks=needs_klimt) if n == "visp-photometric" else n for n in sorted(EXPERIMENTS)]
-)
+# visp-mapping learns its PCA basis from 2000 views before its first step (about 40 s): slow.
+_MARKS = {"visp-photometric": (needs_klimt,), "visp-mapping": (needs_klimt, pytest.mark.slow)}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=_MARKS.get(n, ())) for n in sorted(EXPERIMENTS)])
 def test_each_experiment_runs(tmp_path, name, capsys):
     out = tmp_path / name
     assert cli.main(["experiment", name, "--out", str(out), "--iterations", "8"]) == 0
@@ -174,6 +176,48 @@ def test_visps_photometric_example(tmp_path):
     assert five["converged"] and five["iterations"] == 239 and five["final_translation_error_m"] < 2e-7
     for r in (wpm, wpm_fitted):  # measured 1.16 m and 0.23 m away
         assert r["status"] == "ok" and r["final_translation_error_m"] > 0.2
+
+
+def test_visp_mapping_views_follow_the_examples_draws():
+    # vpUniRand(17): the first two views' draws (offset x, y, z, look-at x, y, turn in whole
+    # degrees), as a port of ViSP's PCG32 gives them (/work/research/methods.md, 2.3); the
+    # look-at pose puts the object origin at `from`, its z axis along from - to.
+    import numpy as np
+
+    from photomoments.app.experiments.visp_views import example_view_poses, look_at
+
+    p0, p1 = example_view_poses(2, 0.6, 0.42, 0.8)
+    np.testing.assert_allclose(p0[:3, 3], [-0.025312592, 0.006441665, 0.8 + 0.036805116], atol=1e-9)
+    np.testing.assert_allclose(p1[:3, 3], [-0.020921551, -0.025022212, 0.8 + 0.010518260], atol=1e-9)
+    forward = p0[:3, 3] - np.array([0.008913158, -0.017998694, 0.0])
+    np.testing.assert_allclose(p0[:3, 2], forward / np.linalg.norm(forward), atol=1e-8)
+    # The up vector turned by -7 degrees about z: the x axis (right) turned as much.
+    assert np.degrees(np.arctan2(p0[1, 0], p0[0, 0])) == pytest.approx(-7.0, abs=0.5)
+    np.testing.assert_allclose(look_at(np.array([0, 0, 0.8]), np.zeros(3), np.array([0, 1.0, 0])), [
+        [1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.8], [0, 0, 0, 1]], atol=1e-15)  # fmt: skip
+    for p in (p0, p1):
+        np.testing.assert_allclose(p[:3, :3] @ p[:3, :3].T, np.eye(3), atol=1e-12)
+
+
+@pytest.mark.slow
+@needs_klimt
+def test_visps_photometric_mapping_example(tmp_path):
+    # ViSP's mapping example (docs/visp.md): the stop test (‖s - s*‖² <= 200) stops ViSP's DCT
+    # run at pass 126, 5.7 mm and 0.41 deg away; through 399 passes it ends 0.16 mm, 0.011 deg.
+    # Ours (our renderer, 8-bit images) measured: DCT 7-tap 113 (7.3 mm), 5-point 115
+    # (7.3 mm), PCA 279 (4.4 mm); after 399: 1.95e-4, 1.81e-4 and 2.29e-4 m.
+    from photomoments.app.experiments import run_experiment
+
+    s = run_experiment("visp-mapping", tmp_path, figures=False)
+    seven, five, pca = s["runs"]
+    # The PCA basis comes from an eigen-decomposition whose last bits depend on the BLAS's
+    # threads: its run gets a little room.
+    for r, stop, final, room in ((seven, 113, 1.95e-4, 0), (five, 115, 1.81e-4, 0), (pca, 279, 2.29e-4, 3)):
+        assert r["status"] == "ok" and r["iterations"] == 399
+        assert r["first_below"] is not None
+        assert abs(r["first_below"]["iteration"] - stop) <= room
+        assert r["final_translation_error_m"] == pytest.approx(final, rel=0.01 if room == 0 else 0.05)
+        assert r["final_rotation_error_deg"] < 0.02  # measured 0.014, 0.013, 0.016
 
 
 def test_scene_without_its_data_says_how_to_get_it(monkeypatch, tmp_path):

@@ -148,16 +148,22 @@ class SceneSpec:
     height_m: float | None = None  # None: from the texture's aspect
 
     def build(
-        self, *, width_m: float | None = None, blur: float = 0.0, renderer: Renderer = "exact"
+        self,
+        *,
+        width_m: float | None = None,
+        height_m: float | None = None,
+        blur: float = 0.0,
+        renderer: Renderer = "exact",
     ) -> PlanarScene | Scene3D:
-        """The scene (`width_m` overrides the bundled width of a plane)."""
+        """The scene (`width_m` overrides the bundled width of a plane, `height_m` with it the
+        height; None: from the texture's aspect)."""
         if self.builder is not None:
-            if renderer != "exact" or width_m is not None:
+            if renderer != "exact" or width_m is not None or height_m is not None:
                 raise ValueError(f"the 3-D scene {self.name!r} renders exactly, at its own size")
             scene = self.builder()
             scene.blur = blur
             return scene
-        width, height = (self.width_m, self.height_m) if width_m is None else (width_m, None)
+        width, height = (self.width_m, self.height_m) if width_m is None else (width_m, height_m)
         return PlanarScene(
             self.texture(), width, height_m=height, background=self.background, blur=blur, renderer=renderer
         )
@@ -191,10 +197,15 @@ SCENES: dict[str, SceneSpec] = {
 
 
 def scene(
-    name: str, *, width_m: float | None = None, blur: float = 0.0, renderer: Renderer = "exact"
+    name: str,
+    *,
+    width_m: float | None = None,
+    height_m: float | None = None,
+    blur: float = 0.0,
+    renderer: Renderer = "exact",
 ) -> PlanarScene | Scene3D:
-    """The bundled scene `name` (a key of SCENES)."""
-    return checks.key("scene", name, SCENES).build(width_m=width_m, blur=blur, renderer=renderer)
+    """The bundled scene `name` (a key of SCENES); `width_m`, `height_m`: see SceneSpec.build."""
+    return checks.key("scene", name, SCENES).build(width_m=width_m, height_m=height_m, blur=blur, renderer=renderer)
 
 
 if __name__ == "__main__":  # pragma: no cover - regenerates the bundled image

@@ -1,10 +1,38 @@
-"""The paper's simulated experiments as data (IV-A to V-E, and ViSP's photometric example):
+"""The paper's simulated experiments as data (IV-A to V-E, and ViSP's photometric examples):
 `runner.run_experiment` runs them."""
 
 from __future__ import annotations
 
+import math
+
+from ...features import Stencil
 from ...weights import RadialWeight
-from .setup import Run, Setup
+from .setup import Run, RunFeatures, Setup
+
+
+def _mapping_run(label: str, features: RunFeatures, stencil: Stencil) -> Run:
+    """A run of ViSP's mapping example: 32 components, L at the current image, λ = 5, μ = 0.01
+    then 1e-4 from iteration 50, the constant Z; PCA learnt from the example's 2000 views."""
+    return Run(
+        label,
+        features,
+        interaction="current",
+        gain=5.0,
+        mu=0.01,
+        mu_from=(50, 1e-4),
+        true_depth=False,
+        stencil=stencil,
+        components=32,
+        views=2000 if features == "pca" else 0,
+    )
+
+
+#: ViSP's mapping example, built from its current source and run here (docs/visp.md).
+VISP_MAPPING_RESULT = (
+    "ViSP efb30f05 (3.7.1), its example run here (docs/visp.md): DCT, stop test at pass 126, 5.7e-3 m and "
+    "0.41 deg; after 399 passes 1.6e-4 m and 0.011 deg, 194-288 ms a pass; PCA with our basis of the 2000 "
+    "views: stop test at pass 271, 3.4e-3 m and 0.24 deg; after 399, 2.4e-4 m and 0.017 deg"
+)
 
 EXPERIMENTS: dict[str, Setup] = {
     "iv-a": Setup(
@@ -217,6 +245,40 @@ EXPERIMENTS: dict[str, Setup] = {
         camera=(320, 240, 870.0, 870.0, 160.0, 120.0),
         velocity_limits=True,
         stop_below=100 / 255,
+    ),
+    "visp-mapping": Setup(
+        "visp-mapping",
+        "ViSP's photometric mapping example: DCT-VS and PCA-VS, 6 dof, the Klimt image, current L",
+        "klimt",
+        0.8,
+        ((0.0, 0.0, 1.0), (15.0, -5.0, 5.0)),
+        (
+            _mapping_run("DCT, 32 coefficients, ViSP's 7-tap gradient", "dct", "visp-7-tap"),
+            _mapping_run("DCT, 32 coefficients, 5-point gradient", "dct", "5-point"),
+            _mapping_run("PCA, 32 components of 2000 views, ViSP's 7-tap gradient", "pca", "visp-7-tap"),
+        ),
+        iterations=399,
+        dt=0.04,
+        paper=VISP_MAPPING_RESULT,
+        notes=(
+            "ViSP's example/direct-visual-servoing/photometricMappingVisualServoing.cpp (lagadic/visp efb30f05): "
+            "Klimt.pgm on a 0.6 m x 0.42 m plane, a 320x240 camera, px = py = 870; desired 0.8 m in front, start "
+            "cMo = (0, 0, 1.0 m) with θu = (15, -5, 5) deg; 32 DCT coefficients or PCA components, border 10, "
+            "L at the current image with Z = 0.8; v = -λ (H + μ diag H)⁻¹ Lᵀe, λ = 5, μ = 0.01 for 49 "
+            "iterations, then 1e-4; dt = 0.04 s; vpSimulatorCamera's limits (1 m/s, 90 deg/s); 8-bit images",
+            "the PCA basis is learnt from the example's 2000 views: its random generator (vpUniRand(17)) and "
+            "look-at poses, through our renderer",
+            "first_below in summary.json: the iteration at which the example's stop test (‖s - s*‖² <= 200 "
+            "on the 0-255 scale) stops it; the example runs at most 399 iterations",
+            "not a paper experiment: ViSP's own example of the DCT-VS and PCA-VS papers, for comparison",
+        ),
+        sensor="8bit",
+        start_frame="cMo",
+        camera=(320, 240, 870.0, 870.0, 160.0, 120.0),
+        velocity_limits=(1.0, math.pi / 2),
+        stop_below=math.sqrt(200.0) / 255,
+        plane_width=0.6,
+        plane_height=0.42,
     ),
 }
 

@@ -60,7 +60,7 @@ class _RunResult(TypedDict):
 
 class RunResult(_RunResult, total=False):
     """One servo of an experiment: its options, outcome and final pose; `first_below` for a
-    luminance run of a Setup with `stop_below`, `arm` for a run on the arm."""
+    luminance, DCT or PCA run of a Setup with `stop_below`, `arm` for a run on the arm."""
 
     first_below: FirstBelow | None
     arm: ArmResult
@@ -118,7 +118,7 @@ def run_result(
         seconds=round(seconds, 3),
         ms_per_step=round(1e3 * seconds / max(tr.iterations, 1), 3),
     )
-    if stop_below is not None and run.features == "luminance":  # a stop test on ‖I - I*‖
+    if stop_below is not None and run.features in ("luminance", "dct", "pca"):  # a stop test on ‖s - s*‖
         result["first_below"] = first_below(tr, stop_below, cdMo)
     return result
 

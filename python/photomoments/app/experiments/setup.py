@@ -29,17 +29,21 @@ from ...sim.se3 import pose_thetau
 from ...weights import Weight
 
 StartFrame = Literal["cdMc", "cMo"]
+#: A Run's features: a named set, or "pca", learnt from the example's views (visp_views).
+RunFeatures = FeatureName | Literal["pca"]
 START_FRAME: Choice[StartFrame] = Choice("start_frame", StartFrame)
 
 
 @dataclass(frozen=True)
 class Run:
     """One servo of an experiment: a label, the feature set (`features.from_name`'s names,
-    with `weight`, `orientation`, `shift`, `shift_mode`) and the law's options; `true_depth` passes the true
-    plane to the law at each step."""
+    with `weight`, `orientation`, `shift`, `shift_mode`; "dct" and "pca" with `components`,
+    "pca" learnt from `views` of ViSP's mapping example, visp_views) and the law's options;
+    `true_depth` passes the true plane to the law at each step; `mu_from` = (n, μ): from
+    iteration n on, the damping is μ (ViSP's mapping example: 0.01, then 1e-4 from pass 50)."""
 
     label: str
-    features: FeatureName
+    features: RunFeatures
     interaction: Interaction = "desired"
     gain: float = 1.0
     weight: Weight | None = None
@@ -48,11 +52,17 @@ class Run:
     orientation: Orientation = "paper"
     shift: float | ShiftRule = "paper"  # the paper's experiments use its features
     shift_mode: ShiftMode = "scaled"
-    stencil: Stencil = "5-point"  # luminance only
+    stencil: Stencil = "5-point"  # luminance, dct and pca
+    components: int | None = None  # dct and pca
+    views: int = 0  # pca: the learning views
+    mu_from: tuple[int, float] | None = None
 
     def __post_init__(self) -> None:
         """Each option checked by the library's own check, before anything runs."""
-        FEATURE_NAME(self.features)
+        if self.features != "pca":
+            FEATURE_NAME(self.features)
+        elif self.views <= (self.components or 32):
+            raise ValueError(f"a pca run needs more views than components, got {self.views}")
         INTERACTION(self.interaction)
         ORIENTATION(self.orientation)
         check_shift(self.shift)
@@ -83,8 +93,9 @@ class Setup:
     sensor: str = "exact"
     start_frame: StartFrame = "cdMc"
     camera: tuple[int, int, float, float, float, float] | None = None
-    velocity_limits: bool = False
+    velocity_limits: bool | tuple[float, float] = False
     stop_below: float | None = None
+    plane_height: float | None = None
 
     def __post_init__(self) -> None:
         sim.sensor(self.sensor)  # a ValueError naming the sensor and the choices
