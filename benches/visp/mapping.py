@@ -159,7 +159,7 @@ def our_basis(texture: Path, work: Path, views: int = 2000) -> tuple[Path, Path]
 def servo(texture: Path, work: Path, visp_views: int = 0) -> dict:
     """ViSP's example (mapping_servo.cpp) run through its 399 passes (the JSON has the pass
     its stop test stops at): DCT; PCA with our basis of the example's 2000 views; and, if
-    `visp_views`, PCA learnt by ViSP from that many (2000: about 40 minutes here)."""
+    `visp_views`, PCA learnt by ViSP from that many (500: 6 minutes here; 2000 about 16 times as long)."""
     exe = build("mapping_servo", current=True)
     basis, mean = our_basis(texture, work)
     runs = {"dct": ["dct"], "pca_our_basis": ["pca", "--basis", str(basis), "--mean", str(mean)]}
