@@ -253,9 +253,9 @@ EXPERIMENTS: dict[str, Setup] = {
         0.8,
         ((0.0, 0.0, 1.0), (15.0, -5.0, 5.0)),
         (
-            _mapping_run("DCT, 32 coefficients, ViSP's 7-tap gradient", "dct", "visp-7-tap"),
-            _mapping_run("DCT, 32 coefficients, 5-point gradient", "dct", "5-point"),
-            _mapping_run("PCA, 32 components of 2000 views, ViSP's 7-tap gradient", "pca", "visp-7-tap"),
+            _mapping_run("DCT-32, ViSP's 7-tap gradient", "dct", "visp-7-tap"),
+            _mapping_run("DCT-32, 5-point gradient", "dct", "5-point"),
+            _mapping_run("PCA-32 of 2000 views, 7-tap", "pca", "visp-7-tap"),
         ),
         iterations=399,
         dt=0.04,
