@@ -53,10 +53,12 @@ pub struct Evaluation {
 /// second derivatives are 1, −2, 1.)
 #[inline(always)]
 fn spline(eps: f64) -> (usize, [f64; 3], [f64; 3]) {
-    let c = eps.round();
-    let f = eps - c;
+    // ε >= 0: truncation is the floor, and one instruction (round() is a libm call on the
+    // baseline x86-64 target).
+    let c = (eps + 0.5) as usize;
+    let f = eps - c as f64;
     let (a, b) = (0.5 - f, 0.5 + f);
-    (c as usize, [0.5 * a * a, 0.75 - f * f, 0.5 * b * b], [-a, -2.0 * f, b])
+    (c, [0.5 * a * a, 0.75 - f * f, 0.5 * b * b], [-a, -2.0 * f, b])
 }
 
 const D2: [f64; 3] = [1.0, -2.0, 1.0];
