@@ -15,6 +15,8 @@ pub trait Pixel: Copy + Send + Sync + 'static {
 pub enum PixelKind {
     U8,
     U16,
+    I16,
+    I32,
     F32,
     F64,
 }
@@ -29,6 +31,24 @@ impl Pixel for u8 {
 }
 impl Pixel for u16 {
     const KIND: PixelKind = PixelKind::U16;
+    const ZERO: Self = 0;
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+}
+// Signed pixels (OpenCV's CV_16S, CV_32S): exact in f64; a signed image can have m00 <= 0
+// (the moment features then report the target lost, docs/features.md).
+impl Pixel for i16 {
+    const KIND: PixelKind = PixelKind::I16;
+    const ZERO: Self = 0;
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+}
+impl Pixel for i32 {
+    const KIND: PixelKind = PixelKind::I32;
     const ZERO: Self = 0;
     #[inline(always)]
     fn to_f64(self) -> f64 {

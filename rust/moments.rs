@@ -581,9 +581,13 @@ mod tests {
                             // Every pixel type and layout gives the same bits.
                             let floats: Vec<f32> = bytes.iter().map(|&b| b as f32).collect();
                             let words: Vec<u16> = bytes.iter().map(|&b| b as u16).collect();
+                            let shorts: Vec<i16> = bytes.iter().map(|&b| b as i16).collect();
+                            let ints: Vec<i32> = bytes.iter().map(|&b| b as i32).collect();
                             assert_eq!(e.moments(ImageView::from_slice(&bytes, h, w).unwrap()).unwrap(), m);
                             assert_eq!(e.moments(ImageView::from_slice(&floats, h, w).unwrap()).unwrap(), m);
                             assert_eq!(e.moments(ImageView::from_slice(&words, h, w).unwrap()).unwrap(), m);
+                            assert_eq!(e.moments(ImageView::from_slice(&shorts, h, w).unwrap()).unwrap(), m);
+                            assert_eq!(e.moments(ImageView::from_slice(&ints, h, w).unwrap()).unwrap(), m);
                             let mut t = vec![0.0; w * h];
                             for r in 0..h {
                                 for c in 0..w {
@@ -592,6 +596,62 @@ mod tests {
                             }
                             let view = unsafe { ImageView::from_raw(t.as_ptr(), h, w, 1, h as isize) };
                             assert_eq!(e.moments(view).unwrap(), m);
+                        }
+                    }
+                }
+            }
+        });
+    }
+
+    /// Signed pixels, negative ones and the type's extremes included: the same bits as the
+    /// float64 image of the same values on every path (the fast one folds, so its sums and
+    /// differences of negative pixels are checked too), and the definition's value, m00 < 0
+    /// included.
+    #[test]
+    fn signed_pixels_match_naive_sum() {
+        crate::simd::testing::each_level(|level| {
+            for &(w, h) in &[(8, 8), (17, 9), (40, 31)] {
+                let g = Geometry {
+                    width: w,
+                    height: h,
+                    px: 30.0,
+                    py: 33.0,
+                    u0: w as f64 / 2.0,
+                    v0: h as f64 / 2.0,
+                };
+                let raw: Vec<i64> = (0..w * h).map(|k| (k as i64 * 7919) % 4001 - 2300).collect();
+                let mut shorts: Vec<i16> = raw.iter().map(|&v| (v * 14) as i16).collect();
+                let mut ints: Vec<i32> = raw.iter().map(|&v| (v * 900_001) as i32).collect();
+                (shorts[0], shorts[1], ints[0], ints[1]) = (i16::MIN, i16::MAX, i32::MIN, i32::MAX);
+                for order in [0usize, 3, 8, 12] {
+                    for weight in [None, Some(pseudo_random(w * h, 3))] {
+                        let e = MomentEngine::new(g, order, weight.clone()).unwrap();
+                        let floats: [Vec<f64>; 2] = [
+                            shorts.iter().map(|&v| v as f64).collect(),
+                            ints.iter().map(|&v| v as f64).collect(),
+                        ];
+                        let got = [
+                            e.moments(ImageView::from_slice(&shorts, h, w).unwrap()).unwrap(),
+                            e.moments(ImageView::from_slice(&ints, h, w).unwrap()).unwrap(),
+                        ];
+                        for (m, img) in got.iter().zip(&floats) {
+                            assert!(img.iter().sum::<f64>() < 0.0, "the images are mostly negative");
+                            assert_eq!(m, &e.moments(ImageView::from_slice(img, h, w).unwrap()).unwrap());
+                            let want = naive(&g, order, img, weight.as_deref());
+                            let n = order + 1;
+                            if weight.is_none() {
+                                assert!(m[0] < 0.0, "m00 = {}", m[0]);
+                            }
+                            for p in 0..n {
+                                for q in 0..n - p {
+                                    let absum = naive_abs(&g, p, q, img, weight.as_deref());
+                                    let (a, b) = (m[p * n + q], want[p * n + q]);
+                                    assert!(
+                                        (a - b).abs() <= 1e-13 * absum,
+                                        "{level:?} {w}x{h} order {order} m{p}{q}: {a} vs {b}"
+                                    );
+                                }
+                            }
                         }
                     }
                 }

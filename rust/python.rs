@@ -29,7 +29,7 @@ pub(crate) fn dtype_error(obj: &Bound<'_, PyAny>, what: &str) -> PyErr {
         _ => format!("an object of type {}", obj.get_type()),
     };
     PyTypeError::new_err(format!(
-        "{what} must be a {} NumPy array of dtype uint8, uint16, float32 or float64, got {desc}",
+        "{what} must be a {} NumPy array of dtype uint8, uint16, int16, int32, float32 or float64, got {desc}",
         if what == "stack" { "3-D" } else { "2-D" }
     ))
 }
@@ -44,12 +44,16 @@ pub(crate) fn view2<'a, T: Pixel + Element>(a: &'a PyReadonlyArray2<'_, T>) -> I
 }
 
 /// Runs `$body` with `$a` bound to the 2-D array `$obj` cast to its pixel type (uint8, uint16,
-/// float32, float64), or returns a TypeError naming the problem.
+/// int16, int32, float32, float64), or returns a TypeError naming the problem.
 macro_rules! with_image {
     ($obj:expr, $what:expr, |$a:ident| $body:expr) => {{
         if let Ok($a) = $obj.cast::<PyArray2<u8>>() {
             $body
         } else if let Ok($a) = $obj.cast::<PyArray2<u16>>() {
+            $body
+        } else if let Ok($a) = $obj.cast::<PyArray2<i16>>() {
+            $body
+        } else if let Ok($a) = $obj.cast::<PyArray2<i32>>() {
             $body
         } else if let Ok($a) = $obj.cast::<PyArray2<f32>>() {
             $body
@@ -164,6 +168,12 @@ impl PyMomentKernel {
             return self.batch(py, a);
         }
         if let Ok(a) = stack.cast::<PyArray3<u16>>() {
+            return self.batch(py, a);
+        }
+        if let Ok(a) = stack.cast::<PyArray3<i16>>() {
+            return self.batch(py, a);
+        }
+        if let Ok(a) = stack.cast::<PyArray3<i32>>() {
             return self.batch(py, a);
         }
         if let Ok(a) = stack.cast::<PyArray3<f32>>() {

@@ -176,6 +176,9 @@ mod x86 {
                 // Through 64-bit lanes: vcvtqq2pd is one uop, vcvtdq2pd from 32-bit lanes two.
                 PixelKind::U8 => _mm512_cvtepi64_pd(_mm512_cvtepu8_epi64(_mm_loadl_epi64(p as *const __m128i))),
                 PixelKind::U16 => _mm512_cvtepi64_pd(_mm512_cvtepu16_epi64(_mm_loadu_si128(p as *const __m128i))),
+                PixelKind::I16 => _mm512_cvtepi64_pd(_mm512_cvtepi16_epi64(_mm_loadu_si128(p as *const __m128i))),
+                // Eight i32 are 256 bits: vcvtdq2pd converts them straight to f64, exactly.
+                PixelKind::I32 => _mm512_cvtepi32_pd(_mm256_loadu_si256(p as *const __m256i)),
                 PixelKind::F32 => _mm512_cvtps_pd(_mm256_loadu_ps(p as *const f32)),
                 PixelKind::F64 => _mm512_loadu_pd(p as *const f64),
             }

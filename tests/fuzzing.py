@@ -37,6 +37,8 @@ DTYPES = st.sampled_from(
     [
         np.uint8,
         np.uint16,
+        np.int16,
+        np.int32,
         np.float32,
         np.float64,
         np.bool_,

@@ -45,7 +45,8 @@ def test_overflow_is_an_error(engine):
         (np.ones(24 * 32), ValueError, "2-D"),
         (np.ones((0, 32)), ValueError, "empty"),
         (np.ones((32, 24)), ValueError, r"shape \(32, 24\)"),
-        (np.ones((24, 32), np.int32), TypeError, "int32"),
+        (np.ones((24, 32), np.int64), TypeError, "int64"),
+        (np.ones((24, 32), np.int8), TypeError, "int8"),
         (np.ones((24, 32), np.complex128), TypeError, "complex128"),
         (np.ones((24, 32), bool), TypeError, "bool"),
         (np.ones((24, 32), np.float16), TypeError, "float16"),
@@ -89,7 +90,7 @@ def test_native_kernel_rejects_bad_input_without_crashing():
     with pytest.raises(ValueError, match="shape"):
         k.moments(np.ones((6, 9)))
     with pytest.raises(TypeError, match="dtype"):
-        k.moments(np.ones((6, 8), np.int16))
+        k.moments(np.ones((6, 8), np.int64))
     with pytest.raises(TypeError):
         k.moments("x")
     with pytest.raises(ValueError, match="not finite"):
@@ -106,3 +107,29 @@ def test_native_kernel_rejects_bad_input_without_crashing():
         pm._core.MomentKernel(8, 6, 10.0, 10.0, 4.0, 3.0, 2, np.ones((5, 8)))
     with pytest.raises(ValueError, match="order"):
         pm._core.interaction_matrix(np.ones((3, 3)), 2, (0.0, 0.0, 1.0), [])
+
+
+def test_every_image_feature_reads_signed_images():
+    # int16 and int32 wherever the other pixel types go: the same values as the float64
+    # image (its f64 conversion is exact), bit for bit; int8 and int64 are refused by name.
+    cam = pm.Camera(32, 24, 40.0, 40.0, 16.0, 12.0)
+    img = np.random.default_rng(2).integers(-200, 900, cam.shape)
+    img[3, 4], img[5, 6] = -32768, 32767
+    features = [
+        pm.MomentFeatures(cam, dof=6, weight=pm.RadialWeight(a=2500.0)),
+        pm.LuminanceFeature(cam, border=2),
+        pm.DCTFeature(cam, border=2, components=8),
+        pm.PGMFeature(cam, spread=1.0, border=3),
+    ]
+    for f in features:
+        want = f.measure(img.astype(np.float64))
+        for dtype in (np.int16, np.int32, ">i2"):
+            got = f.measure(img.astype(dtype))
+            np.testing.assert_array_equal(got.s, want.s, err_msg=f"{f!r} {dtype}")
+            np.testing.assert_array_equal(f.interaction(got), f.interaction(want), err_msg=f"{f!r} {dtype}")
+        for dtype in (np.int8, np.int64):
+            with pytest.raises(TypeError, match=f"dtype {np.dtype(dtype)} is not supported"):
+                f.measure(img.astype(dtype))
+    engine = pm.MomentEngine(cam, 3, pm.RadialWeight(a=2500.0))
+    stack = np.stack([img, -img]).astype(np.int32)
+    np.testing.assert_array_equal(engine.moments_batch(stack), engine.moments_batch(stack.astype(np.float64)))

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 import photomoments as pm
 from reference import moment, pixel_grid, polynomial_weight, radial_weight
 
-DTYPES = [np.uint8, np.uint16, np.float32, np.float64]
+DTYPES = [np.uint8, np.uint16, np.int16, np.int32, np.float32, np.float64]
 WEIGHTS = ["uniform", "radial", "polynomial", "map"]
 
 
@@ -22,6 +22,9 @@ def random_image(rng, shape, dtype):
         return rng.integers(0, 256, shape, dtype=np.uint8)
     if dtype == np.uint16:
         return rng.integers(0, 65536, shape, dtype=np.uint16)
+    if dtype in (np.int16, np.int32):  # the whole range, negative pixels included
+        info = np.iinfo(dtype)
+        return rng.integers(info.min, info.max, shape, dtype=dtype, endpoint=True)
     return (rng.random(shape) * 255).astype(dtype)
 
 
@@ -165,6 +168,27 @@ def test_uint8_and_float64_of_same_values_agree_exactly():
     img = np.random.default_rng(1).integers(0, 256, cam.shape, dtype=np.uint8)
     engine = pm.MomentEngine(cam, 8, pm.RadialWeight(a=650), warn_border=False)
     np.testing.assert_array_equal(engine.moments(img), engine.moments(img.astype(np.float64)))
+
+
+@pytest.mark.parametrize("dtype", [np.int16, np.int32])
+def test_signed_images_and_a_negative_m00(dtype):
+    # OpenCV's moment test feeds 16-bit signed images. cv2.moments' pixel (row r, column c)
+    # sits at (x, y) = (c, r) with unit area: our camera with px = py = 1, u0 = v0 = 0.
+    cam = pm.Camera(37, 23, 1.0, 1.0, 0.0, 0.0)
+    rng = np.random.default_rng(3)
+    img = rng.integers(-9000, 3000, cam.shape, dtype=dtype)  # mostly negative: m00 < 0
+    img[0, :2] = np.iinfo(dtype).min, np.iinfo(dtype).max
+    engine = pm.MomentEngine(cam, 3, warn_border=False)
+    # Every term and partial sum is an integer below 2^53, so any order of summation is exact:
+    # equal to the reference and to cv2 (measured so with the AVX-512, AVX2 and scalar kernels).
+    m = check_against_reference(engine, img, np.ones(cam.shape), tol=0.0)
+    assert m[0, 0] < 0
+    np.testing.assert_array_equal(m, engine.moments(img.astype(np.float64)))
+    if dtype == np.int16:  # cv2 reads an int32 (N, 2) array as a contour, not as an image
+        import cv2
+
+        cv = cv2.moments(img)
+        assert [m[p, q] for p, q in pm.moment_indices(3)] == [cv[f"m{p}{q}"] for p, q in pm.moment_indices(3)]
 
 
 def test_known_closed_form_of_constant_image():

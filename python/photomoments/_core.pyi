@@ -49,10 +49,12 @@ class MomentKernel:
     def height(self) -> int: ...
     @property
     def order(self) -> int: ...
-    def moments(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+    def moments(
+        self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
+    ) -> npt.NDArray[np.float64]:
         """(order+1, order+1) float64; releases the GIL."""
     def moments_batch(
-        self, stack: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]
+        self, stack: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
     ) -> npt.NDArray[np.float64]:
         """(N, order+1, order+1) float64 for an (N, H, W) stack, on all cores."""
 
@@ -69,12 +71,14 @@ class Luminance:
         py: float,
         u0: float,
         v0: float,
-        desired: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64],
+        desired: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64],
         plane: tuple[float, float, float],
         border: int,
         stencil: str = "5-point",
     ) -> Luminance: ...
-    def project(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> tuple[npt.NDArray[np.float64], float]:
+    def project(
+        self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
+    ) -> tuple[npt.NDArray[np.float64], float]:
         """(L_Iᵀ (I - I*) (6,), Σ (I - I*)²); releases the GIL."""
     def hessian(self) -> npt.NDArray[np.float64]:
         """H = L_Iᵀ L_I at the desired image, (6, 6)."""
@@ -100,10 +104,14 @@ class Dct:
         components: int,
         stencil: str = "5-point",
     ) -> Dct: ...
-    def coefficients(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+    def coefficients(
+        self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
+    ) -> npt.NDArray[np.float64]:
         """The k coefficients (k,); releases the GIL."""
     def interaction(
-        self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64], plane: tuple[float, float, float]
+        self,
+        image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64],
+        plane: tuple[float, float, float],
     ) -> npt.NDArray[np.float64]:
         """L_s (k, 6) at the image for the plane; releases the GIL."""
     def frequencies(self) -> list[tuple[int, int]]:
@@ -129,10 +137,14 @@ class Pca:
         mean: npt.NDArray[np.float64],
         stencil: str = "5-point",
     ) -> Pca: ...
-    def coefficients(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+    def coefficients(
+        self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
+    ) -> npt.NDArray[np.float64]:
         """The k projections (k,); releases the GIL."""
     def interaction(
-        self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64], plane: tuple[float, float, float]
+        self,
+        image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64],
+        plane: tuple[float, float, float],
     ) -> npt.NDArray[np.float64]:
         """L_s (k, 6) at the image for the plane; releases the GIL."""
     def __len__(self) -> int:
@@ -144,11 +156,13 @@ class Pgm:
     luminance feature of the mixture with its analytic gradient (rust/pgm.rs)."""
 
     def __new__(cls, width: int, height: int, px: float, py: float, u0: float, v0: float, spread: float) -> Pgm: ...
-    def mixture(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+    def mixture(
+        self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
+    ) -> npt.NDArray[np.float64]:
         """G (H, W); releases the GIL."""
     def luminance(
         self,
-        image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64],
+        image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64],
         plane: tuple[float, float, float],
         border: int,
     ) -> Luminance:

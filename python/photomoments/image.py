@@ -1,8 +1,11 @@
 """Images in, validated: the checks every entry point runs before the Rust kernel sees a pixel.
 
-Supported pixel types are uint8, uint16, float32 and float64, any strides. Non-native byte
-order is converted; anything else (colour images, integer types the kernel does not read,
-empty or mis-sized arrays) raises a TypeError or ValueError that names the problem.
+Supported pixel types are uint8, uint16, int16, int32, float32 and float64, any strides.
+Non-native byte order is converted; anything else (colour images, integer types the kernel
+does not read, empty or mis-sized arrays) raises a TypeError or ValueError that names the
+problem. A signed image (int16, int32 or float) may have negative pixels and m00 <= 0: the
+moments are then what the definition gives, and the moment features report the target lost
+(TargetLost, Servo's status "lost"; docs/features.md).
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import numpy as np
 
 from .camera import Camera
 
-SUPPORTED_DTYPES = (np.dtype(np.uint8), np.dtype(np.uint16), np.dtype(np.float32), np.dtype(np.float64))
+SUPPORTED_DTYPES = tuple(np.dtype(t) for t in (np.uint8, np.uint16, np.int16, np.int32, np.float32, np.float64))
 
 
 def _dtype_ok(a: np.ndarray) -> np.ndarray:
@@ -22,7 +25,7 @@ def _dtype_ok(a: np.ndarray) -> np.ndarray:
         return a.astype(a.dtype.newbyteorder("="))
     if a.dtype not in SUPPORTED_DTYPES:
         raise TypeError(
-            f"image dtype {a.dtype} is not supported: use uint8, uint16, float32 or float64 "
+            f"image dtype {a.dtype} is not supported: use uint8, uint16, int16, int32, float32 or float64 "
             f"(for example image.astype(np.float64))"
         )
     return a
