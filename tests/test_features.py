@@ -149,6 +149,28 @@ def test_nothing_in_view():
         scara_features(blob_moments(), 1.0, -1.0)
 
 
+def test_a_signed_image_whose_m00_is_negative_is_a_lost_target():
+    # A signed image (int16, int32, float) can weigh less than nothing: m00 < 0. The features
+    # need m00 > 0 (x_g = m10/m00, a_n = Z* sqrt(m00*/m00)): measuring it raises TargetLost,
+    # and a Servo step on it returns the status "lost" and no motion, as for m00 = 0.
+    cam, img = blob_image()
+    desired = np.round(img * 1000).astype(np.int16)
+    feat = pm.MomentFeatures(cam, dof=4, weight=pm.RadialWeight(a=2500.0))
+    servo = pm.Servo(feat, desired)
+    negative = desired - np.int16(500)  # the black surround at -500
+    assert feat.engine.moments(negative)[0, 0] < 0
+    step = servo.step(negative)
+    assert step.status == "lost" and not step.velocity.any()
+    for reference in (None, servo.desired):
+        with pytest.raises(pm.TargetLost, match="negative pixels of a signed image outweigh the positive"):
+            feat.measure(negative, reference=reference)
+    # Negative pixels and m00 > 0: the features of the definition, those of the float64 image.
+    mixed = desired - np.int16(20)
+    assert mixed.min() < 0 < feat.engine.moments(mixed)[0, 0]
+    np.testing.assert_array_equal(feat.measure(mixed).s, feat.measure(mixed.astype(np.float64)).s)
+    assert servo.step(mixed).status == "ok"
+
+
 def blob_image():
     cam = pm.Camera.default()
     x, y = cam.grid()

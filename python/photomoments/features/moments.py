@@ -66,6 +66,11 @@ def check_shift(shift: object, six_dof: bool = True) -> float | ShiftRule:
 LOST_FRACTION = 1e-12
 
 
+def _signed(m: np.ndarray) -> str:
+    """What a negative m00 means (a signed image: int16, int32 or float), for TargetLost."""
+    return ": the negative pixels of a signed image outweigh the positive ones" if m[0, 0] < 0 else ""
+
+
 @dataclass(frozen=True)
 class Features:
     """Feature values `s` (k,) and their Jacobian `ds_dm` (k, 10) with respect to the moments
@@ -208,7 +213,7 @@ class MomentFeatures(VisualFeature):
         m = self.engine.moments(image)  # ValueError / TypeError on a bad image
         if reference is None:
             if not m[0, 0] > 0:
-                raise TargetLost("the desired image has nothing in view (m00 <= 0)")
+                raise TargetLost(f"the desired image has nothing in view (m00 = {m[0, 0]:.3g} <= 0{_signed(m)})")
             m00_star = float(m[0, 0])
             shift = self._shift_length(image, m00_star)
         else:
@@ -216,7 +221,9 @@ class MomentFeatures(VisualFeature):
                 raise TypeError(f"reference must be a MomentMeasurement, got {type(reference).__name__}")
             m00_star = reference.m00_star
             if not m[0, 0] > LOST_FRACTION * m00_star:
-                raise TargetLost(f"nothing in view: m00 = {m[0, 0]:.3g}, the desired image has {m00_star:.3g}")
+                raise TargetLost(
+                    f"nothing in view: m00 = {m[0, 0]:.3g}{_signed(m)}, the desired image has {m00_star:.3g}"
+                )
             shift = reference.shift
         s, jac = _core.features(
             m,
