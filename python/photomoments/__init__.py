@@ -10,6 +10,7 @@ The library, one module or package per step of the pipeline:
     image         images in: validation, files, bundled images
     weights/      UniformWeight (UWPM), RadialWeight (WPM), PolynomialWeight, WeightMap
     moments       MomentEngine: all moments up to an order in one pass (Rust, SIMD)
+    points        moments of point sets and their interaction matrices
     interaction   interaction_matrix: eqs. (23) and (28), assembled in Rust
     features/     VisualFeature; MomentFeatures (eqs. 33, 44), LuminanceFeature (eqs. 10-11),
                   DCTFeature (DCT-VS), PCAFeature (PCA-VS), PGMFeature (PGM-VS)
@@ -24,7 +25,7 @@ the bundled scenes, recordings, the paper's experiments, the V-C study and the c
 from importlib.metadata import PackageNotFoundError, version
 from typing import Any
 
-from . import _core, _deprecation, features, sim
+from . import _core, _deprecation, features, points, sim
 from ._deprecation import PhotomomentsDeprecationWarning
 from .calibration import Calibration
 from .camera import Camera
@@ -115,6 +116,7 @@ __all__ = [
     "interaction_matrix",
     "load_image",
     "moment_indices",
+    "points",
     "scara_features",
     "sim",
     "simd_level",

@@ -2,7 +2,9 @@
 
 `MomentEngine(camera, order, weight)` precomputes what depends only on the camera, the order
 and the weight (power tables, the weight map) in the Rust core; `engine.moments(image)` then
-makes one SIMD pass over the pixels, with the GIL released.
+makes one SIMD pass over the pixels, with the GIL released. `engine.moments_of_points(xy)`
+and `engine.interaction_of_points(xy, plane)` treat a point set as an image of Diracs
+(`photomoments.points`).
 """
 
 from __future__ import annotations
@@ -10,8 +12,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _core, checks
+from . import _core, checks, points
 from .camera import Camera
+from .checks import Plane
 from .image import as_image, as_stack, describe_non_finite
 from .weights import UniformWeight, Weight
 
@@ -93,3 +96,25 @@ class MomentEngine:
             if msg:
                 raise ValueError(msg) from None
             raise
+
+    def moments_of_points(self, xy: ArrayLike, masses: ArrayLike | None = None) -> np.ndarray:
+        """Moments of a point set, in the layout of `moments`: m[p, q] = Σ μ_k w(x_k, y_k)
+        x_k^p y_k^q for the points `xy` (N, 2) in normalized coordinates, `masses` μ (N,)
+        >= 0 (None: 1 each), and this engine's weight w (the image of Diracs Σ μ_k δ_k;
+        with the uniform weight, ViSP's DISCRETE moments). The camera plays no part: points
+        outside its view count as well.
+
+        >>> import photomoments as pm
+        >>> e = pm.MomentEngine(pm.Camera.default(), order=2)
+        >>> e.moments_of_points([[1.0, 1.0], [2.0, 2.0]])[0]
+        array([2., 3., 5.])
+        """
+        return points.point_moments(xy, self.order, self.weight, masses)
+
+    def interaction_of_points(self, xy: ArrayLike, plane: Plane, masses: ArrayLike | None = None) -> np.ndarray:
+        """Interaction matrix (n, 6) of every moment of `moments_of_points(xy, masses)`,
+        rows in `moment_indices(order)` order, the points lying on `plane` (A, B, C),
+        1/Z = A x + B y + C. Not the dense formula (`interaction_matrix`): a point keeps its
+        mass as it moves, so L[m00] = 0 for the uniform weight (`photomoments.points`). Raises
+        ClosedFormError for a WeightMap."""
+        return points.point_interaction_matrix(xy, self.order, plane, self.weight, masses)
