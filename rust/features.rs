@@ -139,12 +139,22 @@ pub struct FeatureOptions {
     /// With `shift` Some(d): the points sit d from the centroid whatever m00 (a fixed length in
     /// normalized coordinates), so that r_P1, r_P2 do not change with the lighting either.
     pub shift_fixed: bool,
+    /// Moments of a point set (ViSP's DISCRETE objects; Tahri & Chaumette, T-RO 2005), whose
+    /// m00 does not change with the motion: the area that a_n and the shift length read is
+    /// a = μ20 + μ02 instead of m00, and `m00_star` is the desired a*.
+    pub discrete: bool,
 }
 
 impl FeatureOptions {
     /// The paper's features.
     pub fn paper(set: FeatureSet) -> Self {
-        FeatureOptions { set, full_turn: false, shift: None, shift_fixed: false }
+        FeatureOptions {
+            set,
+            full_turn: false,
+            shift: None,
+            shift_fixed: false,
+            discrete: false,
+        }
     }
 }
 
@@ -255,10 +265,18 @@ pub fn features_with(
         return Err(Error::BadParameter(format!("moments must be finite, found {v}")));
     }
     let d = seeded(m, dim);
-    let an = (Dual::constant(m00_star) / d[0][0]).sqrt() * z_star;
+    let mu = centred(&d);
+    // The area of eq. (33): m00, or μ20 + μ02 for a point set (whose m00 is constant).
+    let area = if opt.discrete { mu[2][0] + mu[0][2] } else { d[0][0] };
+    if !(area.v.is_finite() && area.v > 0.0) {
+        return Err(Error::BadParameter(format!(
+            "a = μ20 + μ02 = {}: the points coincide (the features of a point set need a > 0)",
+            area.v
+        )));
+    }
+    let an = (Dual::constant(m00_star) / area).sqrt() * z_star;
     let xn = d[1][0] / d[0][0] * an;
     let yn = d[0][1] / d[0][0] * an;
-    let mu = centred(&d);
     if let Some(shift) = opt.shift {
         if !(shift.is_finite() && shift > 0.0) {
             return Err(Error::BadParameter(format!(
@@ -287,9 +305,9 @@ pub fn features_with(
         FeatureSet::Scara => vec![xn, yn, an, alpha],
         FeatureSet::SixDof => {
             let radius = match opt.shift {
-                None => d[0][0].sqrt(),
+                None => area.sqrt(),
                 Some(shift) if opt.shift_fixed => Dual::constant(shift),
-                Some(shift) => (d[0][0] / Dual::constant(m00_star)).sqrt() * shift,
+                Some(shift) => (area / Dual::constant(m00_star)).sqrt() * shift,
             };
             let theta2 = alpha + Dual::constant(std::f64::consts::FRAC_PI_2);
             let r1 = ratio_at(&mu, radius * alpha.cos(), radius * alpha.sin());
@@ -364,24 +382,37 @@ mod tests {
                 full_turn: true,
                 shift: None,
                 shift_fixed: false,
+                discrete: false,
             },
             FeatureOptions {
                 set: FeatureSet::SixDof,
                 full_turn: false,
                 shift: Some(0.3),
                 shift_fixed: false,
+                discrete: false,
             },
             FeatureOptions {
                 set: FeatureSet::SixDof,
                 full_turn: false,
                 shift: Some(0.3),
                 shift_fixed: true,
+                discrete: false,
             },
             FeatureOptions {
                 set: FeatureSet::Scara,
                 full_turn: true,
                 shift: None,
                 shift_fixed: false,
+                discrete: false,
+            },
+            FeatureOptions { discrete: true, ..FeatureOptions::paper(FeatureSet::Scara) },
+            FeatureOptions { discrete: true, ..FeatureOptions::paper(FeatureSet::SixDof) },
+            FeatureOptions {
+                set: FeatureSet::SixDof,
+                full_turn: false,
+                shift: Some(0.3),
+                shift_fixed: false,
+                discrete: true,
             },
         ] {
             let f = features_with(&m, 5, opt, 1.7, 1.3).unwrap();
@@ -411,6 +442,7 @@ mod tests {
             full_turn: true,
             shift: None,
             shift_fixed: false,
+            discrete: false,
         };
         let paper = features(&m, 5, FeatureSet::Scara, 1.0, 1.0).unwrap().s[3];
         let a = features_with(&m, 5, opt, 1.0, 1.0).unwrap().s[3];
@@ -436,6 +468,7 @@ mod tests {
             full_turn: false,
             shift: Some(0.3),
             shift_fixed: false,
+            discrete: false,
         };
         let (a, b) = (
             features_with(&m, 5, opt, 1.7, 1.3).unwrap(),
@@ -469,6 +502,7 @@ mod tests {
             full_turn: false,
             shift: Some(0.3),
             shift_fixed: false,
+            discrete: false,
         };
         let fixed = FeatureOptions { shift_fixed: true, ..scaled };
         let r = |opt, m: &[f64]| features_with(m, 5, opt, 1.7, 1.3).unwrap().s;
@@ -483,6 +517,47 @@ mod tests {
         }
         let (c, d) = (r(scaled, &m), r(scaled, &bright));
         assert!((c[3] - d[3]).abs() > 1e-3 * c[3].abs());
+    }
+
+    #[test]
+    fn a_point_set_reads_its_area_from_the_second_order_moments() {
+        // a = μ20 + μ02 in a_n = Z* sqrt(a*/a); x_n, y_n are x_g a_n, α does not change.
+        // Three times every point (the moments and a* times 3) changes none of the features
+        // but the paper-shifted r_P1, r_P2, whose shift length sqrt(a) grows by sqrt(3); a
+        // length d sqrt(a / a*) does not.
+        let m = moments();
+        let (m00, m10, m01) = (m[0], m[5], m[1]);
+        let a = m[10] - m10 * m10 / m00 + m[2] - m01 * m01 / m00;
+        for set in [FeatureSet::Scara, FeatureSet::SixDof] {
+            let opt = FeatureOptions { discrete: true, ..FeatureOptions::paper(set) };
+            let f = features_with(&m, 5, opt, 0.7 * a, 1.3).unwrap();
+            let an = 1.3 * 0.7f64.sqrt();
+            let dense = features(&m, 5, set, 1.7, 1.3).unwrap();
+            assert!((f.s[2] - an).abs() <= 1e-15 * an, "{} vs {an}", f.s[2]);
+            assert!((f.s[0] - m10 / m00 * an).abs() <= 1e-15 && (f.s[1] - m01 / m00 * an).abs() <= 1e-15);
+            assert_eq!(f.s.last(), dense.s.last());
+            let m3: Vec<f64> = m.iter().map(|v| v * 3.0).collect();
+            let scaled = FeatureOptions { shift: Some(0.3), ..opt };
+            for o in [opt, scaled] {
+                let (f, g) = (
+                    features_with(&m, 5, o, 0.7 * a, 1.3).unwrap(),
+                    features_with(&m3, 5, o, 3.0 * 0.7 * a, 1.3).unwrap(),
+                );
+                for (i, (x, y)) in f.s.iter().zip(&g.s).enumerate() {
+                    let same = (x - y).abs() <= 1e-13 * x.abs().max(1.0);
+                    assert_eq!(
+                        same,
+                        o.shift.is_some() || !(3..5).contains(&i) || f.s.len() == 4,
+                        "s{i}: {x} vs {y}"
+                    );
+                }
+            }
+        }
+        // Coincident points: no area, an error (not a NaN).
+        let mut one = vec![0.0; 25];
+        (one[0], one[5], one[1], one[10], one[6], one[2]) = (2.0, 1.0, 0.5, 0.5, 0.25, 0.125); // twice (0.5, 0.25)
+        let opt = FeatureOptions { discrete: true, ..FeatureOptions::paper(FeatureSet::Scara) };
+        assert!(features_with(&one, 5, opt, 1.0, 1.0).is_err());
     }
 
     #[test]

@@ -344,9 +344,10 @@ type FeaturesOut<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 /// Features of eq. (44) (six_dof) or eq. (33) and their Jacobian with respect to the moments
 /// m_pq, p + q <= 3: (s (k,), ds_dm (k, 10)). `full_turn`: α over (-π, π]; `shift`: the 6-dof
 /// shift length d (shift points d sqrt(m00 / m00*) from the centroid, or d with
-/// `shift_fixed`), None for sqrt(m00).
+/// `shift_fixed`), None for sqrt(m00). `discrete`: moments of a point set, whose area is
+/// μ20 + μ02 in place of m00 (and `m00_star` the desired one).
 #[pyfunction]
-#[pyo3(name = "features", signature = (m, six_dof, m00_star, z_star, full_turn=false, shift=None, shift_fixed=false))]
+#[pyo3(name = "features", signature = (m, six_dof, m00_star, z_star, full_turn=false, shift=None, shift_fixed=false, discrete=false))]
 #[allow(clippy::too_many_arguments)] // mirrors the Python signature
 fn py_features<'py>(
     py: Python<'py>,
@@ -357,6 +358,7 @@ fn py_features<'py>(
     full_turn: bool,
     shift: Option<f64>,
     shift_fixed: bool,
+    discrete: bool,
 ) -> PyResult<FeaturesOut<'py>> {
     let v = m.as_array();
     let (r, c) = v.dim();
@@ -367,7 +369,7 @@ fn py_features<'py>(
     }
     let flat: Vec<f64> = v.iter().copied().collect();
     let set = if six_dof { FeatureSet::SixDof } else { FeatureSet::Scara };
-    let opt = crate::features::FeatureOptions { set, full_turn, shift, shift_fixed };
+    let opt = crate::features::FeatureOptions { set, full_turn, shift, shift_fixed, discrete };
     let f = crate::features::features_with(&flat, r, opt, m00_star, z_star).map_err(value_error)?;
     let k = f.s.len();
     let jac = Array2::from_shape_vec((k, NM), f.ds_dm.into_iter().flatten().collect()).expect("k*10 entries");

@@ -187,10 +187,12 @@ def features(
     full_turn: bool = False,
     shift: float | None = None,
     shift_fixed: bool = False,
+    discrete: bool = False,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """(s, ds/dm): eq. (44) if six_dof else eq. (33); ds/dm is (k, 10), moments of moment_indices(3).
     full_turn: α over (-π, π]; shift: the 6-dof shift length (None: sqrt(m00), the paper's), the
-    points d sqrt(m00/m00*) from the centroid, or d with shift_fixed."""
+    points d sqrt(m00/m00*) from the centroid, or d with shift_fixed. discrete: moments of a
+    point set, area μ20 + μ02 in place of m00 (m00_star: the desired one)."""
 
 def moment_indices(order: int) -> list[tuple[int, int]]:
     """(p, q) of the rows of interaction_matrix(order): by total order, then p descending."""
