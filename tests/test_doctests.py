@@ -34,7 +34,14 @@ def test_docstring_examples_run(name):
 def test_the_examples_are_there():
     # The modules whose docstrings promise an example: a test that finds none would pass.
     counted = {}
-    for name in ("photomoments.camera", "photomoments.moments", "photomoments.servo", "photomoments.checks"):
+    for name in (
+        "photomoments.camera",
+        "photomoments.moments",
+        "photomoments.servo",
+        "photomoments.checks",
+        "photomoments.points",
+        "photomoments.features.points",
+    ):
         tests = doctest.DocTestFinder().find(importlib.import_module(name), name)
         counted[name] = sum(len(t.examples) for t in tests)
     assert all(n >= 2 for n in counted.values()), counted

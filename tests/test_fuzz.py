@@ -157,3 +157,37 @@ def test_feature_functions(m, m00_star, z_star):
         f, _ = allowed(lambda fn=fn: fn(m, m00_star, z_star))
         if f is not None:
             assert f.s.shape == (len(f.names),) and f.ds_dm.shape == (len(f.names), 10)
+
+
+POINT_DTYPES = st.sampled_from([np.float64, np.float32, np.int64, np.bool_, np.complex128, object])
+
+
+@st.composite
+def point_arrays(draw):
+    """Arrays meant as (N, 2) points, of any shape, dtype and value."""
+    dtype = draw(POINT_DTYPES)
+    shape = draw(
+        st.one_of(st.tuples(st.integers(0, 6), st.just(2)), hnp.array_shapes(min_dims=0, max_dims=3, max_side=4))
+    )
+    if dtype is object:
+        return np.full(shape, draw(ANY_NUMBER), dtype=object)
+    return draw(hnp.arrays(dtype, shape, elements=ANY_FLOAT if dtype == np.float64 else None))
+
+
+@FUZZ
+@given(point_arrays(), st.one_of(st.none(), point_arrays()), st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT))
+def test_points(xy, masses, plane):
+    masses = None if masses is None else masses.reshape(-1)[: len(np.atleast_1d(xy))]
+    engine = pm.MomentEngine(CAM, 3, pm.RadialWeight(2500.0))
+    names = ("xy", "masses", "overflow", "plane", "finite at every point")
+    m, _ = allowed(lambda: engine.moments_of_points(xy, masses), names)
+    assert m is None or (m.shape == (4, 4) and np.isfinite(m).all())
+    L, _ = allowed(lambda: engine.interaction_of_points(xy, plane, masses), names)
+    assert L is None or (L.shape == (10, 6) and np.isfinite(L).all())
+    feature = pm.PointMomentFeatures(CAM, units="normalized")
+    # TargetLost (no mass or no extent) is a ValueError that says so: allowed
+    d, _ = allowed(lambda: feature.measure(xy), (*names, "features are undefined", "no extent"))
+    if d is not None:
+        assert np.isfinite(d.s).all()
+        L, _ = allowed(lambda: feature.interaction(d, plane), names)
+        assert L is None or (L.shape == (6, 6) and np.isfinite(L).all())

@@ -7,6 +7,7 @@
     dct         DCTFeature: DCT-VS, low-frequency DCT coefficients (Marchand 2020)
     pca         PCAFeature: PCA-VS, projections on principal directions of views (Marchand 2019)
     pgm         PGMFeature: PGM-VS, the image as a mixture of Gaussians (Crombez et al. 2019)
+    points      PointMomentFeatures: the moment features of a point set (Tahri & Chaumette 2005)
 
 `from_name` builds the named feature sets of the `Servo` shortcut: "wpm6", "wpm4" (radial
 weight, a = 650 unless given), "uwpm6", "uwpm4" (uniform weight), "luminance", "dct" and "pgm". PCA
@@ -55,6 +56,7 @@ from .moments import (
 )
 from .pca import PCAFeature
 from .pgm import PGMFeature, PGMMeasurement
+from .points import PointMeasurement, PointMomentFeatures
 
 FeatureName = Literal["wpm6", "wpm4", "uwpm6", "uwpm4", "luminance", "dct", "pgm"]
 FEATURE_NAME: checks.Choice[FeatureName] = checks.Choice("features", FeatureName)
@@ -173,6 +175,8 @@ __all__ = [
     "PCAFeature",
     "PGMFeature",
     "PGMMeasurement",
+    "PointMeasurement",
+    "PointMomentFeatures",
     "ShiftMode",
     "ShiftRule",
     "Stencil",
