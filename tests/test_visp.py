@@ -1,6 +1,8 @@
 """Agreement with ViSP 3.5 (benches/visp/peer.py feeds both the same images): moments,
 interaction matrices of the moments and of x_n, y_n, a_n, L_I, a render and one luminance
-control step. Skipped without ViSP (pkg-config `visp`) or a C++ compiler.
+control step; and, for point sets (benches/visp/points_peer.py), the moments and the
+interaction matrices of a DISCRETE vpMomentObject. Skipped without ViSP (pkg-config `visp`) or
+a C++ compiler.
 
 The C++ side is built once (benches/visp/build/, keyed by a hash of the source and flags),
 the comparison runs once per session. Tolerances are at most ten times the differences
@@ -18,16 +20,17 @@ import pytest
 PEER = Path(__file__).resolve().parents[1] / "benches" / "visp" / "peer.py"
 
 
-def _load_peer():
-    spec = importlib.util.spec_from_file_location("visp_peer", PEER)
+def _load_peer(path=PEER, name="visp_peer"):
+    spec = importlib.util.spec_from_file_location(name, path)
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)
-    sys.modules["visp_peer"] = mod
+    sys.modules[name] = mod
     spec.loader.exec_module(mod)
     return mod
 
 
 peer = _load_peer()
+points_peer = _load_peer(PEER.with_name("points_peer.py"), "visp_points_peer")
 _reason = peer.missing_reason()
 pytestmark = pytest.mark.skipif(_reason is not None, reason=_reason or "")
 
@@ -36,6 +39,11 @@ pytestmark = pytest.mark.skipif(_reason is not None, reason=_reason or "")
 def values(tmp_path_factory):
     res = peer.compare(tmp_path_factory.mktemp("visp"), timing=False)
     return res["values"]
+
+
+@pytest.fixture(scope="session")
+def points(tmp_path_factory):
+    return points_peer.compare_points(tmp_path_factory.mktemp("visp_points"))
 
 
 def test_moments_agree(values):
@@ -85,3 +93,39 @@ def test_luminance_step_follows_the_law(values):
     assert st["rel_visp_vs_numpy7"] < 9e-13  # measured 9.2e-14
     assert st["rel_ours_vs_numpy5"] < 9e-11  # measured 9.3e-12 (normal equations against a pseudo-inverse)
     assert 0.02 < st["rel"] < 0.5  # measured 0.10: the filters differ
+
+
+def test_point_set_moments_and_their_matrices_agree(points):
+    # Nine points on a plane tilted both ways, as a DISCRETE vpMomentObject: moments to order
+    # 6, vpFeatureMomentBasic (L[m_pq], p + q <= 3), vpFeatureMomentCentered (L[μ_pq]).
+    A, B, C = points["plane"]
+    assert abs(A) > 0.1 and abs(B) > 0.1 and C > 0
+    assert points["moments_rel_entry"] < 2e-14  # measured 2.0e-15
+    assert points["basic_rel_row"] < 6e-15  # measured 6.0e-16
+    assert points["basic_m00_row_max"] == 0.0  # L[m00] = 0 for points, on both sides
+    assert points["centred_rel_row"] < 6e-14  # measured 6.1e-15
+    assert points["centred_low_rows_max"] < 7e-15  # μ00, μ10, μ01 are constants; measured 6.7e-16
+
+
+def test_point_set_features_agree(points):
+    # vpFeatureMomentCommon on the DISCRETE objects against PointMomentFeatures(dof=4) (x_n,
+    # y_n, a_n, α; a_n = Z* sqrt(a*/a), a = μ20 + μ02) and the chain rule of L[m_pq] for the
+    # gravity centre and the area a.
+    tol = {  # (s, L row): 10x the measured (s: 0 measured for x_g, y_g, a; 1e-15 allows a reordered rounding)
+        "xg": (1e-15, 1.5e-16),  # L measured 1.3e-17
+        "yg": (1e-15, 1e-16),  # L measured 5.5e-18
+        "area": (1e-15, 3.5e-15),  # L measured 3.4e-16
+        "xn": (2e-15, 2.5e-15),  # measured 1.9e-16, 2.2e-16
+        "yn": (1.5e-15, 1.5e-15),  # measured 1.3e-16, 1.1e-16
+        "an": (1.5e-15, 6e-15),  # measured 1.2e-16, 5.8e-16
+        "alpha": (6e-15, 5e-14),  # measured 6.0e-16, 4.7e-15 (α modulo π on our side)
+    }
+    for name, (ts, tl) in tol.items():
+        assert points[name]["rel_s"] < ts, name
+        assert points[name]["rel_row"] < tl, name
+
+
+def test_issue_18s_example_is_visps(points):
+    # Points (1, 1), (2, 2) at Z = 1: ViSP's L[y_g] has ωx = 3.5 (the dense formula 4.25);
+    # tests/test_points.py checks ours equal to this row.
+    assert points["example_L_yg"] == [0.0, -1.0, 1.5, 3.5, -2.5, -1.5]
