@@ -50,10 +50,12 @@ class MomentKernel:
     def height(self) -> int: ...
     @property
     def order(self) -> int: ...
-    def moments(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+    def moments(
+        self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
+    ) -> npt.NDArray[np.float64]:
         """(order+1, order+1) float64; releases the GIL."""
     def moments_batch(
-        self, stack: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]
+        self, stack: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
     ) -> npt.NDArray[np.float64]:
         """(N, order+1, order+1) float64 for an (N, H, W) stack, on all cores."""
 
@@ -70,12 +72,14 @@ class Luminance:
         py: float,
         u0: float,
         v0: float,
-        desired: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64],
+        desired: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64],
         plane: tuple[float, float, float],
         border: int,
         stencil: str = "5-point",
     ) -> Luminance: ...
-    def project(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> tuple[npt.NDArray[np.float64], float]:
+    def project(
+        self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
+    ) -> tuple[npt.NDArray[np.float64], float]:
         """(L_Iᵀ (I - I*) (6,), Σ (I - I*)²); releases the GIL."""
     def hessian(self) -> npt.NDArray[np.float64]:
         """H = L_Iᵀ L_I at the desired image, (6, 6)."""
@@ -101,10 +105,14 @@ class Dct:
         components: int,
         stencil: str = "5-point",
     ) -> Dct: ...
-    def coefficients(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+    def coefficients(
+        self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
+    ) -> npt.NDArray[np.float64]:
         """The k coefficients (k,); releases the GIL."""
     def interaction(
-        self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64], plane: tuple[float, float, float]
+        self,
+        image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64],
+        plane: tuple[float, float, float],
     ) -> npt.NDArray[np.float64]:
         """L_s (k, 6) at the image for the plane; releases the GIL."""
     def frequencies(self) -> list[tuple[int, int]]:
@@ -130,10 +138,14 @@ class Pca:
         mean: npt.NDArray[np.float64],
         stencil: str = "5-point",
     ) -> Pca: ...
-    def coefficients(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+    def coefficients(
+        self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
+    ) -> npt.NDArray[np.float64]:
         """The k projections (k,); releases the GIL."""
     def interaction(
-        self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64], plane: tuple[float, float, float]
+        self,
+        image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64],
+        plane: tuple[float, float, float],
     ) -> npt.NDArray[np.float64]:
         """L_s (k, 6) at the image for the plane; releases the GIL."""
     def __len__(self) -> int:
@@ -145,11 +157,13 @@ class Pgm:
     luminance feature of the mixture with its analytic gradient (rust/pgm.rs)."""
 
     def __new__(cls, width: int, height: int, px: float, py: float, u0: float, v0: float, spread: float) -> Pgm: ...
-    def mixture(self, image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64]) -> npt.NDArray[np.float64]:
+    def mixture(
+        self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
+    ) -> npt.NDArray[np.float64]:
         """G (H, W); releases the GIL."""
     def luminance(
         self,
-        image: npt.NDArray[np.uint8 | np.uint16 | np.float32 | np.float64],
+        image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64],
         plane: tuple[float, float, float],
         border: int,
     ) -> Luminance:
@@ -212,10 +226,12 @@ def features(
     full_turn: bool = False,
     shift: float | None = None,
     shift_fixed: bool = False,
+    discrete: bool = False,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """(s, ds/dm): eq. (44) if six_dof else eq. (33); ds/dm is (k, 10), moments of moment_indices(3).
     full_turn: α over (-π, π]; shift: the 6-dof shift length (None: sqrt(m00), the paper's), the
-    points d sqrt(m00/m00*) from the centroid, or d with shift_fixed."""
+    points d sqrt(m00/m00*) from the centroid, or d with shift_fixed. discrete: moments of a
+    point set, area μ20 + μ02 in place of m00 (m00_star: the desired one)."""
 
 def moment_indices(order: int) -> list[tuple[int, int]]:
     """(p, q) of the rows of interaction_matrix(order): by total order, then p descending."""

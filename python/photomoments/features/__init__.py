@@ -8,6 +8,7 @@
     pca         PCAFeature: PCA-VS, projections on principal directions of views (Marchand 2019)
     pgm         PGMFeature: PGM-VS, the image as a mixture of Gaussians (Crombez et al. 2019)
     mi          MutualInformationFeature: MI-VS, a cost the law minimises (Dame & Marchand 2011)
+    points      PointMomentFeatures: the moment features of a point set (Tahri & Chaumette 2005)
 
 `from_name` builds the named feature sets of the `Servo` shortcut: "wpm6", "wpm4" (radial
 weight, a = 650 unless given), "uwpm6", "uwpm4" (uniform weight), "luminance", "dct", "pgm" and "mi". PCA
@@ -59,6 +60,7 @@ from .moments import (
 )
 from .pca import PCAFeature
 from .pgm import PGMFeature, PGMMeasurement
+from .points import PointMeasurement, PointMomentFeatures
 
 FeatureName = Literal["wpm6", "wpm4", "uwpm6", "uwpm4", "luminance", "dct", "pgm", "mi"]
 FEATURE_NAME: checks.Choice[FeatureName] = checks.Choice("features", FeatureName)
@@ -186,6 +188,8 @@ __all__ = [
     "PCAFeature",
     "PGMFeature",
     "PGMMeasurement",
+    "PointMeasurement",
+    "PointMomentFeatures",
     "ShiftMode",
     "ShiftRule",
     "Stencil",
