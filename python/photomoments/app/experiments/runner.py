@@ -14,8 +14,9 @@ import numpy as np
 from ... import checks, sim
 from ...camera import Camera
 from ...features import PCAFeature, VisualFeature, from_name
-from ...servo import Servo, Step
+from ...servo import Servo
 from ...sim.loop import Observer
+from ...step import Step
 from ..output import output_dir
 from ..scenes import scene as bundled_scene
 from .paper import EXPERIMENTS
