@@ -95,7 +95,8 @@ def test_bad_images_and_the_named_factory(view):
         f.measure(bad)
     with pytest.raises(TypeError, match="PGMMeasurement"):
         f.interaction(pm.LuminanceFeature(CAM).measure(img))
-    with pytest.raises(ValueError, match="stencil: an option of the luminance and dct feature, not of the pgm feature"):
+    message = "stencil: an option of the luminance, dct and mi features, not of the pgm feature"
+    with pytest.raises(ValueError, match=message):
         pm.Servo.from_name("pgm", CAM, img, stencil="5-point")
     with pytest.raises(ValueError, match="spread: an option of the pgm feature, not of the dct feature"):
         pm.Servo.from_name("dct", CAM, img, spread=2.0)

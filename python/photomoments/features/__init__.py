@@ -76,6 +76,13 @@ _DENSE: dict[str, tuple[Callable[..., VisualFeature], tuple[str, ...]]] = {
 }
 
 
+def _listed(names: list[str]) -> str:
+    """'the x feature', 'the x and y features', 'the x, y and z features' (without 'the')."""
+    if len(names) == 1:
+        return f"{names[0]} feature"
+    return f"{', '.join(names[:-1])} and {names[-1]} features"
+
+
 def from_name(
     name: FeatureName,
     camera: Camera,
@@ -127,10 +134,7 @@ def from_name(
         if foreign := [k for k, v in dense_options.items() if v is not None and k not in allowed]:
             owners = {k: [n for n, (_, a) in _DENSE.items() if k in a] for k in foreign}
             raise ValueError(
-                "; ".join(
-                    f"{k}: an option of the {' and '.join(owners[k])} feature, not of the {name} feature"
-                    for k in foreign
-                )
+                "; ".join(f"{k}: an option of the {_listed(owners[k])}, not of the {name} feature" for k in foreign)
             )
         chosen = {k: v for k, v in dense_options.items() if v is not None}
         return family(camera, dof=6 if dof is None else dof, depth=depth, **chosen)
