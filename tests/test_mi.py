@@ -197,14 +197,21 @@ def test_interaction_current_and_mean_step_too(view):
 def test_staged_servo_hands_over_one_way():
     scene = sim.PlanarScene(smooth_texture() * 255, 1.6, antialias=False)
     goal = sim.pose((0, 0, 1.0))
-    law = pm.StagedServo.coarse_to_fine("mi", CAM, scene.render(CAM, goal), bins=(8, 64))
+    law = pm.StagedServo.coarse_to_fine("mi", CAM, scene.render(CAM, goal), stages={"bins": (8, 64)})
     assert [s.feature.bins for s in law.stages] == [8, 64] and law.switch_below == [0.01]
     tr = sim.simulate(law, scene, small_starts(goal, 1)[0], goal, iterations=120, dt=0.1, threshold=0.0)
     used = law.stages_used
     assert used[0] == 0 and used[-1] == 1 and used == sorted(used), used  # 0s then 1s, never back
     assert tr.final_translation_error < 2e-3
-    with pytest.raises(ValueError, match="exactly one option as a tuple"):
-        pm.StagedServo.coarse_to_fine("mi", CAM, scene.render(CAM, goal), bins=8)
+    desired = scene.render(CAM, goal)
+    with pytest.raises(ValueError, match=r"stages\['bins'\] must be a sequence"):
+        pm.StagedServo.coarse_to_fine("mi", CAM, desired, stages={"bins": 8})
+    with pytest.raises(ValueError, match="exactly one option"):
+        pm.StagedServo.coarse_to_fine("mi", CAM, desired, stages={"bins": (8,), "border": (10,)})
+    with pytest.raises(ValueError, match="bins is given both"):
+        pm.StagedServo.coarse_to_fine("mi", CAM, desired, stages={"bins": (8,)}, bins=8)
+    staged = pm.StagedServo.coarse_to_fine("mi", CAM, desired, stages={"bins": (8, 16)}, value_range=(0.0, 255.0))
+    assert [s.feature.value_range for s in staged.stages] == [(0.0, 255.0)] * 2
     with pytest.raises(ValueError, match="one threshold per stage but the last"):
         pm.StagedServo(law.stages, switch_below=[0.1, 0.2])
     with pytest.raises(TypeError, match="sequence of Servo"):
@@ -224,7 +231,7 @@ def test_the_loop_reaches_the_pose_from_ten_seeded_starts():
     desired = scene.render(CAM, goal)
     errors = []
     for start in small_starts(goal):
-        law = pm.StagedServo.coarse_to_fine("mi", CAM, desired, bins=(8, 16, 32, 64, 128), depth=1.8)
+        law = pm.StagedServo.coarse_to_fine("mi", CAM, desired, stages={"bins": (8, 16, 32, 64, 128)}, depth=1.8)
         tr = sim.simulate(law, scene, start, goal, iterations=250, dt=0.1, threshold=0.0, true_depth=False)
         errors.append((tr.final_translation_error, tr.final_rotation_error_deg))
     t_err, r_err = np.max(errors, axis=0)

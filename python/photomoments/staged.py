@@ -1,7 +1,7 @@
 """Coarse-to-fine servoing: a sequence of servos on one desired image, each with a wider
 basin and a less accurate optimum than the next, handing over one way.
 
-    servo = pm.StagedServo.coarse_to_fine("mi", camera, desired, bins=(8, 16, 32, 64, 128))
+    servo = pm.StagedServo.coarse_to_fine("mi", camera, desired, stages={"bins": (8, 16, 32, 64, 128)})
 
 The rule: the stage in charge steps until its error norm falls below `switch_below` (for a
 cost feature, its Newton decrement: it is near its own optimum), then the next stage takes
@@ -9,12 +9,12 @@ over, at the same image, and so on to the last, which stays. There is no hand-ba
 stage's optimum is not the goal (mutual information on 8 Parzen bins peaks about 1.6 cm from
 it on the bundled photograph, docs/methods.md), so a rule that could return to it would undo
 the fine stages' work. PGM-VS's shrinking spread is the same pattern
-(`coarse_to_fine("pgm", ..., spread=(8, 4, 2))`).
+(`coarse_to_fine("pgm", ..., stages={"spread": (8, 4, 2)})`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -62,18 +62,21 @@ class StagedServo:
         camera: Camera,
         desired_image: np.ndarray,
         *,
+        stages: Mapping[str, Sequence[Any]],
         switch_below: float | Sequence[float] = 0.01,
         **options: Any,
     ) -> StagedServo:
         """Stages `Servo.from_name(name, camera, desired_image, **options)`, one per value of
-        the one option given as a tuple (e.g. bins=(8, 16, 32, 64)); the law's options
-        (gain, mu, interaction, ...) apply to every stage. The default `switch_below`, 0.01,
-        is for MI's Newton decrement (measured: docs/methods.md)."""
-        staged = [k for k, v in options.items() if isinstance(v, (tuple, list))]
-        if len(staged) != 1:
-            raise ValueError(f"give exactly one option as a tuple of stage values, got {staged or 'none'}")
-        key = staged[0]
-        values = options.pop(key)
+        the one option in `stages` (e.g. stages={"bins": (8, 16, 32, 64, 128)}); the other
+        options, the law's too (gain, mu, interaction, ...), apply to every stage. The default
+        `switch_below`, 0.01, is for MI's Newton decrement (measured: docs/methods.md)."""
+        if len(stages) != 1:
+            raise ValueError(f"stages must name exactly one option and its values, got {sorted(stages) or 'none'}")
+        ((key, values),) = stages.items()
+        if key in options:
+            raise ValueError(f"{key} is given both in stages and as an option")
+        if isinstance(values, (str, bytes)) or not isinstance(values, Sequence) or len(values) < 1:
+            raise ValueError(f"stages[{key!r}] must be a sequence of the stages' values, got {values!r}")
         return cls(
             [Servo.from_name(name, camera, desired_image, **options, **{key: v}) for v in values],
             switch_below=switch_below,

@@ -72,7 +72,7 @@ _DENSE: dict[str, tuple[Callable[..., VisualFeature], tuple[str, ...]]] = {
     "luminance": (LuminanceFeature, ("border", "stencil")),
     "dct": (DCTFeature, ("components", "border", "stencil")),
     "pgm": (PGMFeature, ("spread", "border")),
-    "mi": (MutualInformationFeature, ("bins", "border", "stencil")),
+    "mi": (MutualInformationFeature, ("bins", "border", "stencil", "value_range", "hessian")),
 }
 
 
@@ -99,12 +99,14 @@ def from_name(
     components: int | None = None,
     spread: float | None = None,
     bins: int | None = None,
+    value_range: tuple[float, float] | None = None,
+    hessian: HessianTerms | None = None,
 ) -> VisualFeature:
     """The feature set `name` (one of FEATURE_NAMES) for `camera`, with the options that
     apply to it (`orientation`, `shift`, `shift_mode`, `warn_border`: see MomentFeatures;
     `border`, `stencil`: see LuminanceFeature; `components`, `border`, `stencil`: see
-    DCTFeature; `spread`, `border`: see PGMFeature; `bins`, `border`, `stencil`: see
-    MutualInformationFeature); an option that does not apply, or a value
+    DCTFeature; `spread`, `border`: see PGMFeature; `bins`, `border`, `stencil`,
+    `value_range`, `hessian`: see MutualInformationFeature); an option that does not apply, or a value
     that is not one of its choices, raises a ValueError naming it. A named set does not warn
     about its default weight's border leak (the README documents it); a `weight` you pass does.
 
@@ -125,7 +127,15 @@ def from_name(
     if dof is not None:
         dof = DOF(dof)
     moment_options = dict(orientation=orientation, shift=shift, shift_mode=shift_mode, warn_border=warn_border)
-    dense_options = dict(border=border, stencil=stencil, components=components, spread=spread, bins=bins)
+    dense_options = dict(
+        border=border,
+        stencil=stencil,
+        components=components,
+        spread=spread,
+        bins=bins,
+        value_range=value_range,
+        hessian=hessian,
+    )
     if name in _DENSE:
         given = [k for k, v in dict(weight=weight, **moment_options).items() if v is not None]
         if given:

@@ -79,7 +79,7 @@ def method_servo(cfg: StudyConfig, method: Method, camera: Camera) -> Servo | Hy
         return Servo(PGMFeature(camera, dof=cfg.dof, depth=cfg.desired_depth), desired, gain=cfg.gain)
     if method == "mi":  # Newton on −MI, H at the desired image, 8 to 128 bins
         return StagedServo.coarse_to_fine(
-            "mi", camera, desired, bins=MI_BINS, dof=cfg.dof, depth=cfg.desired_depth, gain=cfg.gain
+            "mi", camera, desired, stages={"bins": MI_BINS}, dof=cfg.dof, depth=cfg.desired_depth, gain=cfg.gain
         )
     luminance = LuminanceFeature(camera, dof=cfg.dof, depth=cfg.desired_depth)
     if method == "luminance":
