@@ -254,3 +254,28 @@ def test_one_level_servo_settles_at_its_own_optimum():
     finals = np.array(finals)
     assert np.ptp(finals, axis=0).max() < 2e-4, np.ptp(finals, axis=0)
     assert 1.2e-2 < np.linalg.norm(finals[0] - goal[:3, 3]) < 2e-2
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("gain,offset", [(1.2, 0.0), (0.8, 0.05)])
+def test_the_staged_law_reaches_the_pose_under_other_light(gain, offset):
+    # What MI is the field's anchor for: the current images brighter (or darker and offset)
+    # than the desired one, which no other law of the library survives (docs/features.md).
+    # The procedural texture (intensities 0-1), four of the seeded starts. Measured: within
+    # 0.92 mm and 0.030 deg (1.2 I), 0.89 mm and 0.026 deg (0.8 I + 0.05); 0.56 mm under the
+    # same light.
+    from photomoments.app import scenes
+
+    scene = scenes.scene("texture")
+    goal = sim.pose((0, 0, 1.8))
+    desired = scene.render(CAM, goal)
+    sensor = sim.Sensor(gain=gain, offset=offset)
+    errors = []
+    for start in small_starts(goal, count=4):
+        law = pm.StagedServo.coarse_to_fine("mi", CAM, desired, stages={"bins": (8, 16, 32, 64, 128)}, depth=1.8)
+        tr = sim.simulate(
+            law, scene, start, goal, iterations=250, dt=0.1, threshold=0.0, true_depth=False, sensor=sensor
+        )
+        errors.append((tr.final_translation_error, tr.final_rotation_error_deg))
+    t_err, r_err = np.max(errors, axis=0)
+    assert t_err < 1e-3 and r_err < 0.05, (t_err, r_err)
