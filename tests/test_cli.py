@@ -14,7 +14,10 @@ from photomoments.app import cli
     "argv,message",
     [
         (["experiment", "v-z"], "experiment must be one of iv-a"),
-        (["study", "--method", "sift"], "argument --method: invalid choice: 'sift'"),
+        (["study", "--method", "sift"], "--method is wrong: method 'sift': unknown method 'sift' (methods: wpm,"),
+        (["study", "--method", "dct:spread=2"], "dct has no option 'spread' (its options: components, border)"),
+        (["study", "--method", "wpm", "wpm:"], "nothing after"),
+        (["study", "--method", "wpm:a=700", "wpm:a=700.0"], "--method has wpm:a=700 twice"),
         (["study", "--orientation", "fullturn"], "argument --orientation: invalid choice: 'fullturn'"),
         (["servo", "--video", "0", "--desired", "d.png", "--calibration", "c.yaml", "--features", "wpm5"], "'wpm5'"),
         (["study", "--texture", "/no/such/file.png", "--plane-width", "2"], "not found"),

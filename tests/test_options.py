@@ -114,7 +114,8 @@ def test_the_study_refuses_a_misspelling_of_each_choice(name, choices):
 
 def test_literal_fields_are_found():
     names = {n for n, _ in literal_fields()}
-    assert {"methods", "dof", "renderer", "starts", "orientation", "shift_mode", "criterion"} <= names
+    assert {"dof", "renderer", "starts", "orientation", "shift_mode", "criterion"} <= names
+    assert "methods" not in names  # a method is text in the grammar of app/methods.py
 
 
 def study_parser():

@@ -103,12 +103,33 @@ def test_a_pca_run_learns_apart_from_its_starts_and_reaches_the_pose(tmp_path):
     assert view_ranges(StudyConfig(methods=("pca",))) == (0.4, 0.0, 50.0)  # V-C: span, depths, turn
     summary = run_study(cfg, tmp_path, workers=1)
     learning = json.loads((tmp_path / "learning.json").read_text())
-    assert learning["pca"]["views"] == 40 and learning["pca"]["seconds"] > 0
+    assert learning["pca"]["views"] == 40 and learning["pca"]["seconds"] > 0  # keyed by the method's text
     rows = _rows(tmp_path)
     assert summary["pca"]["rate"] == 1.0, rows
     assert max(r["translation_error_m"] for r in rows) < 1e-4
     with pytest.raises(StudyConfigError, match="pca_views must be >= 1"):
         StudyConfig(methods=("pca",), pca_views=0)
+
+
+def test_methods_with_options_are_echoed_and_applied(tmp_path):
+    # The grammar of app/methods.py: each spelling canonical in the config and the rows, and its
+    # options reach the law (a = 1200 is not a = 650: the two wpm runs end apart).
+    from photomoments.app.study.run import method_servo
+    from photomoments.camera import Camera
+
+    cfg = StudyConfig(
+        methods=("wpm", "wpm: a=1200", "pgm:spread=2", "mi:bins=8/16"), grid=1, depths=(1.9,), iterations=5
+    )
+    assert cfg.methods == ("wpm", "wpm:a=1200", "pgm:spread=2", "mi:bins=8/16")
+    cam = Camera.default()
+    assert method_servo(cfg, "wpm:a=1200", cam).feature.weight.a == 1200.0
+    assert method_servo(cfg, "pgm:spread=2", cam).feature.spread == 2.0
+    assert [s.feature.bins for s in method_servo(cfg, "mi:bins=8/16", cam).stages] == [8, 16]
+    run_study(StudyConfig(methods=cfg.methods[:2], grid=1, depths=(1.9,), iterations=5), tmp_path, workers=1)
+    rows = {r["method"]: r for r in _rows(tmp_path)}
+    assert set(rows) == {"wpm", "wpm:a=1200"}
+    assert rows["wpm"]["final_error_norm"] != rows["wpm:a=1200"]["final_error_norm"]
+    assert json.loads((tmp_path / "config.json").read_text())["methods"] == ["wpm", "wpm:a=1200"]
 
 
 def test_study_summary_statistics_are_over_the_converged_runs():

@@ -17,6 +17,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from ..methods import parse_method
 from ..output import atomic_write_text, output_dir
 from .config import METHODS, Method, StudyConfig, StudyConfigError
 from .execute import Task, execute
@@ -66,9 +67,12 @@ def run_study(
         tasks = [t for t in tasks if _key(t[1], t[2]) not in have]
     else:
         atomic_write_text(folder / "config.json", json.dumps(cfg.as_dict(), indent=2))
-    if "pca" in cfg.methods:  # learnt here once, timed apart from the runs
-        _, seconds = learn_pca(cfg)
-        learning = {"pca": {"views": cfg.pca_views, "seconds": round(seconds, 1)}}
+    learning = {}
+    for method in (m for m in cfg.methods if parse_method(m).name == "pca"):  # learnt once, timed apart
+        _, seconds = learn_pca(cfg, method)
+        views = parse_method(method).get("views", cfg.pca_views)
+        learning[method] = {"views": views, "seconds": round(seconds, 1)}
+    if learning:
         atomic_write_text(folder / "learning.json", json.dumps(learning, indent=2))
     if recording is not None:
         record_start(cfg, recording_start, recording)

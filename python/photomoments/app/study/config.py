@@ -12,6 +12,7 @@ import numpy as np
 from ... import checks
 from ...features import DOF, ORIENTATION, SHIFT_MODE, Dof, Orientation, ShiftMode, ShiftRule, check_shift
 from ...sim import RENDERER, Renderer, pose, sensor
+from ..methods import canonical, parse_method
 from ..scenes import SCENES
 
 Start = tuple[float, float, float, float, float, float]
@@ -66,9 +67,10 @@ class StudyConfig:
     the moment features' options, lighting, occlusion, the sensor (each field's help says).
     """
 
-    methods: tuple[Method, ...] = opt(
+    methods: tuple[str, ...] = opt(
         ("wpm", "uwpm", "luminance"),
-        "the methods (hybrid: WPM, then luminance; dct, pca, pgm, mi: DCT-, PCA-, PGM-, MI-VS)",
+        "the methods, each NAME or NAME:KEY=VALUE,... (app/methods.py: wpm:a=1200, mi:bins=8/16, ...; "
+        "hybrid: WPM, then luminance; dct, pca, pgm, mi: DCT-, PCA-, PGM-, MI-VS)",
         "--method",
     )
     scene: str = opt("blocks", "bundled planar scene: blocks, photo, texture, target, target-dark, klimt")
@@ -113,7 +115,10 @@ class StudyConfig:
     views_seed: int = opt(1, "pca: seed of its views (apart from the starts')")
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "methods", tuple(self.methods))
+        try:  # the canonical text of each method, which the rows echo
+            object.__setattr__(self, "methods", tuple(canonical(m) for m in self.methods))
+        except (TypeError, ValueError) as e:
+            raise StudyConfigError.of("methods", e) from None
         object.__setattr__(self, "depths", tuple(self.depths))
         for name, check in self._checks():
             try:
@@ -143,7 +148,7 @@ class StudyConfig:
         def count(name: str) -> Callable[[Any], object]:
             return lambda v: checks.integer(name, v, minimum=1)
 
-        yield "methods", lambda ms: [METHOD(m) for m in ms] or _fail("methods must name at least one method")
+        yield "methods", lambda ms: _unique(ms) or _fail("methods must name at least one method")
         yield "dof", DOF
         yield "renderer", RENDERER
         yield "sensor", sensor
@@ -205,3 +210,15 @@ class StudyConfig:
 
 def _fail(message: str) -> Any:
     raise ValueError(message)
+
+
+def _unique(methods: tuple[str, ...]) -> list[str]:
+    """The methods, each once (canonical text: two spellings of one method are one)."""
+    if twice := sorted({m for m in methods if methods.count(m) > 1}):
+        raise ValueError(f"methods has {', '.join(twice)} twice (one method, written alike once canonical)")
+    return list(methods)
+
+
+def method_name(method: str) -> Method:
+    """The family name of a method's text (wpm for wpm:a=1200)."""
+    return METHOD(parse_method(method).name)

@@ -7,10 +7,10 @@ import os
 import sys
 from collections.abc import Iterable, Iterator
 
-from .config import Method, Start, StudyConfig
+from .config import Start, StudyConfig
 from .run import StudyRow, error_row, study_run
 
-Task = tuple[StudyConfig, Method, Start]
+Task = tuple[StudyConfig, str, Start]
 
 
 def run_task(task: Task) -> StudyRow:

@@ -12,24 +12,31 @@ import time
 from ... import sim
 from ...camera import Camera
 from ...features import PCAFeature
+from ..methods import parse_method
 from .config import StudyConfig
 from .scene import SceneKey, scene_key, study_scene
 
 
-def view_ranges(cfg: StudyConfig) -> tuple[float, float, float]:
-    """(offset m, tilt degrees, turn degrees) of the views: `pca_range` times the extent of the
-    starts (random: their draws' bounds; grid: the span, the farthest depth's distance and the
-    turn; no tilt in 4 dof, where the starts have none)."""
-    k = cfg.pca_range
+def view_ranges(cfg: StudyConfig, k: float | None = None) -> tuple[float, float, float]:
+    """(offset m, tilt degrees, turn degrees) of the views: `k` (None: `pca_range`) times the
+    extent of the starts (random: their draws' bounds; grid: the span, the farthest depth's
+    distance and the turn; no tilt in 4 dof, where the starts have none)."""
+    k = cfg.pca_range if k is None else k
     if cfg.starts == "random":
         return k * cfg.max_offset_m, k * cfg.max_tilt_deg, k * cfg.max_turn_deg
     reach = max([cfg.span, *(abs(z - cfg.desired_depth) for z in cfg.depths)])
     return k * reach, 0.0 if cfg.dof == 4 else k * cfg.max_tilt_deg, k * abs(cfg.rotation_deg)
 
 
-@functools.lru_cache(maxsize=2)
+@functools.lru_cache(maxsize=4)
 def _learn(
-    key: SceneKey, desired: float, views: int, seed: int, ranges: tuple[float, float, float], dof: int
+    key: SceneKey,
+    desired: float,
+    views: int,
+    seed: int,
+    ranges: tuple[float, float, float],
+    dof: int,
+    components: int,
 ) -> tuple[PCAFeature, float]:
     t0 = time.perf_counter()
     cam = Camera.default()
@@ -44,10 +51,17 @@ def _learn(
         max_tilt_deg=tilt,
         max_turn_deg=turn,
     )
-    feature = PCAFeature.learn(cam, images, depth=desired, dof=4 if dof == 4 else 6)
+    feature = PCAFeature.learn(cam, images, components=components, depth=desired, dof=4 if dof == 4 else 6)
     return feature, time.perf_counter() - t0
 
 
-def learn_pca(cfg: StudyConfig) -> tuple[PCAFeature, float]:
-    """The study's PCA feature (cached per process) and the seconds its learning took."""
-    return _learn(scene_key(cfg), cfg.desired_depth, cfg.pca_views, cfg.views_seed, view_ranges(cfg), cfg.dof)
+def learn_pca(cfg: StudyConfig, method: str = "pca") -> tuple[PCAFeature, float]:
+    """The study's PCA feature for the method `method` (its views, range and components, else
+    the config's `pca_views`, `pca_range` and 32), cached per process, and the seconds its
+    learning took."""
+    spec = parse_method(method)
+    views, k = spec.get("views", cfg.pca_views), spec.get("range", cfg.pca_range)
+    key = scene_key(cfg)
+    return _learn(
+        key, cfg.desired_depth, views, cfg.views_seed, view_ranges(cfg, k), cfg.dof, spec.get("components", 32)
+    )

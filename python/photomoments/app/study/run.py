@@ -14,8 +14,9 @@ from ...servo import Servo
 from ...staged import StagedServo
 from ...step import Status
 from ...weights import RadialWeight, UniformWeight
+from ..methods import parse_method
 from ..output import number, ssd
-from .config import Method, Start, StudyConfig
+from .config import Start, StudyConfig
 from .learnt import learn_pca
 from .scene import current_sensor, desired_image, scene_of
 
@@ -48,14 +49,15 @@ class StudyRow(TypedDict):
 ROW_FIELDS: tuple[str, ...] = tuple(StudyRow.__annotations__)
 
 
-def moment_feature(cfg: StudyConfig, method: Method, camera: Camera) -> MomentFeatures:
-    """WPM (radial weight a) or UWPM features at the study's dof, depth and options. The
-    study's weights are its config's (a = 650 leaks on the border, UWPM always does, as
-    docs/study.md says): no BorderLeakWarning from the workers."""
+def moment_feature(cfg: StudyConfig, method: str, camera: Camera) -> MomentFeatures:
+    """WPM (radial weight a: the method's, else the config's) or UWPM features at the study's
+    dof, depth and options. The study's weights are its config's (a = 650 leaks on the
+    border, UWPM always does, as docs/study.md says): no BorderLeakWarning from the workers."""
+    spec = parse_method(method)
     return MomentFeatures(
         camera,
         dof=cfg.dof,
-        weight=RadialWeight(cfg.a) if method in ("wpm", "hybrid") else UniformWeight(),
+        weight=RadialWeight(spec.get("a", cfg.a)) if spec.name in ("wpm", "hybrid") else UniformWeight(),
         depth=cfg.desired_depth,
         orientation=cfg.orientation,
         shift=cfg.shift,
@@ -68,29 +70,37 @@ def moment_feature(cfg: StudyConfig, method: Method, camera: Camera) -> MomentFe
 MI_BINS = (8, 16, 32, 64, 128)
 
 
-def method_servo(cfg: StudyConfig, method: Method, camera: Camera) -> Servo | HybridServo | StagedServo:
-    """The law of a study method, on the desired image, with L̂ = L_s(s*, Ẑ*)."""
-    desired = desired_image(cfg)
-    if method == "dct":  # its defaults: Gauss-Newton, L at the desired image, k = 32
-        return Servo(DCTFeature(camera, dof=cfg.dof, depth=cfg.desired_depth), desired, gain=cfg.gain)
-    if method == "pca":  # its defaults: Gauss-Newton, L at the current image, k = 32
-        return Servo(learn_pca(cfg)[0], desired, gain=cfg.gain)
-    if method == "pgm":  # its defaults: Gauss-Newton, L at the desired image, λ_g = 4 px
-        return Servo(PGMFeature(camera, dof=cfg.dof, depth=cfg.desired_depth), desired, gain=cfg.gain)
-    if method == "mi":  # Newton on −MI, H at the desired image, 8 to 128 bins
-        return StagedServo.coarse_to_fine(
-            "mi", camera, desired, stages={"bins": MI_BINS}, dof=cfg.dof, depth=cfg.desired_depth, gain=cfg.gain
-        )
-    luminance = LuminanceFeature(camera, dof=cfg.dof, depth=cfg.desired_depth)
-    if method == "luminance":
-        return Servo(luminance, desired, interaction="desired", gain=cfg.gain)
-    moments = Servo(moment_feature(cfg, method, camera), desired, interaction="desired", gain=cfg.gain)
-    if method == "hybrid":  # Gauss-Newton near the goal: no damping to slow the last steps
-        return HybridServo(moments, Servo(luminance, desired, gain=cfg.gain, mu=0.0), switch_below=cfg.hybrid_switch)
+def method_servo(cfg: StudyConfig, method: str, camera: Camera) -> Servo | HybridServo | StagedServo:
+    """The law of a study method (app/methods.py: a name and its options, the config's or the
+    family's defaults for the others), on the desired image."""
+    spec = parse_method(method)
+    desired, name, dof, depth, gain = desired_image(cfg), spec.name, cfg.dof, cfg.desired_depth, cfg.gain
+    border = {"border": spec.get("border", None)} if spec.get("border", None) is not None else {}
+    if name == "dct":  # its defaults: Gauss-Newton, L at the desired image, k = 32
+        k = spec.get("components", 32)
+        return Servo(DCTFeature(camera, components=k, dof=dof, depth=depth, **border), desired, gain=gain)
+    if name == "pca":  # its defaults: Gauss-Newton, L at the current image, k = 32
+        return Servo(learn_pca(cfg, method)[0], desired, gain=gain)
+    if name == "pgm":  # its defaults: Gauss-Newton, L at the desired image, λ_g = 4 px
+        spread = spec.get("spread", 4.0)
+        return Servo(PGMFeature(camera, spread=spread, dof=dof, depth=depth, **border), desired, gain=gain)
+    if name == "mi":  # Newton on −MI, H at the desired image, 8 to 128 bins
+        bins = spec.get("bins", MI_BINS)
+        options = dict(dof=dof, depth=depth, gain=gain, **border)
+        return StagedServo.coarse_to_fine("mi", camera, desired, stages={"bins": bins}, **options)
+    luminance = LuminanceFeature(
+        camera, dof=dof, depth=depth, stencil=spec.get("stencil", "5-point"), **({} if name != "luminance" else border)
+    )
+    if name == "luminance":
+        return Servo(luminance, desired, interaction="desired", gain=gain, mu=spec.get("mu", None))
+    moments = Servo(moment_feature(cfg, method, camera), desired, interaction="desired", gain=gain)
+    if name == "hybrid":  # Gauss-Newton near the goal: no damping to slow the last steps
+        switch = spec.get("switch", cfg.hybrid_switch)
+        return HybridServo(moments, Servo(luminance, desired, gain=gain, mu=0.0), switch_below=switch)
     return moments
 
 
-def study_run(cfg: StudyConfig, method: Method, start: Start, *, recording: Recording | None = None) -> StudyRow:
+def study_run(cfg: StudyConfig, method: str, start: Start, *, recording: Recording | None = None) -> StudyRow:
     """One run of the study from `start` (StudyConfig.start_poses). Returns the row
     (ROW_FIELDS). `recording` (a record.Recording) records the run, labelled by the method."""
     cam = Camera.default()
@@ -99,7 +109,7 @@ def study_run(cfg: StudyConfig, method: Method, start: Start, *, recording: Reco
     servo = method_servo(cfg, method, cam)
     # The dense methods (features in intensity units) have no feature threshold, and a noisy
     # sensor none that can be met: the SSD and pose criteria decide.
-    has_features = method in ("wpm", "uwpm", "hybrid") and cfg.criterion == "paper"
+    has_features = parse_method(method).name in ("wpm", "uwpm", "hybrid") and cfg.criterion == "paper"
     tr = sim.simulate(
         servo,
         scene,
