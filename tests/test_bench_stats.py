@@ -4,6 +4,7 @@ cross-check where it is installed (it is no dependency)."""
 from __future__ import annotations
 
 import itertools
+import json
 import math
 
 import numpy as np
@@ -11,6 +12,12 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from photomoments.app.bench import (
+    cell_summary,
+    paired_comparisons,
+    pooled_summary,
+    summarize,
+)
 from photomoments.app.bench.stats import (
     bootstrap_pooled_rate,
     bootstrap_rate_difference,
@@ -304,3 +311,159 @@ def test_bootstrap_refuses_bad_options():
         bootstrap_pooled_rate([(1, 2), (2, 2)], confidence=95)
     with pytest.raises(ValueError, match="per_scene must be a sequence of 3-tuples"):
         bootstrap_rate_difference([(1, 2), (2, 2)])
+
+
+# --- the tables: per cell, pooled over scenes, paired ---------------------------------------
+
+
+def run(method="wpm", scene="s1", start=0, converged=True, t=1e-4, r=0.01, iterations=50, **more):
+    return {
+        "protocol": "vc",
+        "scene": scene,
+        "method": method,
+        "perturbation": "none",
+        "start": start,
+        "converged": converged,
+        "translation_error_m": t,
+        "rotation_error_deg": r,
+        "iterations": iterations,
+        **more,
+    }
+
+
+def test_cell_summary_by_hand():
+    rows = [
+        run(t=1e-4, r=0.01, iterations=30, seconds=0.03),
+        run(t=2e-4, r=0.02, iterations=50, seconds=0.05),
+        run(t=4e-4, r=0.04, iterations=70, seconds=0.07),
+        run(converged=False, t=0.5, r=20.0, iterations=500, seconds=0.5),
+    ]
+    s = cell_summary(rows)
+    # Converged: 3 of 4. Their errors 1, 2, 4 (×1e-4 m): median 2, p95 at rank 0.95·2 = 1.9,
+    # 2 + 0.9·(4 − 2) = 3.8; iterations 30, 50, 70: median 50 (the failed run's 500 is not
+    # one). 0.65 s over 650 iterations: 1 ms each.
+    assert (s["runs"], s["converged"], s["rate"]) == (4, 3, 0.75)
+    assert s["ci95"] == list(wilson_interval(3, 4))
+    assert s["median_translation_error_m"] == pytest.approx(2e-4) and s["p95_translation_error_m"] == pytest.approx(
+        3.8e-4
+    )
+    assert s["median_rotation_error_deg"] == pytest.approx(0.02) and s["p95_rotation_error_deg"] == pytest.approx(0.038)
+    assert s["median_iterations"] == 50.0
+    assert s["ms_per_iteration"] == pytest.approx(1.0)
+    assert s["cell"] == {}
+
+
+def test_cell_summary_of_no_converged_run_and_no_times():
+    rows = [run(converged=False, t=None, r=None, iterations=0), run(converged=False, iterations=500)]
+    s = cell_summary(rows, {"method": "wpm"})
+    assert (s["converged"], s["rate"], s["ci95"]) == (0, 0.0, [0.0, pytest.approx(Z2 / (2 + Z2))])
+    none = ("median_translation_error_m", "p95_translation_error_m", "median_rotation_error_deg")
+    assert all(s[k] is None for k in (*none, "p95_rotation_error_deg", "median_iterations", "ms_per_iteration"))
+    assert s["cell"] == {"method": "wpm"}
+    # Only timed rows count towards the ms per iteration (an error row has no time).
+    timed = cell_summary([run(iterations=10, seconds=0.02), run(iterations=0, seconds=None)])
+    assert timed["ms_per_iteration"] == pytest.approx(2.0)
+
+
+def test_cell_summary_refuses_bad_rows():
+    with pytest.raises(ValueError, match="rows must hold at least one run"):
+        cell_summary([])
+    with pytest.raises(ValueError, match=r"rows\[1\] has no 'converged'"):
+        cell_summary([run(), {"iterations": 3}])
+    with pytest.raises(TypeError, match=r"rows\[0\]\['converged'\] must be a bool, got 'True'"):
+        cell_summary([run(converged="True")])  # as rows.csv reads back
+    with pytest.raises(ValueError, match=r"rows\[0\] converged but its 'translation_error_m' is None"):
+        cell_summary([run(t=None)])
+
+
+def test_summarize_groups_into_cells_in_order():
+    rows = [
+        run("wpm", "s1", 0),
+        run("luminance", "s1", 0, converged=False),
+        run("wpm", "s2", 0, converged=False),
+        run("wpm", "s1", 1),
+        run("luminance", "s1", 1),
+    ]
+    cells = summarize(rows)
+    assert [(c["cell"]["method"], c["cell"]["scene"], c["runs"], c["converged"]) for c in cells] == [
+        ("wpm", "s1", 2, 2),
+        ("luminance", "s1", 2, 1),
+        ("wpm", "s2", 1, 0),
+    ]
+    assert cells[0]["cell"] == {"protocol": "vc", "scene": "s1", "method": "wpm", "perturbation": "none"}
+    assert cells[1] == cell_summary(rows[1::3], cells[1]["cell"])
+    assert json.loads(json.dumps(cells)) == cells  # JSON as it is: ci95 a list
+    with pytest.raises(ValueError, match=r"rows\[0\] has no 'noise'"):
+        summarize(rows, keys=("noise",))
+
+
+def test_pooled_summary_bootstraps_over_scenes():
+    rows = [run("wpm", f"s{k}", i, converged=i < 2 * k) for k in range(4) for i in range(6)]
+    rows += [run("luminance", "s0", i) for i in range(3)]
+    wpm, lum = pooled_summary(rows, seed=5, resamples=500)
+    # wpm: 0, 2, 4 and 6 of 6 in the four scenes: 12 of 24.
+    assert (wpm["scenes"], wpm["runs"], wpm["converged"], wpm["rate"]) == (4, 24, 12, 0.5)
+    per_scene = [(0, 6), (2, 6), (4, 6), (6, 6)]
+    assert wpm["ci95"] == list(bootstrap_pooled_rate(per_scene, seed=5, resamples=500)[1:])
+    assert wpm["cell"] == {"protocol": "vc", "method": "wpm", "perturbation": "none"}
+    assert (lum["scenes"], lum["ci95"], lum["rate"]) == (1, None, 1.0)  # one scene: nothing to resample
+
+
+def test_paired_comparisons_by_hand():
+    rows = []
+    # Scene s1, starts 0-5: wpm converges from all, luminance from 0 and 1, pgm from none.
+    # Scene s2, starts 0-3: wpm from 0-1, luminance from 0-3, pgm from 0.
+    for scene, n, ok in (
+        ("s1", 6, {"wpm": 6, "luminance": 2, "pgm": 0}),
+        ("s2", 4, {"wpm": 2, "luminance": 4, "pgm": 1}),
+    ):
+        for i in range(n):
+            rows += [run(m, scene, i, converged=i < ok[m]) for m in ("wpm", "luminance", "pgm")]
+    rows.append(run("wpm", "s3", 0))  # a start that only wpm ran: paired with nothing
+    table = paired_comparisons(rows, resamples=400)
+    assert [(c["a"], c["b"], c["pairs"], c["a_only"], c["b_only"]) for c in table] == [
+        ("wpm", "luminance", 10, 4, 2),  # s1: wpm alone at 2-5; s2: luminance alone at 2, 3
+        ("wpm", "pgm", 10, 7, 0),  # s1: 0-5; s2: 1
+        ("luminance", "pgm", 10, 5, 0),  # s1: 0, 1; s2: 1-3
+    ]
+    ps = [2 * (1 + 6 + 15) / 64, 2 * 0.5**7, 2 * 0.5**5]  # 0.6875, 0.015625, 0.0625
+    assert [c["p_value"] for c in table] == ps
+    # Holm: 0.015625·3 = 0.046875, 0.0625·2 = 0.125, max(0.6875·1, 0.125) = 0.6875.
+    assert [c["p_holm"] for c in table] == [0.6875, 0.046875, 0.125]
+    first = table[0]
+    assert (first["a_rate"], first["b_rate"], first["difference"]) == (0.8, 0.6, pytest.approx(0.2))
+    per_scene = [(6, 2, 6), (2, 4, 4)]
+    assert first["difference_ci95"] == list(bootstrap_rate_difference(per_scene, resamples=400)[1:])
+    assert first["cell"] == {"protocol": "vc", "perturbation": "none"}
+
+
+def test_paired_comparisons_of_chosen_pairs_and_bad_input():
+    rows = [run(m, "s1", i, converged=(m == "wpm")) for i in range(3) for m in ("wpm", "luminance", "pgm")]
+    (only,) = paired_comparisons(rows, pairs=[("pgm", "wpm")])
+    assert (only["a"], only["b"], only["a_only"], only["b_only"], only["difference_ci95"]) == ("pgm", "wpm", 0, 3, None)
+    assert only["p_holm"] == only["p_value"] == 0.25
+    with pytest.raises(ValueError, match=r"pairs must name two methods, got \('wpm', 'wpm'\)"):
+        paired_comparisons(rows, pairs=[("wpm", "wpm")])
+    with pytest.raises(ValueError, match="pairs names method 'dct', which has no rows"):
+        paired_comparisons(rows, pairs=[("wpm", "dct")])
+    with pytest.raises(ValueError, match=r"rows\[3\]: a second row of method 'wpm' at scene, start = \('s1', 0\)"):
+        paired_comparisons([*rows[:3], run("wpm", "s1", 0)])
+    apart = [run("wpm", "s1", 0), run("pgm", "s1", 1)]
+    with pytest.raises(ValueError, match="methods 'wpm' and 'pgm' share no start"):
+        paired_comparisons(apart)
+
+
+def test_the_study_rows_go_in_as_they_are():
+    # StudyRow names its start by its pose; the study has one scene and no protocol.
+    from photomoments.app.study.run import row
+
+    rows = [
+        row(m, (0.01 * i, 0.0, 0.6, 0.0, 0.0, 5.0), 40, "converged" if ok else "failed", "ok", 0.0, 0.0, 1e-4, 0.01)
+        for i in range(4)
+        for m, ok in (("wpm", True), ("luminance", i == 0))
+    ]
+    cells = summarize(rows, keys=("method",))
+    assert [(c["cell"]["method"], c["converged"]) for c in cells] == [("wpm", 4), ("luminance", 1)]
+    pose = ("x", "y", "depth", "rx", "ry", "rz")
+    (c,) = paired_comparisons([{**r, "scene": "study"} for r in rows], keys=(), start=pose)
+    assert (c["a_only"], c["b_only"], c["p_value"]) == (3, 0, 0.25)

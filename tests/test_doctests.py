@@ -41,6 +41,8 @@ def test_the_examples_are_there():
         "photomoments.checks",
         "photomoments.points",
         "photomoments.features.points",
+        "photomoments.app.bench.stats",
+        "photomoments.app.bench.summary",
     ):
         tests = doctest.DocTestFinder().find(importlib.import_module(name), name)
         counted[name] = sum(len(t.examples) for t in tests)
