@@ -49,7 +49,7 @@ Z2 = Z * Z  # 3.841458820694124
     ],
 )
 def test_normal_quantile_known_values(p, x):
-    # Measured: within 1.7e-16 relative of these (one ulp); Acklam alone is off by 1e-9.
+    # Measured: within 2.3e-16 relative of these (one ulp); Acklam alone is off by 1e-9.
     assert normal_quantile(p) == pytest.approx(x, rel=1e-15, abs=1e-15)
 
 
@@ -58,12 +58,25 @@ def test_normal_quantile_is_odd_about_one_half():
         assert normal_quantile(p) == -normal_quantile(1.0 - p)
 
 
+@pytest.mark.parametrize("d", [1e-10, 3e-8, 1e-6, -1e-5, 1e-4])
+def test_normal_quantile_near_one_half(d):
+    # Φ⁻¹(1/2 + d) = s d + s³ d³/6 + O(d⁵), s = √(2π): precise in relative terms, where a
+    # Newton step on erfc(−x/√2)/2 − p would leave 1e-16 absolute (1e-6 relative at d = 1e-10).
+    p = 0.5 + d
+    d = p - 0.5  # exact
+    s = math.sqrt(2 * math.pi)
+    # Measured: 2.2e-16 relative.
+    assert normal_quantile(p) == pytest.approx(s * d + s**3 * d**3 / 6, rel=2e-15, abs=0)
+
+
 def test_normal_quantile_against_scipy():
     stats = pytest.importorskip("scipy.stats")
-    ps = np.concatenate([np.logspace(-300, -1, 300), np.linspace(0.01, 0.99, 197), 1 - np.logspace(-15, -1, 100)])
+    tails = [np.logspace(-300, -1, 300), 1 - np.logspace(-15, -1, 100)]
+    centre = [np.linspace(0.01, 0.99, 197), 0.5 + np.logspace(-17, -3, 50), 0.5 - np.logspace(-17, -3, 50)]
+    ps = np.concatenate(tails + centre)
     mine = np.array([normal_quantile(p) for p in ps])
-    # Measured: 6.4e-16 relative (beyond |x| = 1), absolute below.
-    assert np.all(np.abs(mine - stats.norm.ppf(ps)) <= 4e-15 * np.maximum(1.0, np.abs(mine)))
+    # Measured: 6.5e-16 relative (5 ulp at most).
+    assert np.all(np.abs(mine - stats.norm.ppf(ps)) <= 4e-15 * np.abs(mine))
 
 
 @pytest.mark.parametrize("p", [0.0, 1.0, -0.1, 1.5, math.nan, math.inf])
@@ -89,19 +102,21 @@ def test_wilson_eight_of_ten_by_hand():
 
 
 def test_wilson_at_the_ends_by_hand():
-    # At k = 0 the bounds are 0 and z²/(n + z²); at k = n, n/(n + z²) and 1.
-    assert wilson_interval(0, 10) == (0.0, pytest.approx(Z2 / (10 + Z2), rel=1e-14))  # 0.27753
-    assert wilson_interval(10, 10) == (pytest.approx(10 / (10 + Z2), rel=1e-14), 1.0)  # 0.72247
-    assert wilson_interval(1, 1) == (pytest.approx(1 / (1 + Z2), rel=1e-14), 1.0)  # 0.20655
-    assert wilson_interval(0, 1) == (0.0, pytest.approx(Z2 / (1 + Z2), rel=1e-14))  # 0.79345
+    # At k = 0 the bounds are 0 and z²/(n + z²); at k = n, n/(n + z²) and 1. Measured: 2.2e-16.
+    assert wilson_interval(0, 10) == (0.0, pytest.approx(Z2 / (10 + Z2), rel=2e-15, abs=0))  # 0.27753
+    assert wilson_interval(10, 10) == (pytest.approx(10 / (10 + Z2), rel=2e-15, abs=0), 1.0)  # 0.72247
+    assert wilson_interval(1, 1) == (pytest.approx(1 / (1 + Z2), rel=2e-15, abs=0), 1.0)  # 0.20655
+    assert wilson_interval(0, 1) == (0.0, pytest.approx(Z2 / (1 + Z2), rel=2e-15, abs=0))  # 0.79345
 
 
 def test_wilson_other_levels_and_symmetry():
     # 99 %: z = 2.5758293, z² = 6.6348966; 10/10: 10/16.6348966 = 0.60115.
-    assert wilson_interval(10, 10, confidence=0.99)[0] == pytest.approx(10 / (10 + 2.5758293035489004**2))
-    for k in range(8):
+    assert wilson_interval(10, 10, confidence=0.99)[0] == pytest.approx(
+        10 / (10 + 2.5758293035489004**2), rel=2e-15, abs=0
+    )
+    for k in range(8):  # measured: 2.2e-16
         low, high = wilson_interval(k, 7)
-        assert wilson_interval(7 - k, 7) == (pytest.approx(1 - high, abs=1e-15), pytest.approx(1 - low, abs=1e-15))
+        assert wilson_interval(7 - k, 7) == (pytest.approx(1 - high, abs=2e-15), pytest.approx(1 - low, abs=2e-15))
 
 
 def test_wilson_against_scipy():
@@ -221,11 +236,11 @@ def test_paired_outcomes_refuse_unaligned_or_non_boolean():
 def test_holm_by_hand():
     # Sorted: 0.005, 0.01, 0.03, 0.04 times 4, 3, 2, 1: 0.02, 0.03, 0.06, 0.04, then the
     # running maximum: 0.02, 0.03, 0.06, 0.06; back in the given order:
-    assert holm([0.01, 0.04, 0.03, 0.005]) == pytest.approx([0.03, 0.06, 0.06, 0.02], abs=1e-17)
+    assert holm([0.01, 0.04, 0.03, 0.005]) == [0.03, 0.06, 0.06, 0.02]
     assert holm([0.5, 0.6]) == [1.0, 1.0]  # 2 · 0.5 = 1, and 0.6 raised to it: capped, monotone
     assert holm([0.2]) == [0.2]
     assert holm([]) == []
-    assert holm([0.01, 0.01, 0.01]) == pytest.approx([0.03, 0.03, 0.03])
+    assert holm([0.01, 0.01, 0.01]) == [0.03, 0.03, 0.03]
 
 
 @given(st.lists(st.floats(0.0, 1.0), max_size=30))
@@ -279,11 +294,11 @@ def test_bootstrap_is_wider_than_a_pooled_wilson_when_scenes_differ():
 
 def test_bootstrap_of_a_paired_difference():
     # A 4 of 10 ahead in each scene: the difference cannot vary with the scenes drawn.
-    assert bootstrap_rate_difference([(8, 4, 10), (6, 2, 10), (5, 1, 10)]) == pytest.approx((0.4, 0.4, 0.4))
+    assert bootstrap_rate_difference([(8, 4, 10), (6, 2, 10), (5, 1, 10)]) == (0.4, 0.4, 0.4)
     diff, low, high = bootstrap_rate_difference([(10, 0, 10), (0, 10, 10)])  # as the two-scene case
     assert (diff, low, high) == (0.0, -1.0, 1.0)
     d, lo, hi = bootstrap_rate_difference([(9, 2, 10), (8, 3, 10), (10, 6, 10), (7, 7, 10)], seed=3)
-    assert d == pytest.approx(0.4) and lo < d < hi and lo >= 0.0  # every scene A >= B
+    assert d == 0.4 and lo < d < hi and lo >= 0.0  # every scene A >= B
 
 
 @pytest.mark.parametrize(
@@ -341,28 +356,26 @@ def test_cell_summary_by_hand():
     s = cell_summary(rows)
     # Converged: 3 of 4. Their errors 1, 2, 4 (×1e-4 m): median 2, p95 at rank 0.95·2 = 1.9,
     # 2 + 0.9·(4 − 2) = 3.8; iterations 30, 50, 70: median 50 (the failed run's 500 is not
-    # one). 0.65 s over 650 iterations: 1 ms each.
+    # one). 0.65 s over 650 iterations: 1 ms each. Measured: exact, but for a last digit.
     assert (s["runs"], s["converged"], s["rate"]) == (4, 3, 0.75)
     assert s["ci95"] == list(wilson_interval(3, 4))
-    assert s["median_translation_error_m"] == pytest.approx(2e-4) and s["p95_translation_error_m"] == pytest.approx(
-        3.8e-4
-    )
-    assert s["median_rotation_error_deg"] == pytest.approx(0.02) and s["p95_rotation_error_deg"] == pytest.approx(0.038)
+    spread = [s[f"{q}_{e}"] for e in ("translation_error_m", "rotation_error_deg") for q in ("median", "p95")]
+    assert spread == pytest.approx([2e-4, 3.8e-4, 0.02, 0.038], rel=2e-15, abs=0)
     assert s["median_iterations"] == 50.0
-    assert s["ms_per_iteration"] == pytest.approx(1.0)
+    assert s["ms_per_iteration"] == pytest.approx(1.0, rel=2e-15, abs=0)
     assert s["cell"] == {}
 
 
 def test_cell_summary_of_no_converged_run_and_no_times():
     rows = [run(converged=False, t=None, r=None, iterations=0), run(converged=False, iterations=500)]
     s = cell_summary(rows, {"method": "wpm"})
-    assert (s["converged"], s["rate"], s["ci95"]) == (0, 0.0, [0.0, pytest.approx(Z2 / (2 + Z2))])
+    assert (s["converged"], s["rate"], s["ci95"]) == (0, 0.0, [0.0, pytest.approx(Z2 / (2 + Z2), rel=2e-15, abs=0)])
     none = ("median_translation_error_m", "p95_translation_error_m", "median_rotation_error_deg")
     assert all(s[k] is None for k in (*none, "p95_rotation_error_deg", "median_iterations", "ms_per_iteration"))
     assert s["cell"] == {"method": "wpm"}
     # Only timed rows count towards the ms per iteration (an error row has no time).
     timed = cell_summary([run(iterations=10, seconds=0.02), run(iterations=0, seconds=None)])
-    assert timed["ms_per_iteration"] == pytest.approx(2.0)
+    assert timed["ms_per_iteration"] == pytest.approx(2.0, rel=2e-15, abs=0)
 
 
 def test_cell_summary_refuses_bad_rows():
@@ -431,7 +444,7 @@ def test_paired_comparisons_by_hand():
     # Holm: 0.015625·3 = 0.046875, 0.0625·2 = 0.125, max(0.6875·1, 0.125) = 0.6875.
     assert [c["p_holm"] for c in table] == [0.6875, 0.046875, 0.125]
     first = table[0]
-    assert (first["a_rate"], first["b_rate"], first["difference"]) == (0.8, 0.6, pytest.approx(0.2))
+    assert (first["a_rate"], first["b_rate"], first["difference"]) == (0.8, 0.6, pytest.approx(0.2, rel=2e-15, abs=0))
     per_scene = [(6, 2, 6), (2, 4, 4)]
     assert first["difference_ci95"] == list(bootstrap_rate_difference(per_scene, resamples=400)[1:])
     assert first["cell"] == {"protocol": "vc", "perturbation": "none"}

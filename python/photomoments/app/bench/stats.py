@@ -30,6 +30,7 @@ _C = (-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e00, -2.
 _D = (7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e00, 3.754408661907416e00, 1.0)
 # fmt: on
 _P_LOW = 0.02425
+_ROOT2 = math.sqrt(2.0)
 
 
 def _horner(coefficients: Sequence[float], x: float) -> float:
@@ -43,9 +44,9 @@ def _horner(coefficients: Sequence[float], x: float) -> float:
 def normal_quantile(p: float) -> float:
     """The standard normal quantile Φ⁻¹(p), to double precision.
 
-    Acklam's rational approximation, then one Halley step on Φ(x) = erfc(−x/√2)/2 (math.erfc);
-    for p > 1/2, −Φ⁻¹(1 − p) (1 − p is exact there), so that Φ is only evaluated in the lower
-    tail, where erfc keeps its relative precision.
+    Acklam's rational approximation, then one Halley step on Φ(x) − p, written
+    erfc(−x/√2)/2 − p for p ≤ 1/4 and erf(x/√2)/2 − (p − 1/2) above (math.erfc, math.erf),
+    each where it keeps its precision; for p > 1/2, −Φ⁻¹(1 − p) (1 − p is exact there).
 
     Parameters
     ----------
@@ -78,7 +79,8 @@ def normal_quantile(p: float) -> float:
         q = p - 0.5
         r = q * q
         x = _horner(_A, r) * q / _horner(_B, r)
-    e = 0.5 * math.erfc(-x / math.sqrt(2.0)) - p
+    # Φ(x) − p: through erf and p − 1/2 (exact) near the centre, through erfc in the tail
+    e = 0.5 * math.erf(x / _ROOT2) - (p - 0.5) if p > 0.25 else 0.5 * math.erfc(-x / _ROOT2) - p
     u = e * math.sqrt(2.0 * math.pi) * math.exp(x * x / 2.0)
     return x - u / (1.0 + x * u / 2.0)
 
