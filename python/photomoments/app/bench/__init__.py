@@ -1,7 +1,9 @@
-"""The benchmark of issue 19, under construction: so far its scenes.
+"""The benchmark (issue 19), under construction: its scenes and its statistics so far.
 
 scenes    the registry of scenes (photographs that install offline, the procedural ones),
           their licences and sources, and the split into a tuning and a held-out half
+stats     Wilson intervals, bootstraps over scenes, McNemar's exact test, Holm's correction
+summary   the per-cell, pooled-over-scenes and paired-comparison tables from the rows
 """
 
 from __future__ import annotations
@@ -23,21 +25,57 @@ from .scenes import (
     split,
     unavailable_scenes,
 )
+from .stats import (
+    bootstrap_pooled_rate,
+    bootstrap_rate_difference,
+    discordant,
+    holm,
+    mcnemar_exact,
+    mcnemar_paired,
+    normal_quantile,
+    wilson_interval,
+)
+from .summary import (
+    CELL_KEYS,
+    CellSummary,
+    Comparison,
+    PooledSummary,
+    cell_summary,
+    paired_comparisons,
+    pooled_summary,
+    summarize,
+)
 
 __all__ = [
+    "CELL_KEYS",
     "HALF",
     "HELD_OUT",
     "SCENES",
     "SPLIT_SEED",
     "TUNING",
     "BenchScene",
+    "CellSummary",
+    "Comparison",
     "Half",
     "Kind",
+    "PooledSummary",
     "SceneUnavailable",
     "available_scenes",
     "bench_scene",
+    "bootstrap_pooled_rate",
+    "bootstrap_rate_difference",
     "build_scene",
+    "cell_summary",
+    "discordant",
     "draw_split",
+    "holm",
+    "mcnemar_exact",
+    "mcnemar_paired",
+    "normal_quantile",
+    "paired_comparisons",
+    "pooled_summary",
     "split",
+    "summarize",
     "unavailable_scenes",
+    "wilson_interval",
 ]
