@@ -41,6 +41,7 @@ def test_the_examples_are_there():
         "photomoments.checks",
         "photomoments.points",
         "photomoments.features.points",
+        "photomoments.app.bench.perturb",
         "photomoments.app.bench.stats",
         "photomoments.app.bench.summary",
     ):

@@ -3,11 +3,14 @@
 scenes    the registry of scenes (photographs that install offline, the procedural ones),
           their licences and sources, and the split into a tuning and a held-out half
 stats     Wilson intervals, bootstraps over scenes, McNemar's exact test, Holm's correction
+perturb   the perturbations (lighting, moving lights, occlusion, the 8-bit sensor, blur, a
+          wrong depth, a calibration error, latency), each with a strength, seeded per run
 summary   the per-cell, pooled-over-scenes and paired-comparison tables from the rows
 """
 
 from __future__ import annotations
 
+from .perturb import PERTURBATIONS, Delayed, Perturbation, RunPerturbation
 from .scenes import (
     HALF,
     HELD_OUT,
@@ -50,15 +53,19 @@ __all__ = [
     "CELL_KEYS",
     "HALF",
     "HELD_OUT",
+    "PERTURBATIONS",
     "SCENES",
     "SPLIT_SEED",
     "TUNING",
     "BenchScene",
     "CellSummary",
     "Comparison",
+    "Delayed",
     "Half",
     "Kind",
+    "Perturbation",
     "PooledSummary",
+    "RunPerturbation",
     "SceneUnavailable",
     "available_scenes",
     "bench_scene",

@@ -41,7 +41,7 @@ NAME: checks.Choice[Name] = checks.Choice("perturbation", Name)
 
 
 @dataclass(frozen=True)
-class Kind:
+class PerturbationKind:
     """One perturbation: what its strength means, its units, its largest value, the two
     strengths the benchmark runs it at, and where it comes from."""
 
@@ -54,36 +54,38 @@ class Kind:
 
 
 #: Every perturbation by name (the one source of the names: the table of docs/benchmark.md).
-PERTURBATIONS: dict[str, Kind] = {
-    "none": Kind("none (the images and the law as they are)", "-", 0.0, (0.0, 0.0), "the baseline"),
-    "lighting": Kind(
+PERTURBATIONS: dict[str, PerturbationKind] = {
+    "none": PerturbationKind("none (the images and the law as they are)", "-", 0.0, (0.0, 0.0), "the baseline"),
+    "lighting": PerturbationKind(
         "s.d. of the gain about 1 (the offset's is s/2 of full scale)",
         "1",
         0.45,
         (0.1, 0.2),
         "dlvs global_lighting_augmentation_std 0.2, bias_std 0.1; the study's --lighting-gain/-offset",
     ),
-    "lights": Kind(
+    "lights": PerturbationKind(
         "scale of the moving lights' peaks (1: each peak |N(0, 0.2)| of full scale)",
         "1",
         5.0,
         (0.5, 1.0),
         "dlvs gaussian_lights_* (gain_std 0.2, max_count 4, base_std 0.5, spread 0.2)",
     ),
-    "occlusion": Kind(
+    "occlusion": PerturbationKind(
         "fraction of the image under 1-3 patches",
         "fraction of pixels",
         0.5,
         (0.05, 0.2),
         "dlvs scene_cutout_* (1-3 patches, 1-20 %); the study's --occlusion",
     ),
-    "sensor8": Kind(
+    "sensor8": PerturbationKind(
         "noise s.d. of an 8-bit sensor (0: no sensor)", "8-bit codes", 20.0, (1.0, 2.0), "sim.Sensor(bits=8)"
     ),
-    "blur": Kind("s.d. of cv2.GaussianBlur", "pixels", 10.0, (1.0, 2.0), "defocus, motion"),
-    "depth": Kind("largest relative error of the depth estimate Z*", "fraction", 0.9, (0.15, 0.3), "issue 19"),
-    "calibration": Kind("largest relative error of px and py", "fraction", 0.5, (0.02, 0.05), "issue 19"),
-    "latency": Kind("frames between the image and the law", "frames", 10.0, (1.0, 2.0), "issue 19", True),
+    "blur": PerturbationKind("s.d. of cv2.GaussianBlur", "pixels", 10.0, (1.0, 2.0), "defocus, motion"),
+    "depth": PerturbationKind(
+        "largest relative error of the depth estimate Z*", "fraction", 0.9, (0.15, 0.3), "issue 19"
+    ),
+    "calibration": PerturbationKind("largest relative error of px and py", "fraction", 0.5, (0.02, 0.05), "issue 19"),
+    "latency": PerturbationKind("frames between the image and the law", "frames", 10.0, (1.0, 2.0), "issue 19", True),
 }
 
 
