@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from photomoments import Camera, sim
-from photomoments.app.bench import PERTURBATIONS, Delayed, Perturbation
+from photomoments.app.bench import PERTURBATIONS, Perturbation, PerturbedLaw
 
 H, W = 120, 160
 NAMES = [n for n in PERTURBATIONS if n != "none"]
@@ -237,7 +237,7 @@ def test_latency_hands_the_law_an_older_frame(frames):
     law = _Recorder()
     run = Perturbation("latency", frames).for_run(0)
     wrapped = run.wrap(law)
-    assert isinstance(wrapped, Delayed) and wrapped.camera is law.camera and wrapped.feature == "the feature"
+    assert isinstance(wrapped, PerturbedLaw) and wrapped.camera is law.camera and wrapped.feature == "the feature"
     for k in range(1, 7):
         img = np.full((2, 2), float(k))
         wrapped.step(img, plane=(0.0, 0.0, 1.0 / k))
@@ -259,3 +259,26 @@ def test_only_current_images_are_transformed(name):
     run = at(name).for_run(2)
     run.current(img, frame=1)
     assert np.array_equal(img, keep)
+
+
+# --- in the loop ---
+
+
+def test_latency_and_calibration_in_the_loop():
+    """sim.simulate with the wrapped law: its first two steps see frame 1's image (the same
+    error twice), and a law one frame late, told a 3 % wrong px and py, still converges."""
+    import photomoments as pm
+
+    cam = Camera.default()
+    scene = sim.PlanarScene(pm.bundled_image(), 1.6)
+    cdMo, start = sim.pose((0, 0, 1.0)), sim.pose((0.02, -0.01, 1.05), (0, 0, 3))
+    told = Perturbation("calibration", 0.03).for_run(1).law_camera(cam)
+    assert told != cam
+    servo = pm.Servo(told, scene.render(cam, cdMo), features="wpm4", depth=1.0, interaction="current", gain=1.0)
+    assert Perturbation("latency", 0).for_run(0).wrap(servo, camera=told) is servo
+    late = Perturbation("latency", 1).for_run(0).wrap(servo, camera=cam)
+    assert late.camera == cam and servo.camera == told  # simulate renders with the true camera
+    tr = sim.simulate(late, scene, start, cdMo, iterations=150, dt=0.1, threshold=1e-6)
+    assert np.array_equal(tr.errors[0], tr.errors[1]) and not np.array_equal(tr.errors[1], tr.errors[2])
+    # the same images at the goal: the wrong intrinsics move only the interaction matrix
+    assert tr.converged and tr.final_translation_error < 1e-5  # measured 5.1e-7 (no error: 5.8e-7)

@@ -10,7 +10,7 @@ summary   the per-cell, pooled-over-scenes and paired-comparison tables from the
 
 from __future__ import annotations
 
-from .perturb import PERTURBATIONS, Delayed, Perturbation, RunPerturbation
+from .perturb import PERTURBATIONS, Perturbation, PerturbedLaw, RunPerturbation
 from .scenes import (
     HALF,
     HELD_OUT,
@@ -60,10 +60,10 @@ __all__ = [
     "BenchScene",
     "CellSummary",
     "Comparison",
-    "Delayed",
     "Half",
     "Kind",
     "Perturbation",
+    "PerturbedLaw",
     "PooledSummary",
     "RunPerturbation",
     "SceneUnavailable",

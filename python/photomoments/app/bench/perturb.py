@@ -5,7 +5,8 @@ so that a method's rate can be drawn against it.
 A `Perturbation` is a name and a strength (`Perturbation.parse("lighting:0.2")`);
 `for_run(seed)` draws one run's `RunPerturbation`: the transform of the current images
 (`current(image, frame)`: the desired image is never passed through it), what the law is
-told (`depth(z)`, `law_camera(camera)`) and the latency wrapper around the law (`wrap(law)`).
+told (`depth(z)`, `law_camera(camera)`) and the wrapper around the law (`wrap(law, camera)`: the
+latency, and the true camera for the renderer).
 Strength 0 is the identity for every one. The laws of the draws are in docs/benchmark.md.
 
 >>> p = Perturbation.parse("lighting:0.2")
@@ -255,33 +256,34 @@ class RunPerturbation:
         fx, fy = self.calibration
         return Camera(camera.width, camera.height, camera.px * fx, camera.py * fy, camera.u0, camera.v0)
 
-    def wrap(self, law: sim.Law) -> sim.Law:
-        """The law with this run's latency (the law itself when there is none)."""
-        return law if self.latency == 0 else Delayed(law, self.latency)
+    def wrap(self, law: sim.Law, camera: Camera | None = None) -> sim.Law:
+        """The law as sim.simulate should see it: with this run's latency, and `camera` (the
+        true one, which simulate renders with) in place of the law's own (`law_camera`'s, which
+        its features use); the law itself when neither changes anything."""
+        if self.latency == 0 and (camera is None or camera == law.camera):
+            return law
+        return PerturbedLaw(law, self.latency, camera)
 
 
-class Delayed:
-    """A law that sees the image (and plane) of `frames` steps before: at step k, that of
-    step max(1, k - frames) (the first steps get the first image)."""
+class PerturbedLaw:
+    """A law that sees the image (and plane) of `latency` steps before: at step k, that of
+    step max(1, k - latency) (the first steps get the first image); its `camera`, what
+    sim.simulate renders with, is `camera` (the law's own by default)."""
 
-    def __init__(self, law: sim.Law, frames: int) -> None:
+    def __init__(self, law: sim.Law, latency: int = 0, camera: Camera | None = None) -> None:
         self.law = law
-        self.frames = checks.integer("frames", frames, minimum=0)
-        self._past: deque[tuple[np.ndarray, tuple[float, float, float] | None]] = deque(maxlen=self.frames + 1)
-
-    @property
-    def camera(self) -> Camera:
-        return self.law.camera
-
-    @camera.setter
-    def camera(self, value: Camera) -> None:
-        self.law.camera = value
+        self.latency = checks.integer("latency", latency, minimum=0)
+        if camera is not None and not isinstance(camera, Camera):
+            raise TypeError(f"camera must be a Camera, got {type(camera).__name__}")
+        self.camera = law.camera if camera is None else camera
+        self._past: deque[tuple[np.ndarray, tuple[float, float, float] | None]] = deque(maxlen=self.latency + 1)
 
     @property
     def feature(self) -> VisualFeature:
         return self.law.feature
 
     def step(self, image: np.ndarray, plane: tuple[float, float, float] | None = None) -> Step:
+        """The law's step on the image (and plane) of `latency` steps before."""
         self._past.append((np.array(image, copy=True), plane))
         old, old_plane = self._past[0]
         return self.law.step(old, plane=old_plane)
