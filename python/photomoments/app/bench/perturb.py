@@ -169,8 +169,8 @@ class RunPerturbation:
     full_scale: float = 1.0
     gain: float = 1.0
     offset: float = 0.0
-    lights: np.ndarray = field(default_factory=lambda: np.zeros((0, 5)), repr=False)
-    light_peaks: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    lights: np.ndarray = field(default_factory=lambda: np.zeros((0, 5)), repr=False, compare=False)
+    light_peaks: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False, compare=False)
     sensor: sim.Sensor | None = None
     depth_factor: float = 1.0
     calibration: tuple[float, float] = (1.0, 1.0)
