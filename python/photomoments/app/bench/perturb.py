@@ -16,8 +16,9 @@ Strength 0 is the identity for every one. The laws of the draws are in docs/benc
 >>> img = np.full((4, 6), 0.5)
 >>> bool(np.allclose(run.current(img, frame=1), run.gain * img + run.offset))
 True
->>> Perturbation.parse("depth:0.3").for_run(7).depth(1.8) == Perturbation.parse("depth:0.3").for_run(7).depth(1.8)
-True
+>>> told = Perturbation.parse("depth:0.3").for_run(7).depth(1.8)   # 1.8 m (1 + ε), |ε| <= 0.3
+>>> 1.8 * 0.7 <= told <= 1.8 * 1.3, told == Perturbation("depth", 0.3).for_run(7).depth(1.8)
+(True, True)
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ import math
 import zlib
 from collections import deque
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -135,29 +136,28 @@ class Perturbation:
         checks.integer("seed", seed, minimum=0)
         checks.real("full_scale", full_scale, positive=True)
         rng = np.random.default_rng([seed, zlib.crc32(self.name.encode())])
-        s, run = self.strength, RunPerturbation(self, seed, full_scale)
-        put = object.__setattr__
+        s, kw = self.strength, dict[str, Any]()
         if s == 0:
-            return run
-        if self.name == "lighting":
-            put(run, "gain", 1.0 + s * float(np.clip(rng.standard_normal(), -2, 2)))
-            put(run, "offset", full_scale * s / 2 * float(np.clip(rng.standard_normal(), -2, 2)))
+            pass
+        elif self.name == "lighting":
+            kw["gain"] = 1.0 + s * float(np.clip(rng.standard_normal(), -2, 2))
+            kw["offset"] = full_scale * s / 2 * float(np.clip(rng.standard_normal(), -2, 2))
         elif self.name == "lights":
             n = int(rng.integers(1, 5))  # 1 to 4 lights
             paths = np.column_stack([50 + 150 * rng.random((n, 2)), rng.random((n, 2))])  # periods, phases
             sds = np.maximum(0.1, 0.5 + 0.2 * rng.standard_normal(n))  # of min(H, W)
-            put(run, "lights", np.column_stack([paths, sds]))
-            put(run, "light_peaks", full_scale * s * np.abs(0.2 * rng.standard_normal(n)))
+            kw["lights"] = _frozen(np.column_stack([paths, sds]))
+            kw["light_peaks"] = _frozen(full_scale * s * np.abs(0.2 * rng.standard_normal(n)))
         elif self.name == "sensor8":
-            put(run, "sensor", sim.Sensor(bits=8, noise=s * full_scale / 255, full_scale=full_scale, seed=seed))
+            kw["sensor"] = sim.Sensor(bits=8, noise=s * full_scale / 255, full_scale=full_scale, seed=seed)
         elif self.name == "depth":
-            put(run, "depth_factor", 1.0 + float(rng.uniform(-s, s)))
+            kw["depth_factor"] = 1.0 + float(rng.uniform(-s, s))
         elif self.name == "calibration":
             fx, fy = 1.0 + rng.uniform(-s, s, size=2)
-            put(run, "calibration", (float(fx), float(fy)))
+            kw["calibration"] = (float(fx), float(fy))
         elif self.name == "latency":
-            put(run, "latency", int(s))
-        return run
+            kw["latency"] = int(s)
+        return RunPerturbation(self, seed, full_scale, **kw)
 
 
 @dataclass(frozen=True)
@@ -287,6 +287,11 @@ class PerturbedLaw:
         self._past.append((np.array(image, copy=True), plane))
         old, old_plane = self._past[0]
         return self.law.step(old, plane=old_plane)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
 
 
 def _disjoint(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> bool:
