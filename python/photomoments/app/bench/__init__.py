@@ -4,10 +4,14 @@ scenes    the registry of scenes (photographs that install offline, the procedur
           their licences and sources, and the split into a tuning and a held-out half
 stats     Wilson intervals, bootstraps over scenes, McNemar's exact test, Holm's correction
 summary   the per-cell, pooled-over-scenes and paired-comparison tables from the rows
+protocols where the starts come from and what counts as success: v-c, look-at (dlvs),
+          visp, random-6dof, v-d (protocol_starts: their generators)
 """
 
 from __future__ import annotations
 
+from .protocol_starts import Start
+from .protocols import PROTOCOL, PROTOCOLS, Protocol, ProtocolName, protocol
 from .scenes import (
     HALF,
     HELD_OUT,
@@ -50,6 +54,8 @@ __all__ = [
     "CELL_KEYS",
     "HALF",
     "HELD_OUT",
+    "PROTOCOL",
+    "PROTOCOLS",
     "SCENES",
     "SPLIT_SEED",
     "TUNING",
@@ -59,7 +65,10 @@ __all__ = [
     "Half",
     "Kind",
     "PooledSummary",
+    "Protocol",
+    "ProtocolName",
     "SceneUnavailable",
+    "Start",
     "available_scenes",
     "bench_scene",
     "bootstrap_pooled_rate",
@@ -74,6 +83,7 @@ __all__ = [
     "normal_quantile",
     "paired_comparisons",
     "pooled_summary",
+    "protocol",
     "split",
     "summarize",
     "unavailable_scenes",
