@@ -40,7 +40,27 @@ def start(cMo: np.ndarray, cdMo: np.ndarray, label: str) -> Start:
 
 
 def vc_starts(cdMo: np.ndarray, count: int, seed: int) -> list[Start]:
-    """StudyConfig()'s grid, in its order (`count` must be its size; no seed: a grid)."""
+    """StudyConfig()'s grid, in its order (`count` must be its size, 243; `seed` is unused).
+
+
+    Parameters
+    ----------
+    cdMo : ndarray
+        The desired pose (4x4), from which each start's displacement is measured.
+    count : int
+        How many starts.
+    seed : int
+        The seed.
+
+    Returns
+    -------
+    list of Start
+
+    Examples
+    --------
+    >>> vc_starts(pose((0, 0, 1.8)), 243, 0)[0].label
+    'x=-0.2 y=-0.2 depth=1.8'
+    """
     cfg = StudyConfig()
     grid = [(s, cfg.start_pose(s)) for s in cfg.start_poses()]
     if count != len(grid):
@@ -60,8 +80,23 @@ LOOK_AT_UP = (0.0, -1.0, 0.0)
 
 def look_at_oTc(position: np.ndarray, point: tuple[float, float, float] = LOOK_AT_POINT) -> np.ndarray:
     """dlvs's camera pose in the scene frame (oTc) at `position`, looking at `point`
-    (fill_rotation_matrix: its columns right, up, forward; up hint (0, -1, 0)). At dlvs's
-    desired position it is the identity rotation:
+    (fill_rotation_matrix: its columns right, up, forward; up hint (0, -1, 0)).
+
+    Parameters
+    ----------
+    position : ndarray
+        The camera's position in the scene frame (m).
+    point : tuple of float
+        The point it looks at (dlvs's look_at: the origin, no noise).
+
+    Returns
+    -------
+    ndarray
+        oTc (4x4); cMo is its inverse.
+
+    Examples
+    --------
+    At dlvs's desired position, the identity rotation:
 
     >>> bool(np.allclose(look_at_oTc(np.array([0.0, 0.0, -0.6]))[:3, :3], np.eye(3)))
     True
@@ -81,7 +116,28 @@ def look_at_oTc(position: np.ndarray, point: tuple[float, float, float] = LOOK_A
 def look_at_starts(cdMo: np.ndarray, count: int, seed: int) -> list[Start]:
     """dlvs's look_at starts: x, y ~ U(-0.6, 0.6), z ~ -0.6 + U(-0.15, 0.15) in its scene
     frame, drawn column by column from numpy's legacy MT19937 (seed 41 is dlvs's
-    np.random.seed), each camera looking at the origin; cMo = oTc⁻¹."""
+    np.random.seed), each camera looking at the origin; cMo = oTc⁻¹.
+
+
+    Parameters
+    ----------
+    cdMo : ndarray
+        The desired pose (4x4), from which each start's displacement is measured.
+    count : int
+        How many starts.
+    seed : int
+        The seed.
+
+    Returns
+    -------
+    list of Start
+
+    Examples
+    --------
+    >>> cMo = look_at_starts(pose((0, 0, 0.6)), 1, 41)[0].cMo  # the origin on its optical axis
+    >>> bool(np.allclose(cMo[:2, 3], 0.0, atol=1e-15))
+    True
+    """
     rng = np.random.RandomState(seed)
     xyz = np.column_stack([rng.uniform(-r, r, size=count) for r in LOOK_AT_RANGES]) + LOOK_AT_DESIRED
     return [start(np.linalg.inv(look_at_oTc(q)), cdMo, f"{np.linalg.norm(q[:2]):.3f} m off axis") for q in xyz]
@@ -99,6 +155,21 @@ def scaled_start(cdMo: np.ndarray, cMo: np.ndarray, factor: float) -> np.ndarray
     """The start whose displacement from `cdMo` is `cMo`'s scaled by `factor`: c*Mc's
     translation and θu both times `factor`.
 
+    Parameters
+    ----------
+    cdMo, cMo : ndarray
+        The desired pose and the start to scale (4x4).
+    factor : float
+        The scale of the displacement.
+
+    Returns
+    -------
+    ndarray
+        The scaled start cMo.
+
+    Examples
+    --------
+
     >>> M = scaled_start(pose((0, 0, 1)), pose((0, 0, 1.2), (0, 0, 10)), 2.0)
     >>> [round(v, 6) for v in pose_error(M, pose((0, 0, 1)))]
     [0.4, 20.0]
@@ -109,7 +180,27 @@ def scaled_start(cdMo: np.ndarray, cMo: np.ndarray, factor: float) -> np.ndarray
 
 
 def visp_starts(cdMo: np.ndarray, count: int, seed: int) -> list[Start]:
-    """ViSP's start with its displacement scaled by seeded log-uniform factors in [0.5, 2]."""
+    """ViSP's start with its displacement scaled by seeded log-uniform factors in [0.5, 2].
+
+
+    Parameters
+    ----------
+    cdMo : ndarray
+        The desired pose (4x4), from which each start's displacement is measured.
+    count : int
+        How many starts.
+    seed : int
+        The seed.
+
+    Returns
+    -------
+    list of Start
+
+    Examples
+    --------
+    >>> [s.label for s in visp_starts(pose((0, 0, 1)), 2, 0)]
+    ['x1.209', 'x0.727']
+    """
     rng = np.random.default_rng(seed)
     factors = np.exp(rng.uniform(math.log(VISP_FACTORS[0]), math.log(VISP_FACTORS[1]), size=count))
     return [start(scaled_start(cdMo, VISP_START, float(f)), cdMo, f"x{f:.3f}") for f in factors]
@@ -125,7 +216,27 @@ RANDOM_BINS = ((0.0, 0.02), (0.02, 0.05), (0.05, 0.10), (0.10, 0.20))
 def random_6dof_starts(cdMo: np.ndarray, count: int, seed: int) -> list[Start]:
     """`count` / 4 starts per bin, bin after bin: the camera displaced (in the desired camera's
     frame) along a uniform direction by a length uniform in the bin, turned about a uniform
-    axis by an angle uniform in the bin's degrees."""
+    axis by an angle uniform in the bin's degrees.
+
+
+    Parameters
+    ----------
+    cdMo : ndarray
+        The desired pose (4x4), from which each start's displacement is measured.
+    count : int
+        How many starts.
+    seed : int
+        The seed.
+
+    Returns
+    -------
+    list of Start
+
+    Examples
+    --------
+    >>> round(random_6dof_starts(pose((0, 0, 1.8)), 4, 0)[3].translation_m, 3)
+    0.169
+    """
     if count % len(RANDOM_BINS):
         raise ValueError(f"count must be a multiple of {len(RANDOM_BINS)} for random-6dof (its bins), got {count}")
     rng = np.random.default_rng(seed)
@@ -147,7 +258,27 @@ VD_START = ((0.015, 0.01, 0.08), -10.0)
 
 def vd_starts(cdMo: np.ndarray, count: int, seed: int) -> list[Start]:
     """4-dof starts: x, y, z (m) and rz (degrees) of c*Mc each uniform within ± the paper's
-    start's magnitude (that start is a corner of the box)."""
+    start's magnitude (that start is a corner of the box).
+
+
+    Parameters
+    ----------
+    cdMo : ndarray
+        The desired pose (4x4), from which each start's displacement is measured.
+    count : int
+        How many starts.
+    seed : int
+        The seed.
+
+    Returns
+    -------
+    list of Start
+
+    Examples
+    --------
+    >>> [s.label for s in vd_starts(pose((0, 0, 0.5)), 1, 0)]
+    ['73.7 mm, rz -9.7 deg']
+    """
     rng = np.random.default_rng(seed)
     bound = np.abs(np.array([*VD_START[0], VD_START[1]]))
     out = []

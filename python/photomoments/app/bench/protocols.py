@@ -69,14 +69,58 @@ class Protocol:
     notes: tuple[str, ...] = ()
 
     def starts(self, count: int | None = None, seed: int = 0) -> list[Start]:
-        """`count` seeded starts (None: `default_count`), the same for the same seed."""
+        """The protocol's seeded starts.
+
+        Parameters
+        ----------
+        count : int or None
+            How many (None: `default_count`; v-c takes only its grid's size, random-6dof a
+            multiple of its 4 bins).
+        seed : int
+            The seed (>= 0): the same seed gives the same starts. v-c's grid has none.
+
+        Returns
+        -------
+        list of Start
+            The start poses cMo, each with its label and displacement from `cdMo`.
+
+        Raises
+        ------
+        TypeError, ValueError
+            A count or seed that is not an integer, or out of range (the message names it).
+
+        Examples
+        --------
+        >>> [s.label for s in PROTOCOLS["random-6dof"].starts(4, seed=1)]
+        ['0-2 cm', '2-5 cm', '5-10 cm', '10-20 cm']
+        """
         n = self.default_count if count is None else checks.integer("count", count, minimum=1)
         return self.draw(self.cdMo, n, checks.integer("seed", seed, minimum=0))
 
     def success(self, cMo_start: np.ndarray, cMo_end: np.ndarray, final_ssd: float | None = None) -> bool:
-        """Whether a run from `cMo_start` that ended at `cMo_end` succeeded by this protocol's
-        rule; `final_ssd` (the final image error, on the scale the notes give) joins the rule
-        where the protocol has one, and None leaves it out."""
+        """Whether a run succeeded by this protocol's rule (docs/benchmark.md, "Protocols").
+
+        Parameters
+        ----------
+        cMo_start, cMo_end : ndarray
+            The 4x4 poses at the start and at the end of the run.
+        final_ssd : float or None
+            The final SSD (app.output.ssd: mean per pixel, 0-255 scale) for the protocols
+            whose rule has an image term (v-c: < 1; visp: ViSP's stop test); None leaves it
+            out, and the other protocols ignore it.
+
+        Returns
+        -------
+        bool
+
+        Examples
+        --------
+        >>> p = PROTOCOLS["v-c"]
+        >>> p.success(p.starts()[0].cMo, pose((0.0, 0.0, 1.8005)), final_ssd=0.2)
+        True
+        >>> p.success(p.starts()[0].cMo, pose((0.0, 0.0, 1.8015)))
+        False
+        """
         for name, M in (("cMo_start", cMo_start), ("cMo_end", cMo_end)):
             if np.shape(M) != (4, 4) or not np.all(np.isfinite(M)):
                 raise ValueError(f"{name} must be a finite 4x4 pose, got shape {np.shape(M)}")
@@ -86,7 +130,27 @@ class Protocol:
 
 
 def protocol(name: str) -> Protocol:
-    """The protocol called `name`, or a ValueError naming the choices."""
+    """The protocol called `name`.
+
+    Parameters
+    ----------
+    name : str
+        One of PROTOCOLS' names.
+
+    Returns
+    -------
+    Protocol
+
+    Raises
+    ------
+    ValueError
+        An unknown name (the message lists the choices).
+
+    Examples
+    --------
+    >>> protocol("visp").camera.px
+    870.0
+    """
     return PROTOCOLS[PROTOCOL(name)]
 
 
