@@ -33,6 +33,12 @@ def test_look_at_rotation_by_hand() -> None:
     np.testing.assert_allclose(oTc[:3, 3], [0.6, 0.0, 0.0])
 
 
+@pytest.mark.parametrize("position", [(0.0, 0.0, 0.0), (0.0, 0.5, 0.0)])
+def test_look_at_degenerate(position: tuple[float, float, float]) -> None:
+    with pytest.raises(ValueError, match="must not see"):
+        look_at_oTc(np.array(position))
+
+
 def test_look_at_desired_is_dlvs() -> None:
     p = PROTOCOLS["look-at"]
     np.testing.assert_allclose(np.linalg.inv(look_at_oTc(np.array([0.0, 0.0, -0.6]))), p.cdMo, atol=1e-15)

@@ -102,8 +102,10 @@ def look_at_oTc(position: np.ndarray, point: tuple[float, float, float] = LOOK_A
     True
     """
     forward = np.asarray(point, float) - np.asarray(position, float)
-    forward /= np.linalg.norm(forward)
     right = np.cross(forward, LOOK_AT_UP)
+    if not np.linalg.norm(right) > 1e-12 * np.linalg.norm(forward):
+        raise ValueError(f"position {position} must not see {point} along the up hint (0, -1, 0)")
+    forward /= np.linalg.norm(forward)
     right /= np.linalg.norm(right)
     up = np.cross(forward, right)
     up /= np.linalg.norm(up)
