@@ -6,11 +6,15 @@ stats     Wilson intervals, bootstraps over scenes, McNemar's exact test, Holm's
 perturb   the perturbations (lighting, moving lights, occlusion, the 8-bit sensor, blur, a
           wrong depth, a calibration error, latency), each with a strength, seeded per run
 summary   the per-cell, pooled-over-scenes and paired-comparison tables from the rows
+protocols where the starts come from and what counts as success: v-c, look-at (dlvs),
+          visp, random-6dof, v-d (protocol_starts: their generators)
 """
 
 from __future__ import annotations
 
 from .perturb import PERTURBATIONS, Perturbation, PerturbedLaw, RunPerturbation
+from .protocol_starts import Start
+from .protocols import PROTOCOL, PROTOCOLS, Protocol, ProtocolName, protocol
 from .scenes import (
     HALF,
     HELD_OUT,
@@ -54,6 +58,8 @@ __all__ = [
     "HALF",
     "HELD_OUT",
     "PERTURBATIONS",
+    "PROTOCOL",
+    "PROTOCOLS",
     "SCENES",
     "SPLIT_SEED",
     "TUNING",
@@ -65,8 +71,11 @@ __all__ = [
     "Perturbation",
     "PerturbedLaw",
     "PooledSummary",
+    "Protocol",
+    "ProtocolName",
     "RunPerturbation",
     "SceneUnavailable",
+    "Start",
     "available_scenes",
     "bench_scene",
     "bootstrap_pooled_rate",
@@ -81,6 +90,7 @@ __all__ = [
     "normal_quantile",
     "paired_comparisons",
     "pooled_summary",
+    "protocol",
     "split",
     "summarize",
     "unavailable_scenes",
