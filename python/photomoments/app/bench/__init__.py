@@ -1,4 +1,4 @@
-"""The benchmark (issue 19), under construction: its scenes and its statistics so far.
+"""The benchmark (issue 19), under construction: its scenes, protocols, perturbations and statistics so far.
 
 scenes    the registry of scenes (photographs that install offline, the procedural ones),
           their licences and sources, and the split into a tuning and a held-out half
