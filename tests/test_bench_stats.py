@@ -18,6 +18,7 @@ from photomoments.app.bench import (
     pooled_summary,
     summarize,
 )
+from photomoments.app.bench.normal import normal_quantile
 from photomoments.app.bench.stats import (
     bootstrap_pooled_rate,
     bootstrap_rate_difference,
@@ -25,7 +26,6 @@ from photomoments.app.bench.stats import (
     holm,
     mcnemar_exact,
     mcnemar_paired,
-    normal_quantile,
     wilson_interval,
 )
 

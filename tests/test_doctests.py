@@ -42,6 +42,7 @@ def test_the_examples_are_there():
         "photomoments.points",
         "photomoments.features.points",
         "photomoments.app.bench.perturb",
+        "photomoments.app.bench.normal",
         "photomoments.app.bench.stats",
         "photomoments.app.bench.summary",
     ):

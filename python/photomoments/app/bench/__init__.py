@@ -2,6 +2,7 @@
 
 scenes    the registry of scenes (photographs that install offline, the procedural ones),
           their licences and sources, and the split into a tuning and a held-out half
+normal    the normal quantile (Acklam's, one Halley step)
 stats     Wilson intervals, bootstraps over scenes, McNemar's exact test, Holm's correction
 perturb   the perturbations (lighting, moving lights, occlusion, the 8-bit sensor, blur, a
           wrong depth, a calibration error, latency), each with a strength, seeded per run
@@ -12,6 +13,7 @@ protocols where the starts come from and what counts as success: v-c, look-at (d
 
 from __future__ import annotations
 
+from .normal import normal_quantile
 from .perturb import PERTURBATIONS, Perturbation, PerturbedLaw, RunPerturbation
 from .protocol_starts import Start
 from .protocols import PROTOCOL, PROTOCOLS, Protocol, ProtocolName, protocol
@@ -39,7 +41,6 @@ from .stats import (
     holm,
     mcnemar_exact,
     mcnemar_paired,
-    normal_quantile,
     wilson_interval,
 )
 from .summary import (
