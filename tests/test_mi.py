@@ -114,8 +114,8 @@ def test_hessian_against_second_differences_of_MI_under_its_image_model(view):
 
 def test_the_optimum_leaves_the_goal_less_with_more_bins():
     # Parzen MI's maximum is not at I = I*: the Newton step at the goal image is its offset.
-    # Measured on the bundled photograph (translation norm, m): 8 bins 2.3e-2, 16 6.3e-3,
-    # 32 1.8e-3, 64 3.6e-4: at least 3x smaller per doubling here.
+    # Measured on the bundled photograph (translation norm, m): 8 bins 2.1e-2, 16 6.1e-3,
+    # 32 1.8e-3, 64 4.1e-4: 3.5x to 4.3x smaller per doubling here.
     scene = sim.PlanarScene(pm.bundled_image(), 1.6)
     desired = scene.render(CAM, sim.pose((0, 0, 1.0)))
     offsets = []

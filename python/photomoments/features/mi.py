@@ -13,8 +13,8 @@ the desired image (Dame & Marchand's choice, the default `interaction="desired"`
 
 Measured (docs/methods.md): the Parzen estimate's optimum is not exactly at the desired pose
 (its bins are fixed, so MI is not invariant to a small change of intensities): on the bundled
-photograph at 320x240 the Newton step at I = I* is 1.8 cm with ViSP's 8 bins, 4 mm with 16,
-1.4 mm with 32 and 0.2 mm with 64: about a factor 4.5 per doubling, while the basin shrinks
+photograph at 320x240 the Newton step at I = I* is 2.1 cm with ViSP's 8 bins, 6.1 mm with 16,
+1.8 mm with 32 and 0.41 mm with 64: a factor 3.5 to 4.3 per doubling, while the basin shrinks
 (from 12 seeded starts of up to 5 cm, 4 deg and 10 deg, 300 iterations: 8 and 16 bins bring
 all 12 to their own optimum, 1.6 cm and 5.5 mm from the pose; 32 bins 6 of 12 within 2 mm; 64
 bins 1 of 12). The default, 16 bins, is the best single level measured; `StagedServo`
