@@ -8,12 +8,10 @@ from typing import TYPE_CHECKING, TypedDict
 
 from ... import sim
 from ...camera import Camera
-from ...features import DCTFeature, LuminanceFeature, MomentFeatures, PGMFeature
-from ...hybrid import HybridServo
-from ...servo import Servo
-from ...staged import StagedServo
+from ...features import MomentFeatures
 from ...step import Status
-from ...weights import RadialWeight, UniformWeight
+from .. import laws
+from ..laws import Law, LawOptions
 from ..methods import parse_method
 from ..output import number, ssd
 from .config import Start, StudyConfig
@@ -49,55 +47,30 @@ class StudyRow(TypedDict):
 ROW_FIELDS: tuple[str, ...] = tuple(StudyRow.__annotations__)
 
 
-def moment_feature(cfg: StudyConfig, method: str, camera: Camera) -> MomentFeatures:
-    """WPM (radial weight a: the method's, else the config's) or UWPM features at the study's
-    dof, depth and options. The study's weights are its config's (a = 650 leaks on the
-    border, UWPM always does, as docs/study.md says): no BorderLeakWarning from the workers."""
-    spec = parse_method(method)
-    return MomentFeatures(
-        camera,
+def law_options(cfg: StudyConfig) -> LawOptions:
+    """What the study gives every method's law (app/laws.py): its dof, Ẑ*, gain and defaults."""
+    return LawOptions(
         dof=cfg.dof,
-        weight=RadialWeight(spec.get("a", cfg.a)) if spec.name in ("wpm", "hybrid") else UniformWeight(),
         depth=cfg.desired_depth,
+        gain=cfg.gain,
+        a=cfg.a,
+        hybrid_switch=cfg.hybrid_switch,
         orientation=cfg.orientation,
         shift=cfg.shift,
         shift_mode=cfg.shift_mode,
-        warn_border=False,
     )
 
 
-#: The MI method's coarse-to-fine bins and hand-over (features/mi.py: measured on the photograph).
-MI_BINS = (8, 16, 32, 64, 128)
+def moment_feature(cfg: StudyConfig, method: str, camera: Camera) -> MomentFeatures:
+    """WPM or UWPM features at the study's options (app/laws.py)."""
+    return laws.moment_feature(method, camera, law_options(cfg))
 
 
-def method_servo(cfg: StudyConfig, method: str, camera: Camera) -> Servo | HybridServo | StagedServo:
-    """The law of a study method (app/methods.py: a name and its options, the config's or the
-    family's defaults for the others), on the desired image."""
-    spec = parse_method(method)
-    desired, name, dof, depth, gain = desired_image(cfg), spec.name, cfg.dof, cfg.desired_depth, cfg.gain
-    border = {"border": spec.get("border", None)} if spec.get("border", None) is not None else {}
-    if name == "dct":  # its defaults: Gauss-Newton, L at the desired image, k = 32
-        k = spec.get("components", 32)
-        return Servo(DCTFeature(camera, components=k, dof=dof, depth=depth, **border), desired, gain=gain)
-    if name == "pca":  # its defaults: Gauss-Newton, L at the current image, k = 32
-        return Servo(learn_pca(cfg, method)[0], desired, gain=gain)
-    if name == "pgm":  # its defaults: Gauss-Newton, L at the desired image, λ_g = 4 px
-        spread = spec.get("spread", 4.0)
-        return Servo(PGMFeature(camera, spread=spread, dof=dof, depth=depth, **border), desired, gain=gain)
-    if name == "mi":  # Newton on −MI, H at the desired image, 8 to 128 bins
-        bins = spec.get("bins", MI_BINS)
-        options = dict(dof=dof, depth=depth, gain=gain, **border)
-        return StagedServo.coarse_to_fine("mi", camera, desired, stages={"bins": bins}, **options)
-    luminance = LuminanceFeature(
-        camera, dof=dof, depth=depth, stencil=spec.get("stencil", "5-point"), **({} if name != "luminance" else border)
-    )
-    if name == "luminance":
-        return Servo(luminance, desired, interaction="desired", gain=gain, mu=spec.get("mu", None))
-    moments = Servo(moment_feature(cfg, method, camera), desired, interaction="desired", gain=gain)
-    if name == "hybrid":  # Gauss-Newton near the goal: no damping to slow the last steps
-        switch = spec.get("switch", cfg.hybrid_switch)
-        return HybridServo(moments, Servo(luminance, desired, gain=gain, mu=0.0), switch_below=switch)
-    return moments
+def method_servo(cfg: StudyConfig, method: str, camera: Camera) -> Law:
+    """The law of a study method (app/laws.py: its options, else the config's or the family's
+    defaults), on the desired image; a pca method's basis learnt first (learnt.py)."""
+    pca = learn_pca(cfg, method)[0] if parse_method(method).name == "pca" else None
+    return laws.build_law(method, camera, desired_image(cfg), law_options(cfg), pca=pca)
 
 
 def study_run(cfg: StudyConfig, method: str, start: Start, *, recording: Recording | None = None) -> StudyRow:
