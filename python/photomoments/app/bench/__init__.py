@@ -7,6 +7,7 @@ stats     Wilson intervals, bootstraps over scenes, McNemar's exact test, Holm's
 perturb   the perturbations (lighting, moving lights, occlusion, the 8-bit sensor, blur, a
           wrong depth, a calibration error, latency), each with a strength, seeded per run
 summary   the per-cell, pooled-over-scenes and paired-comparison tables from the rows
+run       one run: a protocol's start, a scene, a method, a perturbation; its row
 protocols where the starts come from and what counts as success: v-c, look-at (dlvs),
           visp, random-6dof, v-d (protocol_starts: their generators)
 """
@@ -17,6 +18,7 @@ from .normal import normal_quantile
 from .perturb import PERTURBATIONS, Perturbation, PerturbedLaw, RunPerturbation
 from .protocol_starts import Start
 from .protocols import PROTOCOL, PROTOCOLS, Protocol, ProtocolName, protocol
+from .run import BenchRow, bench_run
 from .scenes import (
     HALF,
     HELD_OUT,
@@ -64,6 +66,7 @@ __all__ = [
     "SCENES",
     "SPLIT_SEED",
     "TUNING",
+    "BenchRow",
     "BenchScene",
     "CellSummary",
     "Comparison",
@@ -78,6 +81,7 @@ __all__ = [
     "SceneUnavailable",
     "Start",
     "available_scenes",
+    "bench_run",
     "bench_scene",
     "bootstrap_pooled_rate",
     "bootstrap_rate_difference",

@@ -1,0 +1,149 @@
+"""One run of the benchmark: a protocol's start, on a scene, by a method, under a
+perturbation; the pieces of this package put together (protocols.py, scenes.py, perturb.py,
+app/laws.py), and the row the statistics (summary.py) read. The runner that runs many of them
+on the study's pool and Dask back-ends, with resume, is not built yet (issue 19).
+
+The plane of a scene is scaled to the protocol: `scenes.py` sizes each one for the default
+camera at 1.8 m, and a protocol with another camera or depth sees the same share of it
+(width × Z*/1.8 × the ratio of the cameras' fields of view), unless the protocol names its
+own plane width (look-at: dlvs's 0.8 m). The desired image is rendered exact; the
+perturbation changes the current images, the depth and camera the law is told, and its delay.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+import zlib
+from typing import TypedDict
+
+import numpy as np
+
+from ... import sim
+from ...camera import Camera
+from ..laws import LawOptions, build_law
+from ..methods import canonical, parse_method
+from ..output import number, ssd
+from .perturb import Perturbation, RunPerturbation
+from .protocol_starts import Start
+from .protocols import Protocol, protocol
+from .scenes import bench_scene
+
+
+class BenchRow(TypedDict):
+    """One run: the cell (protocol, scene, method, perturbation), the start (its index, label
+    and displacement), the outcome (`converged` by the protocol's rule), and what it took."""
+
+    protocol: str
+    scene: str
+    method: str
+    perturbation: str
+    start: int
+    label: str
+    start_translation_m: float
+    start_rotation_deg: float
+    converged: bool
+    status: str
+    iterations: int
+    translation_error_m: float | None
+    rotation_error_deg: float | None
+    final_ssd: float | None
+    seconds: float
+
+
+def plane_width(p: Protocol, scene: str) -> float:
+    """The scene's plane width for protocol `p` (see the module's docstring)."""
+    if p.plane_width is not None:
+        return p.plane_width
+    base, default = bench_scene(scene).width_m, Camera.default()
+    fov = (p.camera.width / p.camera.px) / (default.width / default.px)
+    return base * (p.depth / 1.8) * fov
+
+
+@functools.lru_cache(maxsize=8)
+def _scene(protocol_name: str, scene: str) -> sim.PlanarScene:
+    p = protocol(protocol_name)
+    if p.name == "v-d":
+        raise ValueError("protocol 'v-d' runs on its own 3-D scene (the table): not yet in the benchmark's runner")
+    return sim.PlanarScene(bench_scene(scene).texture(), plane_width(p, scene))
+
+
+@functools.lru_cache(maxsize=8)
+def _starts(protocol_name: str, count: int | None, seed: int) -> tuple[Start, ...]:
+    return tuple(protocol(protocol_name).starts(count, seed))
+
+
+def run_seed(seed: int, start: int, perturbation: str) -> int:
+    """The seed of one run's perturbation: from the benchmark's seed, the start and the
+    perturbation's text, so that each run draws its own and the same run the same."""
+    return int(np.random.SeedSequence([seed, start, zlib.crc32(perturbation.encode())]).generate_state(1)[0])
+
+
+class _Current:
+    """A RunPerturbation's current-image transform where simulate takes a sensor."""
+
+    def __init__(self, run: RunPerturbation) -> None:
+        self.run = run
+
+    def capture(self, image: np.ndarray, frame: int = 0) -> np.ndarray:
+        return self.run.current(image, frame)
+
+
+def bench_run(
+    protocol_name: str,
+    scene: str,
+    method: str,
+    perturbation: str,
+    start: int,
+    *,
+    count: int | None = None,
+    seed: int = 0,
+) -> BenchRow:
+    """The run from start number `start` of `protocol_name`'s `count` starts drawn with `seed`
+    (None: the protocol's default count), on `scene`, by `method` (app/methods.py), under
+    `perturbation` (perturb.py's text: "none", "lighting:0.2", ...)."""
+    p = protocol(protocol_name)
+    method, perturb = canonical(method), Perturbation.parse(perturbation)
+    if parse_method(method).name == "pca":
+        raise ValueError("pca learns its basis from views of the scene: not yet in the benchmark's runner")
+    starts = _starts(p.name, count, seed)
+    if not 0 <= start < len(starts):
+        raise ValueError(f"start must be 0 to {len(starts) - 1} (the protocol's {len(starts)} starts), got {start}")
+    s, world = starts[start], _scene(p.name, scene)
+    t0 = time.perf_counter()
+    desired = world.render(p.camera, p.cdMo)
+    run = perturb.for_run(run_seed(seed, start, str(perturb)))
+    options = LawOptions(dof=p.dof, depth=run.depth(p.depth), gain=p.gain)
+    law = run.wrap(build_law(method, run.law_camera(p.camera), desired, options), camera=p.camera)
+    tr = sim.simulate(
+        law,
+        world,
+        s.cMo,
+        p.cdMo,
+        iterations=p.iterations,
+        dt=p.dt,
+        threshold=0.0,
+        true_depth=False,
+        sensor=_Current(run),  # type: ignore[arg-type]  # simulate calls .capture(image, frame=k)
+        velocity_limits=p.velocity_limits,
+    )
+    left = tr.status in (sim.StopReason.LEFT_SCENE, None)
+    final_ssd = math.inf if left else ssd(world.render(p.camera, tr.poses[-1]), desired)
+    return BenchRow(
+        protocol=p.name,
+        scene=scene,
+        method=method,
+        perturbation=str(perturb),
+        start=start,
+        label=s.label,
+        start_translation_m=s.translation_m,
+        start_rotation_deg=s.rotation_deg,
+        converged=bool(not left and p.success(s.cMo, tr.poses[-1], final_ssd)),
+        status=str(tr.status),
+        iterations=tr.iterations,
+        translation_error_m=number(tr.final_translation_error),
+        rotation_error_deg=number(tr.final_rotation_error_deg),
+        final_ssd=number(final_ssd),
+        seconds=round(time.perf_counter() - t0, 3),
+    )
