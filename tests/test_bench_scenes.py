@@ -152,8 +152,7 @@ def test_the_split_is_the_seeded_draw_and_balanced() -> None:
 def test_bad_names_and_missing_sources_say_what_to_do(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     with pytest.raises(ValueError, match=r"scene must be one of hopper, astronaut, .*, texture, got 'lena'"):
         bench.bench_scene("lena")
-    with pytest.raises(ValueError, match="scene must be one of"):
-        bench.build_scene("photo")
+    assert bench.bench_scene("photo").name == "hopper"  # the study's name for it
     with pytest.raises(ValueError, match="kind must be one of photograph, procedural"):
         bench.available_scenes("photo")  # type: ignore[arg-type]
     monkeypatch.setenv("PHOTOMOMENTS_VISP_IMAGES", str(tmp_path))

@@ -257,8 +257,9 @@ SCENES: dict[str, BenchScene] = {s.name: s for s in _SCENES}
 
 
 def bench_scene(name: str) -> BenchScene:
-    """The entry `name`; a ValueError listing the names otherwise."""
-    return checks.key("scene", name, SCENES)
+    """The entry `name` ("photo", the study's name for matplotlib's photograph: "hopper");
+    a ValueError listing the names otherwise."""
+    return checks.key("scene", "hopper" if name == "photo" else name, SCENES)
 
 
 def available_scenes(kind: Kind | None = None) -> list[BenchScene]:

@@ -3,6 +3,7 @@
 photomoments demo [--out DIR]          the paper's V-A task for WPM, UWPM and luminance
 photomoments experiment NAME           one of the paper's experiments, with figures and JSON
 photomoments study [options]           the V-C convergence study
+photomoments bench [options]           the benchmark: protocols, scenes, methods, perturbations
 photomoments servo --video ...         a real camera in the loop: one JSON twist per frame
 photomoments moments [IMAGE]           the moments and border leak of an image
 """
@@ -15,6 +16,7 @@ from typing import NoReturn
 
 from ... import checks
 from ..experiments import EXPERIMENTS
+from .bench import add_bench_parser, bench_command
 from .experiment import add_experiment_parsers, experiment_command
 from .moments import add_moments_parser, moments_command
 from .servo import add_servo_parser, servo_command
@@ -35,6 +37,7 @@ def parser() -> argparse.ArgumentParser:
     add_moments_parser(sub)
     add_experiment_parsers(sub)
     add_study_parser(sub)
+    add_bench_parser(sub)
     add_servo_parser(sub)
     return p
 
@@ -63,6 +66,8 @@ def main(argv: list[str] | None = None) -> int:
             return experiment_command(args.name, args.out or f"photomoments-{args.name}", args)
         if args.command == "study":
             return study_command(args)
+        if args.command == "bench":
+            return bench_command(args)
         if args.command == "servo":
             return servo_command(args)
     except BrokenPipeError:

@@ -5,12 +5,15 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from typing import TypeVar
 
 from .config import Start, StudyConfig
 from .run import StudyRow, error_row, study_run
 
 Task = tuple[StudyConfig, str, Start]
+T = TypeVar("T")
+R = TypeVar("R")
 
 
 def run_task(task: Task) -> StudyRow:
@@ -24,19 +27,28 @@ def run_task(task: Task) -> StudyRow:
 
 
 def execute(tasks: list[Task], *, workers: int | None = None, scheduler: str | None = None) -> Iterator[StudyRow]:
-    """The rows of `tasks`: on the Dask scheduler at `scheduler` if given, else on `workers`
-    local processes (default: every core; 1 runs in this process)."""
+    """The study's rows of `tasks` (execute_with of run_task)."""
+    return execute_with(run_task, tasks, workers=workers, scheduler=scheduler)
+
+
+def execute_with(
+    run: Callable[[T], R], tasks: Sequence[T], *, workers: int | None = None, scheduler: str | None = None
+) -> Iterator[R]:
+    """`run(task)` of each of `tasks` (a module-level function, for the pool and Dask: the
+    study's run_task, the benchmark's bench_task), as they finish: on the Dask scheduler at
+    `scheduler` if given, else on `workers` local processes (default: every core; 1 runs in
+    this process)."""
     if scheduler:
-        yield from _on_dask(tasks, scheduler)
+        yield from _on_dask(tasks, scheduler, run)
         return
     n = workers or os.cpu_count() or 1
     if n <= 1:
-        yield from map(run_task, tasks)
+        yield from map(run, tasks)
         return
-    yield from _on_pool(tasks, n)
+    yield from _on_pool(tasks, n, run)
 
 
-def _on_pool(tasks: Iterable[Task], n: int) -> Iterator[StudyRow]:
+def _on_pool(tasks: Iterable[T], n: int, run: Callable[[T], R]) -> Iterator[R]:
     import multiprocessing as mp
 
     # fork on Linux: the workers inherit the imported package and start at once (the core
@@ -44,7 +56,7 @@ def _on_pool(tasks: Iterable[Task], n: int) -> Iterator[StudyRow]:
     method = "fork" if sys.platform.startswith("linux") else "spawn"
     pool = mp.get_context(method).Pool(n, initializer=_one_thread_each)
     try:
-        yield from pool.imap_unordered(run_task, tasks)
+        yield from pool.imap_unordered(run, tasks)
         pool.close()
     except BaseException:
         pool.terminate()
@@ -59,7 +71,7 @@ def _one_thread_each() -> None:
     os.environ["RAYON_NUM_THREADS"] = "1"
 
 
-def _on_dask(tasks: list[Task], scheduler: str) -> Iterator[StudyRow]:
+def _on_dask(tasks: Sequence[T], scheduler: str, run: Callable[[T], R]) -> Iterator[R]:
     try:
         from dask.distributed import Client, as_completed
     except ImportError:
@@ -72,7 +84,7 @@ def _on_dask(tasks: list[Task], scheduler: str) -> Iterator[StudyRow]:
         # One render thread per task, as in the local pool: a worker's threads already share
         # its cores (takes effect in a worker whose core has not rendered yet).
         client.run(_one_thread_each)
-        futures = client.map(run_task, tasks, pure=False)
+        futures = client.map(run, tasks, pure=False)
         for fut in as_completed(futures):
             yield fut.result()
     finally:

@@ -5,9 +5,10 @@ from __future__ import annotations
 import csv
 import io
 import json
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
-from typing import TypedDict
+from typing import Generic, TypedDict, TypeVar
 
 import numpy as np
 
@@ -33,31 +34,35 @@ def read_rows(folder: Path) -> list[StudyRow]:
     return rows
 
 
-class RowWriter:
+R = TypeVar("R", bound=Mapping[str, object])
+
+
+class RowWriter(Generic[R]):
     """Writes each row to rows.jsonl and rows.csv in `folder` at once (flushed), so an
     interrupted study keeps every row already run. `rows`: the rows of an interrupted study
-    to keep (the files are rewritten with them, atomically, then appended to)."""
+    to keep (the files are rewritten with them, atomically, then appended to); `fields`: the
+    CSV's columns (the study's; the benchmark gives its own)."""
 
-    def __init__(self, folder: Path, rows: list[StudyRow] | None = None) -> None:
-        self.rows: list[StudyRow] = list(rows or [])
+    def __init__(self, folder: Path, rows: list[R] | None = None, fields: Sequence[str] = ROW_FIELDS) -> None:
+        self.rows: list[R] = list(rows or [])
         atomic_write_text(folder / "rows.jsonl", "".join(json.dumps(r) + "\n" for r in self.rows))
         buf = io.StringIO()
-        w = csv.DictWriter(buf, fieldnames=list(ROW_FIELDS))
+        w = csv.DictWriter(buf, fieldnames=list(fields))
         w.writeheader()
         w.writerows(self.rows)
         atomic_write_text(folder / "rows.csv", buf.getvalue())
         self._jsonl = open(folder / "rows.jsonl", "a")  # noqa: SIM115 - closed in __exit__
         self._csv_file = open(folder / "rows.csv", "a", newline="")  # noqa: SIM115
-        self._csv = csv.DictWriter(self._csv_file, fieldnames=list(ROW_FIELDS))
+        self._csv = csv.DictWriter(self._csv_file, fieldnames=list(fields))
 
-    def write(self, row: StudyRow) -> None:
+    def write(self, row: R) -> None:
         self.rows.append(row)
         self._jsonl.write(json.dumps(row) + "\n")
         self._jsonl.flush()
         self._csv.writerow(row)
         self._csv_file.flush()
 
-    def __enter__(self) -> RowWriter:
+    def __enter__(self) -> RowWriter[R]:
         return self
 
     def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
