@@ -9,6 +9,7 @@ import pytest
 
 from photomoments.app import cli
 from photomoments.app.bench.runner import BenchConfig, bench_task, run_bench
+from pngs import check_figures
 
 BENCH = ["bench", "--method", "wpm", "luminance", "--starts", "4", "--seed", "3", "--workers", "1"]
 
@@ -43,6 +44,7 @@ def test_the_outputs(whole, capsys):
     assert len(summary["paired"]) == 1 and summary["errors"] == 0
     board = (whole / "leaderboard.md").read_text()
     assert "## random-6dof, texture, none" in board and "`wpm`" in board and "`luminance`" in board
+    check_figures(whole, ["rate_by_method.png", "rate_by_distance.png"])
 
 
 def test_resume_runs_only_the_missing_and_gives_the_same_rows(whole, tmp_path):

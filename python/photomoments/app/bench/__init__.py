@@ -7,6 +7,7 @@ stats     Wilson intervals, bootstraps over scenes, McNemar's exact test, Holm's
 perturb   the perturbations (lighting, moving lights, occlusion, the 8-bit sensor, blur, a
           wrong depth, a calibration error, latency), each with a strength, seeded per run
 summary   the per-cell, pooled-over-scenes and paired-comparison tables from the rows
+figures   rate by method (Wilson bars) and against the start's displacement
 run       one run: a protocol's start, a scene, a method, a perturbation; its row
 protocols where the starts come from and what counts as success: v-c, look-at (dlvs),
           visp, random-6dof, v-d (protocol_starts: their generators)

@@ -7,8 +7,9 @@ and the tables the statistics make of them.
 
 writes config.json, rows.jsonl, rows.csv, then summary.json (`cells`: per protocol, scene,
 method and perturbation, with the 95 % Wilson interval; `pooled`: over scenes, with the
-bootstrap interval; `paired`: McNemar, Holm-corrected) and leaderboard.md. Not yet: the
-figures, and the first full run (issue 19).
+bootstrap interval; `paired`: McNemar, Holm-corrected), leaderboard.md and two figures
+(figures.py: rate_by_method.png, rate_by_distance.png). Not yet: the rate per texture
+figure, and the first full run (issue 19).
 """
 
 from __future__ import annotations
@@ -138,6 +139,11 @@ def run_bench(
     }
     atomic_write_text(folder / "summary.json", json.dumps(summary, indent=2))
     atomic_write_text(folder / "leaderboard.md", leaderboard(summary))
+    if rows:
+        from .figures import rate_by_distance, rate_by_method
+
+        rate_by_method(folder / "rate_by_method.png", rows)
+        rate_by_distance(folder / "rate_by_distance.png", rows)
     return summary
 
 

@@ -1,0 +1,78 @@
+"""The benchmark's figures, from its rows: the rate of each method with its 95 % Wilson
+interval, one panel per perturbation (pooled over the scenes and protocols of the run), and
+the rate against the start's displacement (by the protocol's labels, in the order of their
+median displacement), one line per method."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..output import save_png
+from .stats import wilson_interval
+
+Row = Mapping[str, Any]
+
+
+def _ordered(values: Sequence[str]) -> list[str]:
+    return list(dict.fromkeys(values))
+
+
+def rate_by_method(path: Path, rows: Sequence[Row]) -> str:
+    """Bars of each method's rate, with Wilson intervals, a panel per perturbation."""
+    perturbations = _ordered([r["perturbation"] for r in rows])
+    methods = _ordered([r["method"] for r in rows])
+    fig = Figure(figsize=(max(4.0, 1.1 * len(methods)) * len(perturbations), 3.4))
+    axes = fig.subplots(1, len(perturbations), squeeze=False, sharey=True)[0]
+    for ax, q in zip(axes, perturbations, strict=True):
+        rates, lows, highs = [], [], []
+        for m in methods:
+            here = [r for r in rows if r["perturbation"] == q and r["method"] == m]
+            k = sum(bool(r["converged"]) for r in here)
+            lo, hi = wilson_interval(k, len(here)) if here else (0.0, 0.0)
+            rate = k / len(here) if here else 0.0
+            rates.append(100 * rate)
+            lows.append(100 * (rate - lo))
+            highs.append(100 * (hi - rate))
+        x = np.arange(len(methods))
+        ax.bar(x, rates, color=(0.3, 0.5, 0.75), yerr=[lows, highs], capsize=3)
+        ax.set_xticks(x, methods, rotation=30, ha="right", fontsize=8)
+        ax.set_title(q, fontsize=9)
+        ax.set_ylim(0, 100)
+    axes[0].set_ylabel("converged (%), 95 % Wilson")
+    fig.tight_layout()
+    return save_png(fig, path)
+
+
+def rate_by_distance(path: Path, rows: Sequence[Row]) -> str:
+    """The rate against the start's displacement group (its label's first word), a line per
+    method (a colour) and perturbation (a line style), groups in the order of their median
+    displacement."""
+    groups: dict[str, list[float]] = {}
+    for r in rows:
+        groups.setdefault(str(r["label"]).split(" ")[0], []).append(float(r["start_translation_m"]))
+    order = sorted(groups, key=lambda g: float(np.median(groups[g])))
+    fig = Figure(figsize=(5.5, 3.6))
+    ax = fig.subplots()
+    perturbations = _ordered([r["perturbation"] for r in rows])
+    for i, m in enumerate(_ordered([r["method"] for r in rows])):
+        for j, q in enumerate(perturbations):
+            here = [r for r in rows if r["method"] == m and r["perturbation"] == q]
+            ys = []
+            for g in order:
+                cell = [r for r in here if str(r["label"]).split(" ")[0] == g]
+                ys.append(100 * sum(bool(r["converged"]) for r in cell) / len(cell) if cell else np.nan)
+            label = m if q == "none" else f"{m}, {q}"
+            dash = ("-", "--", ":", "-.")[j % 4]
+            ax.plot(range(len(order)), ys, color=f"C{i % 10}", linestyle=dash, marker="o", label=label)
+    ax.set_xticks(range(len(order)), order)
+    ax.set_xlabel("start displacement (protocol's groups)")
+    ax.set_ylabel("converged (%)")
+    ax.set_ylim(-2, 102)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return save_png(fig, path)
