@@ -6,26 +6,24 @@ Sources, and what makes a scene available:
 
 * matplotlib (a dependency): its sample photograph `grace_hopper.jpg`, always there.
 * scikit-image, the extra `bench` (``pip install 'photomoments[bench]'``): the sample
-  photographs that ship inside its wheel, in `skimage/data/`, read from that folder (never
-  through `skimage.data`'s fetcher, so nothing is ever downloaded). The samples it downloads
-  on first use (eagle, lily, skin, ...) are not used.
-* Debian's `visp-images-data` (``apt-get install visp-images-data``): ViSP's Klimt and Solvay
-  images, in `app.scenes.VISP_IMAGES` or the folder PHOTOMOMENTS_VISP_IMAGES names.
+  photographs its wheel ships in `skimage/data/`, read from there (never through
+  `skimage.data`'s fetcher: nothing is downloaded; its download-on-first-use samples are not used).
+* Debian's `visp-images-data` (``apt-get install visp-images-data``): ViSP's Klimt and Solvay,
+  in `app.scenes.VISP_IMAGES` or the folder PHOTOMOMENTS_VISP_IMAGES names.
 * photomoments itself: the procedural `blocks` and `texture` of `app.scenes`.
 
 Grey levels: OpenCV decodes a file to 8-bit RGB (the pixels `skimage.data` gives), then
-`COLOR_BGR2GRAY`, ITU-R BT.601 luma 0.299 R + 0.587 G + 0.114 B of the stored values, / 255:
-float32 in [0, 1]. (`cv2.IMREAD_GRAYSCALE`, which `app.scenes.photograph` uses, rounds
-otherwise: `hopper` differs from the study's `photo` by up to 13 levels on 1.7 % of pixels.)
+`COLOR_BGR2GRAY` (BT.601 luma), / 255: float32 in [0, 1]. (`cv2.IMREAD_GRAYSCALE`, which
+`app.scenes.photograph` uses, rounds otherwise: `hopper` differs from the study's `photo` by
+up to 13 levels on 1.7 % of pixels.)
 
 Plane widths: a photograph's plane is 3.2 m across its shorter side (the study's `photo`,
-tools/scene_survey.py's rule), so that the default camera sees only texture at the desired
-depth (1.8 m: a 1.44 m x 1.08 m view) and from every start of the V-C study's grid (which
-needs 2.5 m across a square). `blocks` and `texture` keep `app.scenes`' widths.
+tools/scene_survey.py's rule): the default camera sees only texture at 1.8 m (a 1.44 m x
+1.08 m view) and from every start of V-C's grid (2.5 m across a square needed). `blocks` and
+`texture` keep `app.scenes`' widths.
 
-The split: `draw_split` deals every name, available or not (so the split does not depend on
-what is installed), source by source in a seeded order, each to the half with fewer so far
-(a tie: a seeded coin); `TUNING` and `HELD_OUT` are its result, written here once.
+The split: `draw_split` deals every name, installed or not, source by source in a seeded
+order, to the half with fewer so far (a tie: a seeded coin); `TUNING`, `HELD_OUT` are its result.
 """
 
 from __future__ import annotations
@@ -86,9 +84,8 @@ def _folder(origin: Origin) -> Path:
 
 @dataclass(frozen=True)
 class BenchScene:
-    """A scene of the benchmark: a plane `width_m` metres wide (the height from the texture's
-    aspect) with a texture read from `file` in its origin's folder (a photograph) or made by
-    `make` (a procedural scene); `licence` and `source` as its origin states them."""
+    """A plane `width_m` wide (the height from the texture's aspect), its texture `file` in its
+    origin's folder or made by `make`; `licence` and `source` as its origin states them."""
 
     name: str
     kind: Kind
@@ -257,8 +254,7 @@ SCENES: dict[str, BenchScene] = {s.name: s for s in _SCENES}
 
 
 def bench_scene(name: str) -> BenchScene:
-    """The entry `name` ("photo", the study's name for matplotlib's photograph: "hopper");
-    a ValueError listing the names otherwise."""
+    """The entry `name` ("photo": the study's name for "hopper"); else a ValueError listing them."""
     return checks.key("scene", "hopper" if name == "photo" else name, SCENES)
 
 
@@ -280,10 +276,9 @@ def build_scene(name: str, *, blur: float = 0.0, renderer: Renderer = "exact") -
 
 
 def draw_split(seed: int = SPLIT_SEED) -> dict[Half, tuple[str, ...]]:
-    """The seeded draw of the split over every name of the registry: origin by origin (in
-    the order of `Origin`), its names (sorted) in the order of a permutation drawn from one
-    generator, each dealt to the half with fewer names so far (a tie: a coin from the same
-    generator). Each half then holds half of every origin's names, to one, and half of all."""
+    """The seeded split of every name: origin by origin (`Origin`'s order), its sorted names
+    permuted by one generator, each dealt to the half with fewer so far (a tie: a coin from
+    the same generator): each half holds half of every origin's names, to one."""
     rng = np.random.default_rng(checks.integer("seed", seed, minimum=0))
     halves: dict[Half, list[str]] = {"tuning": [], "held-out": []}
     for origin in ORIGIN.choices:

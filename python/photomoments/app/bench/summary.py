@@ -2,11 +2,10 @@
 cell (protocol, scene, method, perturbation), the rates pooled over scenes, and the paired
 comparisons of methods on the same starts.
 
-A row is a mapping with the study's names where they exist (app.study.StudyRow):
-`converged` (bool), `translation_error_m` and `rotation_error_deg` (float, or None for a run
-that never measured them; a converged run must have them), `iterations` (int), the cell's keys
-(`protocol`, `scene`, `method`, `perturbation` by default), `start` (what names the start in
-its scene, for pairing), and optionally `seconds` (the wall time of the run's iterations).
+A row is a mapping with the study's names (app.study.StudyRow): `converged` (bool),
+`translation_error_m`, `rotation_error_deg` (float; None for a run that never measured them,
+not for a converged one), `iterations`, the cell's keys, `start` (the start in its scene, for
+pairing), and optionally `seconds` (the wall time of the run's iterations).
 
 >>> rows = [{"method": "wpm", "converged": c, "translation_error_m": 1e-4, "rotation_error_deg": 0.01,
 ...          "iterations": 50} for c in (True, True, True, False)]
@@ -46,11 +45,9 @@ class _Spread(TypedDict):
 
 
 class CellSummary(_Spread):
-    """One cell: `cell` ({key: value}), its runs, those converged, the rate and its 95 %
-    Wilson interval `ci95` [low, high]; the median and 95th percentile of the final translation
-    (m) and rotation (deg) errors of the converged runs and their median iterations (None when
-    none converged); the milliseconds per iteration of every run timed (Σ seconds / Σ
-    iterations; None when no row has `seconds`)."""
+    """One cell ({key: value}): runs, converged, rate, its 95 % Wilson interval `ci95`; the
+    median and p95 of the converged runs' final translation (m) and rotation (deg) errors and
+    their median iterations (None when none converged); ms per iteration of the timed runs."""
 
     ci95: list[float]
 
