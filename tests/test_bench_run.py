@@ -26,6 +26,30 @@ def test_a_perturbation_changes_the_run_and_is_echoed():
     assert lit["translation_error_m"] != clean["translation_error_m"]
 
 
+@pytest.mark.slow  # 16 s: 300 renders of the 3-D scene
+def test_v_d_runs_on_its_table_of_boxes():
+    # VD_START's box, start 0 of 4 (seed 3): WPM 4 dof, mean L at Z* = 0.5 m everywhere;
+    # measured 0.91 mm and 0.0056 deg after the protocol's 300 iterations (the floor the
+    # experiment's notes explain), inside the rule's 1 mm.
+    row = bench_run("v-d", "hopper", "wpm", "none", 0, count=4, seed=3)
+    assert row["scene"] == "table" and row["protocol"] == "v-d"
+    assert row["converged"] and 0.8e-3 < row["translation_error_m"] < 1e-3
+
+
+@pytest.mark.slow  # 17 s: 200 views learnt, two runs of 7 s
+def test_pca_learns_its_basis_then_runs():
+    # random-6dof's nearest bin on the texture; the basis from 200 views over twice the
+    # protocol's extent (learnt.py), learnt once: the second run reuses it.
+    from photomoments.app.bench import learnt
+
+    learnt.learn_pca.cache_clear()
+    row = bench_run("random-6dof", "texture", "pca", "none", 0, count=4, seed=3)
+    assert row["method"] == "pca" and row["status"] == "ok"
+    assert row["converged"] and row["translation_error_m"] < 1e-13  # measured 5.5e-15 m
+    bench_run("random-6dof", "texture", "pca", "none", 1, count=4, seed=3)
+    assert learnt.learn_pca.cache_info().hits >= 1 and learnt.learn_pca.cache_info().misses == 1
+
+
 def test_seeds_and_widths():
     assert run_seed(0, 1, "none") == run_seed(0, 1, "none") != run_seed(0, 2, "none")
     assert run_seed(0, 1, "none") != run_seed(1, 1, "none") and run_seed(0, 1, "none") != run_seed(0, 1, "blur:1")
@@ -39,8 +63,8 @@ def test_seeds_and_widths():
 @pytest.mark.parametrize(
     "args,match",
     [
-        (("v-d", "texture", "wpm", "none", 0), "3-D scene"),
-        (("random-6dof", "texture", "pca", "none", 0), "pca learns its basis"),
+        (("random-6dof", "file:/nowhere/wall.png@2", "wpm", "none", 0), "no file /nowhere"),
+        (("random-6dof", "file:wall.png", "wpm", "none", 0), "file:PATH@WIDTH"),
         (("random-6dof", "texture", "wpm", "none", 9), "start must be 0 to 3"),
         (("random-6dof", "texture", "sift", "none", 0), "unknown method 'sift'"),
         (("random-6dof", "texture", "wpm", "fog:1", 0), "fog"),

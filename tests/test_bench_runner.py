@@ -4,6 +4,11 @@ raises as a row, the configuration checked, and a local Dask cluster giving the 
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
 
@@ -44,7 +49,7 @@ def test_the_outputs(whole, capsys):
     assert len(summary["paired"]) == 1 and summary["errors"] == 0
     board = (whole / "leaderboard.md").read_text()
     assert "## random-6dof, texture, none" in board and "`wpm`" in board and "`luminance`" in board
-    check_figures(whole, ["rate_by_method.png", "rate_by_distance.png"])
+    check_figures(whole, ["rate_by_method.png", "rate_by_distance.png", "rate_by_scene.png"])
 
 
 def test_resume_runs_only_the_missing_and_gives_the_same_rows(whole, tmp_path):
@@ -59,9 +64,44 @@ def test_resume_runs_only_the_missing_and_gives_the_same_rows(whole, tmp_path):
     assert cli.main([*BENCH, "--resume", str(tmp_path / "empty")]) == 2
 
 
+def _untimed_cells(f):
+    return [{k: v for k, v in c.items() if k != "ms_per_iteration"} for c in json.loads(f.read_text())["cells"]]
+
+
+def _kill_after(out, n_rows: int) -> None:
+    """Run the benchmark in a child process and SIGKILL it (no clean-up) once rows.jsonl holds
+    n_rows lines."""
+    code = f"import sys; from photomoments.app import cli; sys.exit(cli.main({[*BENCH, '--out', str(out)]!r}))"
+    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
+    try:
+        deadline, rows = time.monotonic() + 120, out / "rows.jsonl"
+        while time.monotonic() < deadline and proc.poll() is None:
+            if rows.is_file() and rows.read_text().count("\n") >= n_rows:
+                break
+            time.sleep(0.005)
+        assert proc.poll() is None, "the benchmark finished before it could be killed"
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n_rows", [1, 5])
+def test_a_killed_benchmark_resumes_to_the_uninterrupted_rows(whole, tmp_path, n_rows):
+    out = tmp_path / "killed"
+    _kill_after(out, n_rows)
+    assert not (out / "summary.json").exists()
+    assert 0 < len(_rows(out)) < 8
+    assert cli.main([*BENCH, "--resume", str(out)]) == 0
+    assert _same(_rows(out), _rows(whole))
+    assert _untimed_cells(out / "summary.json") == _untimed_cells(whole / "summary.json")
+
+
 def test_a_run_that_raises_is_a_row():
-    row = bench_task(("v-d", "texture", "wpm", "none", 0, 4, 0))
-    assert row["status"].startswith("error: ValueError") and "3-D scene" in row["status"] and not row["converged"]
+    row = bench_task(("random-6dof", "file:/nowhere/wall.png@2", "wpm", "none", 0, 4, 0))  # the file went
+    assert (
+        row["status"].startswith("error: ValueError") and "no file /nowhere" in row["status"] and not row["converged"]
+    )
 
 
 @pytest.mark.parametrize(
@@ -89,3 +129,20 @@ def test_a_local_dask_cluster_gives_the_same_rows(whole, tmp_path):
         cfg = BenchConfig(methods=("wpm", "luminance"), starts=4, seed=3)
         run_bench(cfg, tmp_path, scheduler=cluster.scheduler_address)
     assert _same(_rows(tmp_path), _rows(whole))
+
+
+def test_a_texture_file_from_the_command_line(tmp_path):
+    import cv2
+    import numpy as np
+
+    from photomoments.app.scenes import bundled_texture
+
+    cv2.imwrite(str(tmp_path / "wall.png"), (255 * bundled_texture()).astype(np.uint8))
+    args = ["bench", "--method", "wpm", "--starts", "4", "--seed", "3", "--workers", "1"]
+    assert (
+        cli.main([*args, "--texture", str(tmp_path / "wall.png"), "--plane-width", "3.2", "--out", str(tmp_path / "o")])
+        == 0
+    )
+    rows = [json.loads(r) for r in _rows(tmp_path / "o")]
+    assert {r["scene"] for r in rows} == {f"file:{tmp_path / 'wall.png'}@3.2"} and len(rows) == 4
+    assert cli.main([*args, "--texture", str(tmp_path / "wall.png"), "--out", str(tmp_path / "p")]) == 2  # no width

@@ -14,6 +14,7 @@ import pytest
 from photomoments import sim
 from photomoments.app import bench
 from photomoments.app import scenes as bundled
+from photomoments.app.bench import scene_entry
 from photomoments.app.bench import scenes as bench_scenes
 from photomoments.app.study.config import StudyConfig
 from photomoments.camera import Camera
@@ -101,7 +102,7 @@ def test_the_scikit_image_scenes_are_its_offline_samples(name: str) -> None:
     import skimage.data
 
     entry = bench.bench_scene(name)
-    assert entry.path().parent == bench_scenes._folder("scikit-image")
+    assert entry.path().parent == scene_entry._folder("scikit-image")
     rgb = np.asarray(getattr(skimage.data, SKIMAGE_FUNCTIONS[name])())
     grey = rgb if rgb.ndim == 2 else cv2.cvtColor(rgb[..., :3], cv2.COLOR_RGB2GRAY)
     np.testing.assert_array_equal(np.round(entry.texture() * 255).astype(np.uint8), grey)
@@ -167,3 +168,34 @@ def test_bad_names_and_missing_sources_say_what_to_do(monkeypatch: pytest.Monkey
     with pytest.raises(bench.SceneUnavailable, match=r"needs .*Klimt.pgm, which is not there"):
         bench.bench_scene("klimt").texture()
     assert [s.name for s in bench.available_scenes()] == ["hopper", "blocks", "texture"]
+
+
+def test_a_users_file_is_a_scene(tmp_path):
+    import cv2
+
+    from photomoments.app.bench.scenes import file_scene
+
+    image = (np.arange(48 * 64).reshape(48, 64) % 251).astype(np.uint8)
+    cv2.imwrite(str(tmp_path / "wall.png"), image)
+    name = file_scene(tmp_path / "wall.png", 2.5)
+    assert name == f"file:{(tmp_path / 'wall.png').resolve()}@2.5"
+    entry = bench_scenes.bench_scene(name)
+    assert entry.width_m == 2.5 and entry.origin == "file" and entry.name == name
+    np.testing.assert_array_equal(entry.texture(), image.astype(np.float32) / np.float32(255.0))
+    assert entry.build().width_m == 2.5
+    assert name not in bench_scenes.TUNING + bench_scenes.HELD_OUT
+
+
+def test_a_users_bad_file_is_named(tmp_path):
+    from photomoments.app.bench.scenes import file_scene
+
+    (tmp_path / "notes.png").write_text("not an image")
+    with pytest.raises(ValueError, match="plane_width"):
+        file_scene(tmp_path / "notes.png", -1.0)
+    with pytest.raises(ValueError, match="there is no file"):
+        file_scene(tmp_path / "missing.png", 1.0)
+    with pytest.raises(bench_scenes.SceneUnavailable, match="cannot decode"):
+        file_scene(tmp_path / "notes.png", 1.0)
+    for bad in ("file:wall.png", "file:@2", "file:wall.png@nan", "file:wall.png@-2"):
+        with pytest.raises(ValueError, match="file:PATH@WIDTH"):
+            bench_scenes.bench_scene(bad)

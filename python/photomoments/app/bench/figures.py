@@ -1,7 +1,8 @@
 """The benchmark's figures, from its rows: the rate of each method with its 95 % Wilson
 interval, one panel per perturbation (pooled over the scenes and protocols of the run), and
 the rate against the start's displacement (by the protocol's labels, in the order of their
-median displacement), one line per method."""
+median displacement), one line per method; and the rate per texture, a grid of scenes x
+methods."""
 
 from __future__ import annotations
 
@@ -75,4 +76,33 @@ def rate_by_distance(path: Path, rows: Sequence[Row]) -> str:
     ax.set_ylim(-2, 102)
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
+    return save_png(fig, path)
+
+
+def rate_by_scene(path: Path, rows: Sequence[Row]) -> str:
+    """The rate per texture: a grid of scenes (rows) x methods (columns), each cell coloured by
+    its rate and written "k/n", one panel per perturbation (pooled over the run's protocols)."""
+    perturbations = _ordered([r["perturbation"] for r in rows])
+    methods = _ordered([r["method"] for r in rows])
+    scenes = _ordered([r["scene"] for r in rows])
+    names = [s if not s.startswith("file:") else Path(s[5:].rpartition("@")[0]).name for s in scenes]
+    width = 1.6 + max(2.4, 0.75 * len(methods))
+    fig = Figure(figsize=(width * len(perturbations), 1.0 + 0.3 * len(scenes)))
+    axes = fig.subplots(1, len(perturbations), squeeze=False, sharey=True)[0]
+    for ax, q in zip(axes, perturbations, strict=True):
+        rate = np.full((len(scenes), len(methods)), np.nan)
+        for i, s in enumerate(scenes):
+            for j, m in enumerate(methods):
+                here = [r for r in rows if r["perturbation"] == q and r["scene"] == s and r["method"] == m]
+                if not here:
+                    continue
+                k = sum(bool(r["converged"]) for r in here)
+                rate[i, j] = 100 * k / len(here)
+                colour = "black" if 30 < rate[i, j] < 85 else "white"
+                ax.text(j, i, f"{k}/{len(here)}", ha="center", va="center", fontsize=6.5, color=colour)
+        image = ax.imshow(rate, cmap="viridis", vmin=0, vmax=100, aspect="auto")
+        ax.set_xticks(range(len(methods)), methods, rotation=30, ha="right", fontsize=8)
+        ax.set_yticks(range(len(scenes)), names, fontsize=8)
+        ax.set_title(q, fontsize=9)
+    fig.colorbar(image, ax=list(axes), label="converged (%)", fraction=0.03, pad=0.02)
     return save_png(fig, path)

@@ -6,8 +6,10 @@ on the study's pool and Dask back-ends, with resume, is not built yet (issue 19)
 The plane of a scene is scaled to the protocol: `scenes.py` sizes each one for the default
 camera at 1.8 m, and a protocol with another camera or depth sees the same share of it
 (width × Z*/1.8 × the ratio of the cameras' fields of view), unless the protocol names its
-own plane width (look-at: dlvs's 0.8 m). The desired image is rendered exact; the
-perturbation changes the current images, the depth and camera the law is told, and its delay.
+own plane width (look-at: dlvs's 0.8 m). v-d runs on its own 3-D scene, the table of boxes
+(its rows say scene "table", whatever the scenes asked). The desired image is rendered exact;
+the perturbation changes the current images, the depth and camera the law is told, and its
+delay. pca learns its basis first (learnt.py), once per process and cell.
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ from ...camera import Camera
 from ..laws import LawOptions, build_law
 from ..methods import canonical, parse_method
 from ..output import number, ssd
+from ..scenes import table_with_objects
+from .learnt import learn_pca
 from .perturb import Perturbation, RunPerturbation
 from .protocol_starts import Start
 from .protocols import Protocol, protocol
@@ -61,11 +65,17 @@ def plane_width(p: Protocol, scene: str) -> float:
     return base * (p.depth / 1.8) * fov
 
 
+def scene_of(protocol_name: str, scene: str) -> str:
+    """The scene a protocol runs `scene` on: its own for a protocol that has one in 3-D
+    (v-d: "table"), else `scene`."""
+    return "table" if protocol(protocol_name).name == "v-d" else scene
+
+
 @functools.lru_cache(maxsize=8)
-def _scene(protocol_name: str, scene: str) -> sim.PlanarScene:
+def _scene(protocol_name: str, scene: str) -> sim.PlanarScene | sim.Scene3D:
     p = protocol(protocol_name)
-    if p.name == "v-d":
-        raise ValueError("protocol 'v-d' runs on its own 3-D scene (the table): not yet in the benchmark's runner")
+    if scene_of(p.name, scene) == "table":
+        return table_with_objects()
     return sim.PlanarScene(bench_scene(scene).texture(), plane_width(p, scene))
 
 
@@ -104,18 +114,17 @@ def bench_run(
     (None: the protocol's default count), on `scene`, by `method` (app/methods.py), under
     `perturbation` (perturb.py's text: "none", "lighting:0.2", ...)."""
     p = protocol(protocol_name)
-    method, perturb = canonical(method), Perturbation.parse(perturbation)
-    if parse_method(method).name == "pca":
-        raise ValueError("pca learns its basis from views of the scene: not yet in the benchmark's runner")
+    method, perturb, scene = canonical(method), Perturbation.parse(perturbation), scene_of(protocol_name, scene)
     starts = _starts(p.name, count, seed)
     if not 0 <= start < len(starts):
         raise ValueError(f"start must be 0 to {len(starts) - 1} (the protocol's {len(starts)} starts), got {start}")
     s, world = starts[start], _scene(p.name, scene)
+    pca = learn_pca(p.name, world, method) if parse_method(method).name == "pca" else None  # not timed
     t0 = time.perf_counter()
     desired = world.render(p.camera, p.cdMo)
     run = perturb.for_run(run_seed(seed, start, str(perturb)))
     options = LawOptions(dof=p.dof, depth=run.depth(p.depth), gain=p.gain)
-    law = run.wrap(build_law(method, run.law_camera(p.camera), desired, options), camera=p.camera)
+    law = run.wrap(build_law(method, run.law_camera(p.camera), desired, options, pca=pca), camera=p.camera)
     tr = sim.simulate(
         law,
         world,

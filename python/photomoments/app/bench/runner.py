@@ -7,9 +7,8 @@ and the tables the statistics make of them.
 
 writes config.json, rows.jsonl, rows.csv, then summary.json (`cells`: per protocol, scene,
 method and perturbation, with the 95 % Wilson interval; `pooled`: over scenes, with the
-bootstrap interval; `paired`: McNemar, Holm-corrected), leaderboard.md and two figures
-(figures.py: rate_by_method.png, rate_by_distance.png). Not yet: the rate per texture
-figure, and the first full run (issue 19).
+bootstrap interval; `paired`: McNemar, Holm-corrected), leaderboard.md and three figures
+(figures.py: rate_by_method.png, rate_by_distance.png, rate_by_scene.png).
 """
 
 from __future__ import annotations
@@ -25,7 +24,7 @@ from ..study.execute import execute_with
 from ..study.report import RowWriter, read_rows
 from .perturb import Perturbation
 from .protocols import protocol
-from .run import BenchRow, bench_run
+from .run import BenchRow, bench_run, scene_of
 from .scenes import bench_scene
 from .summary import paired_comparisons, pooled_summary, summarize
 
@@ -63,11 +62,11 @@ class BenchConfig:
             raise ValueError(f"starts must be at least 1, got {self.starts}")
 
     def tasks(self) -> list[BenchTask]:
-        """Every run, in a fixed order."""
+        """Every run, in a fixed order (v-d's once, on its table: run.scene_of)."""
         return [
             (p, s, m, q, i, self.starts, self.seed)
             for p in self.protocols
-            for s in self.scenes
+            for s in dict.fromkeys(scene_of(p, s) for s in self.scenes)
             for m in self.methods
             for q in self.perturbations
             for i in range(self.starts)
@@ -140,10 +139,11 @@ def run_bench(
     atomic_write_text(folder / "summary.json", json.dumps(summary, indent=2))
     atomic_write_text(folder / "leaderboard.md", leaderboard(summary))
     if rows:
-        from .figures import rate_by_distance, rate_by_method
+        from .figures import rate_by_distance, rate_by_method, rate_by_scene
 
         rate_by_method(folder / "rate_by_method.png", rows)
         rate_by_distance(folder / "rate_by_distance.png", rows)
+        rate_by_scene(folder / "rate_by_scene.png", rows)
     return summary
 
 

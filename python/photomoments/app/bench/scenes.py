@@ -11,11 +11,9 @@ Sources, and what makes a scene available:
 * Debian's `visp-images-data` (``apt-get install visp-images-data``): ViSP's Klimt and Solvay,
   in `app.scenes.VISP_IMAGES` or the folder PHOTOMOMENTS_VISP_IMAGES names.
 * photomoments itself: the procedural `blocks` and `texture` of `app.scenes`.
+* a user's image file, named ``file:PATH@WIDTH`` (`file_scene`): in no half.
 
-Grey levels: OpenCV decodes a file to 8-bit RGB (the pixels `skimage.data` gives), then
-`COLOR_BGR2GRAY` (BT.601 luma), / 255: float32 in [0, 1]. (`cv2.IMREAD_GRAYSCALE`, which
-`app.scenes.photograph` uses, rounds otherwise: `hopper` differs from the study's `photo` by
-up to 13 levels on 1.7 % of pixels.)
+Grey levels, and a user's file as a scene: scene_entry.py.
 
 Plane widths: a photograph's plane is 3.2 m across its shorter side (the study's `photo`,
 tools/scene_survey.py's rule): the default camera sees only texture at 1.8 m (a 1.44 m x
@@ -28,11 +26,6 @@ order, to the half with fewer so far (a tie: a seeded coin); `TUNING`, `HELD_OUT
 
 from __future__ import annotations
 
-import importlib.util
-import os
-from collections.abc import Callable
-from dataclasses import dataclass
-from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -40,11 +33,31 @@ import numpy as np
 from ... import checks
 from ...sim import PlanarScene, Renderer
 from .. import scenes as bundled
+from .scene_entry import KIND, ORIGIN, BenchScene, Kind, SceneUnavailable, _file_entry, file_scene
 
-Kind = Literal["photograph", "procedural"]
-KIND: checks.Choice[Kind] = checks.Choice("kind", Kind)
-Origin = Literal["matplotlib", "scikit-image", "visp-images-data", "photomoments"]
-ORIGIN: checks.Choice[Origin] = checks.Choice("origin", Origin)
+__all__ = [
+    "DESIRED_DEPTH",
+    "HALF",
+    "HELD_OUT",
+    "KIND",
+    "ORIGIN",
+    "SCENES",
+    "SHORTER_SIDE_M",
+    "SPLIT_SEED",
+    "TUNING",
+    "BenchScene",
+    "Half",
+    "Kind",
+    "SceneUnavailable",
+    "available_scenes",
+    "bench_scene",
+    "build_scene",
+    "draw_split",
+    "file_scene",
+    "split",
+    "unavailable_scenes",
+]
+
 Half = Literal["tuning", "held-out"]
 HALF: checks.Choice[Half] = checks.Choice("half", Half)
 
@@ -54,93 +67,6 @@ DESIRED_DEPTH = 1.8
 SHORTER_SIDE_M = 3.2
 #: The seed of the split's draw (the issue's number).
 SPLIT_SEED = 19
-
-_INSTALL = {
-    "scikit-image": "install the extra bench: pip install 'photomoments[bench]' (scikit-image)",
-    "visp-images-data": "install Debian's visp-images-data (apt-get install visp-images-data), or set "
-    "PHOTOMOMENTS_VISP_IMAGES to a folder that holds ViSP-images' Klimt/ and Solvay/",
-}
-
-
-class SceneUnavailable(RuntimeError):
-    """A scene whose source is not installed here; the message says what to install."""
-
-
-def _folder(origin: Origin) -> Path:
-    """Where the files of `origin` are, or SceneUnavailable saying what to install."""
-    if origin == "matplotlib":
-        import matplotlib
-
-        return Path(matplotlib.get_data_path()) / "sample_data"
-    if origin == "scikit-image":
-        spec = importlib.util.find_spec("skimage")
-        if spec is None or spec.origin is None:
-            raise SceneUnavailable(f"scikit-image is not installed: {_INSTALL[origin]}")
-        return Path(spec.origin).parent / "data"  # the samples its wheel ships
-    if origin == "visp-images-data":
-        return Path(os.environ.get("PHOTOMOMENTS_VISP_IMAGES", bundled.VISP_IMAGES))
-    raise ValueError(f"origin {origin!r} has no folder")  # pragma: no cover - procedural scenes have none
-
-
-@dataclass(frozen=True)
-class BenchScene:
-    """A plane `width_m` wide (the height from the texture's aspect), its texture `file` in its
-    origin's folder or made by `make`; `licence` and `source` as its origin states them."""
-
-    name: str
-    kind: Kind
-    origin: Origin
-    width_m: float
-    licence: str
-    source: str
-    file: str = ""
-    make: Callable[[], np.ndarray] | None = None
-
-    def path(self) -> Path:
-        """The photograph's file, or SceneUnavailable saying what to install."""
-        if self.make is not None:
-            raise ValueError(f"the procedural scene {self.name!r} has no file")
-        path = _folder(self.origin) / self.file
-        if not path.is_file():
-            hint = (
-                "the installed scikit-image's wheel does not hold it (0.26's does): pip install 'photomoments[bench]'"
-                if self.origin == "scikit-image"
-                else _INSTALL.get(self.origin, "")
-            )
-            raise SceneUnavailable(f"the scene {self.name!r} needs {path}, which is not there: {hint}")
-        return path
-
-    def unavailable(self) -> str | None:
-        """Why the scene cannot be loaded here, or None when it can."""
-        if self.make is not None:
-            return None
-        try:
-            self.path()
-        except SceneUnavailable as e:
-            return str(e)
-        return None
-
-    @property
-    def available(self) -> bool:
-        """Whether the scene loads here (`unavailable()` says why not)."""
-        return self.unavailable() is None
-
-    def texture(self) -> np.ndarray:
-        """The texture: 2-D float32 in [0, 1] (SceneUnavailable if its source is missing)."""
-        if self.make is not None:
-            return np.asarray(self.make(), dtype=np.float32)
-        import cv2
-
-        path = self.path()
-        bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)  # 8 bits, a grey file's level in all three
-        if bgr is None:  # pragma: no cover - a damaged install
-            raise SceneUnavailable(f"OpenCV cannot decode {path}")
-        out: np.ndarray = cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY).astype(np.float32) / np.float32(255.0)
-        return out
-
-    def build(self, *, blur: float = 0.0, renderer: Renderer = "exact") -> PlanarScene:
-        """The scene plane, `width_m` wide, centred on the object frame's origin."""
-        return PlanarScene(self.texture(), self.width_m, blur=blur, renderer=renderer)
 
 
 def _skimage(name: str, file: str, width_m: float, licence: str, source: str) -> BenchScene:
@@ -254,7 +180,10 @@ SCENES: dict[str, BenchScene] = {s.name: s for s in _SCENES}
 
 
 def bench_scene(name: str) -> BenchScene:
-    """The entry `name` ("photo": the study's name for "hopper"); else a ValueError listing them."""
+    """The entry `name` ("photo": the study's "hopper"; ``file:PATH@WIDTH``: `file_scene`);
+    else a ValueError listing them."""
+    if name.startswith("file:"):
+        return _file_entry(name)
     return checks.key("scene", "hopper" if name == "photo" else name, SCENES)
 
 
@@ -281,7 +210,7 @@ def draw_split(seed: int = SPLIT_SEED) -> dict[Half, tuple[str, ...]]:
     the same generator): each half holds half of every origin's names, to one."""
     rng = np.random.default_rng(checks.integer("seed", seed, minimum=0))
     halves: dict[Half, list[str]] = {"tuning": [], "held-out": []}
-    for origin in ORIGIN.choices:
+    for origin in ORIGIN.choices[:-1]:  # not "file": a user's files are in no half
         names = sorted(s.name for s in _SCENES if s.origin == origin)
         for i in rng.permutation(len(names)):
             t, h = len(halves["tuning"]), len(halves["held-out"])

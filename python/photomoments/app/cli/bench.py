@@ -8,6 +8,7 @@ from typing import Any
 
 from ..bench.protocols import PROTOCOLS
 from ..bench.runner import BenchConfig, run_bench
+from ..bench.scenes import file_scene
 
 
 def add_bench_parser(sub: Any) -> None:
@@ -17,7 +18,11 @@ def add_bench_parser(sub: Any) -> None:
         help="the benchmark: protocols x scenes x methods x perturbations, seeded starts (docs/benchmark.md)",
     )
     p.add_argument("--protocol", nargs="+", default=["random-6dof"], help=f"protocols: {', '.join(PROTOCOLS)}")
-    p.add_argument("--scene", nargs="+", default=["texture"], help="scenes of app/bench/scenes.py (default texture)")
+    p.add_argument("--scene", nargs="+", default=None, help="scenes of app/bench/scenes.py (default texture)")
+    p.add_argument(
+        "--texture", default=None, metavar="FILE", help="an image file as one more scene (with --plane-width)"
+    )
+    p.add_argument("--plane-width", type=float, default=None, metavar="M", help="the --texture plane's width (m)")
     p.add_argument("--method", nargs="+", default=["wpm"], help="methods, NAME or NAME:KEY=VALUE,... (default wpm)")
     p.add_argument("--perturb", nargs="+", default=["none"], help="perturbations, NAME:STRENGTH or none (default none)")
     p.add_argument("--starts", type=int, default=20, help="seeded starts per cell (default 20)")
@@ -28,10 +33,19 @@ def add_bench_parser(sub: Any) -> None:
     p.add_argument("--resume", default=None, metavar="DIR", help="run only the missing runs of the benchmark in DIR")
 
 
+def _scenes(args: argparse.Namespace) -> tuple[str, ...]:
+    """--scene's names, and --texture's file as `file:PATH@WIDTH` (alone: only it)."""
+    if (args.texture is None) != (args.plane_width is None):
+        raise ValueError("--texture FILE and --plane-width M go together (the file's plane width in metres)")
+    if args.texture is None:
+        return tuple(args.scene or ["texture"])
+    return (*(args.scene or []), file_scene(args.texture, args.plane_width))
+
+
 def bench_command(args: argparse.Namespace) -> int:
     cfg = BenchConfig(
         protocols=tuple(args.protocol),
-        scenes=tuple(args.scene),
+        scenes=_scenes(args),
         methods=tuple(args.method),
         perturbations=tuple(args.perturb),
         starts=args.starts,
