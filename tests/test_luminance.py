@@ -84,7 +84,8 @@ def test_normal_equations_match_numpy(images, interaction):
     H, g, norm = feat.normal_equations(cur, des, at)
     np.testing.assert_allclose(H, L.T @ L, rtol=1e-13)  # measured 1.3e-14
     np.testing.assert_allclose(g, L.T @ e, rtol=0, atol=5e-14 * np.abs(L.T @ e).max())  # measured 6.1e-15
-    assert norm == pytest.approx(np.linalg.norm(e), rel=1e-15)  # measured 1.2e-16
+    # measured 1.2e-16 on an AVX-512 machine, 1.1e-15 on an AVX2 one (the order of the sum)
+    assert norm == pytest.approx(np.linalg.norm(e), rel=5e-15)
     np.testing.assert_array_equal(feat.error(cur, des), e)
 
 

@@ -15,6 +15,7 @@ from photomoments.app.methods import METHOD_OPTIONS, MethodSpec, canonical, pars
     [
         ("wpm", "wpm"),
         ("wpm:a=1200", "wpm:a=1200"),
+        ("wpm:photometric=affine,a=900", "wpm:a=900,photometric=affine"),
         (" wpm : a = 1200.5 ", "wpm:a=1200.5"),
         ("hybrid:switch=1e-3,a=650", "hybrid:a=650,switch=0.001"),
         ("mi:bins=8/16/32", "mi:bins=8/16/32"),
@@ -41,7 +42,7 @@ def test_options_are_typed():
     [
         ("wmp", "unknown method 'wmp' \\(methods: wpm, uwpm, luminance, hybrid, dct, pca, pgm, mi\\)"),
         ("dct:spread=2", "dct has no option 'spread' \\(its options: components, border\\)"),
-        ("uwpm:a=3", "uwpm has no option 'a' \\(its options: none\\)"),
+        ("uwpm:a=3", "uwpm has no option 'a' \\(its options: photometric\\)"),
         ("wpm:a", "write each option as key=value, got 'a'"),
         ("wpm:a=", "write each option as key=value"),
         ("wpm:a=1,a=2", "option 'a' is written twice"),
@@ -51,6 +52,7 @@ def test_options_are_typed():
         ("dct:components=2.5", "components invalid literal"),
         ("luminance:stencil=3-point", "stencil must be 5-point or visp-7-tap"),
         ("wpm:", "nothing after ':'"),
+        ("uwpm:photometric=zn", "photometric must be raw or affine"),
     ],
 )
 def test_errors_name_the_method_and_the_option(text, match):
@@ -70,6 +72,8 @@ def test_every_method_round_trips(name, x, n):
     for key in METHOD_OPTIONS[name]:
         if key == "stencil":
             parts.append("stencil=5-point")
+        elif key == "photometric":
+            parts.append("photometric=affine")
         elif key == "bins":
             parts.append(f"bins={n}/{n + 1}")
         elif key in values:

@@ -56,6 +56,7 @@ def moment_feature(method: str, camera: Camera, o: LawOptions) -> MomentFeatures
         orientation=o.orientation,
         shift=o.shift,
         shift_mode=o.shift_mode,
+        photometric=spec.get("photometric", "raw"),
         warn_border=False,
     )
 

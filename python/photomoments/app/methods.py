@@ -54,13 +54,19 @@ def _stencil(text: str) -> str:
     return text
 
 
+def _photometric(text: str) -> str:
+    if text not in ("raw", "affine"):
+        raise ValueError(f"must be raw or affine, got {text!r}")
+    return text
+
+
 Parser = Callable[[str], Any]
 
 #: Each method's options, in the order they are written, and how each is read. The study's
 #: and the benchmark's defaults apply to an option not written.
 METHOD_OPTIONS: dict[str, dict[str, Parser]] = {
-    "wpm": {"a": _positive_float},
-    "uwpm": {},
+    "wpm": {"a": _positive_float, "photometric": _photometric},
+    "uwpm": {"photometric": _photometric},
     "luminance": {"mu": _non_negative_float, "border": _positive_int, "stencil": _stencil},
     "hybrid": {"a": _positive_float, "switch": _positive_float},
     "dct": {"components": _positive_int, "border": _positive_int},

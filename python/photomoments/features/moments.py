@@ -15,6 +15,9 @@ docs/paper-notes.md) is never needed. L_s = (∂s/∂m) L_m (eq. 30).
 sqrt(m00) in eq. (43) carries the intensity scale: with intensities on a 0-255 scale the
 shift points sit about 16 times farther out than with intensities in [0, 1]. The default
 shift="auto" divides m00 by the desired image's peak intensity (docs/features.md).
+
+`photometric="affine"` reads the same features of the moments normalised to the desired
+image's weighted mean and spread, invariant to a change of light g I + o (photometric.py).
 """
 
 from __future__ import annotations
@@ -33,6 +36,8 @@ from ..interaction import interaction_matrix
 from ..moments import MomentEngine, moment_indices
 from ..weights import RadialWeight, Weight
 from .base import ALL_DOF, DOF, SCARA_DOF, Dof, Measurement, TargetLost, VisualFeature
+from .photometric import PHOTOMETRIC, Photometric, Reference, affine_features, mean_and_spread, normalised_moments
+from .photometric import spread as second_order_spread
 
 #: The moments the features read, in this order (the columns of ∂s/∂m, the rows of L_m).
 FEATURE_MOMENTS = moment_indices(3)
@@ -124,13 +129,17 @@ def wrap_alpha(e: float, period: float = math.pi) -> float:
 class MomentMeasurement(Measurement):
     """Moment features of one image: `s`, their Jacobian `ds_dm` (k, 10), the moments `m`
     (up to the order the interaction matrix reads), the desired m00* used for a_n and the
-    shift length d the 6-dof features used (None: the paper's sqrt(m00))."""
+    shift length d the 6-dof features used (None: the paper's sqrt(m00)). With
+    photometric="affine", `n` holds the moments of I² (to the order L of n_00 reads),
+    `reference` the desired image's statistics, and `ds_dm` is (k, 11): the ten moments, n_00."""
 
     s: np.ndarray
     ds_dm: np.ndarray
     m: np.ndarray
     m00_star: float
     shift: float | None = None
+    n: np.ndarray | None = None
+    reference: Reference | None = None
 
     @property
     def m00(self) -> float:
@@ -161,6 +170,12 @@ class MomentFeatures(VisualFeature):
     d (or auto's length at the desired image) whatever m00, so that a change of lighting
     between frames does not move them either (docs/features.md).
 
+    `photometric="affine"` makes the features invariant to a change of light I -> g I + o
+    (g > 0) between the desired and the current images: the moments are those of the image
+    normalised, under the weight, to the desired image's mean and spread, and a_n reads depth
+    from their second-order spread (features/photometric.py; docs/features.md, "Under other
+    light"). It costs a second moment pass, of I².
+
     >>> feat = MomentFeatures(Camera.default(), dof=4, weight=RadialWeight(a=2500.0), depth=1.0)
     >>> feat.names
     ('xn', 'yn', 'an', 'alpha')
@@ -176,6 +191,7 @@ class MomentFeatures(VisualFeature):
         orientation: Orientation = "paper",
         shift: float | ShiftRule = "auto",
         shift_mode: ShiftMode = "scaled",
+        photometric: Photometric = "raw",
         warn_border: bool | None = None,
     ) -> None:
         if not isinstance(camera, Camera):
@@ -200,12 +216,17 @@ class MomentFeatures(VisualFeature):
         self._terms = weight.polynomial_terms()  # raises ClosedFormError for a WeightMap
         # Moments up to the order that L_m of the order-3 moments reads (4 for UWPM, 8 for WPM).
         self.engine = MomentEngine(camera, _core.required_order(3, self._terms), weight, warn_border=warn_border)
+        self.photometric: Photometric = PHOTOMETRIC(photometric)
+        if self.photometric == "affine":  # the moments of I² (for n_00 and its L), of the weight alone
+            self._squares = MomentEngine(camera, _core.required_order(0, self._terms), weight, warn_border=False)
+            self._weight_moments = self.engine.moments(np.ones(camera.shape))
 
     def __repr__(self) -> str:
         extra = (
             (f", orientation={self.orientation!r}" if self.orientation != "paper" else "")
             + (f", shift={self.shift!r}" if self.shift != "auto" else "")
             + (f", shift_mode={self.shift_mode!r}" if self.shift_mode != "scaled" else "")
+            + (f", photometric={self.photometric!r}" if self.photometric != "raw" else "")
         )
         return f"MomentFeatures(dof={6 if self.six_dof else 4}, weight={self.weight!r}, depth={self.depth:g}{extra})"
 
@@ -225,6 +246,8 @@ class MomentFeatures(VisualFeature):
                     f"nothing in view: m00 = {m[0, 0]:.3g}{_signed(m)}, the desired image has {m00_star:.3g}"
                 )
             shift = reference.shift
+        if self.photometric == "affine":
+            return self._measure_affine(image, m, m00_star, shift, reference)
         s, jac = _core.features(
             m,
             self.six_dof,
@@ -234,7 +257,12 @@ class MomentFeatures(VisualFeature):
             shift,
             self.shift_mode == "fixed",
         )
-        if reference is None and not (np.isfinite(s).all() and np.isfinite(jac).all()):
+        if reference is None:
+            self._check_desired(s, jac)
+        return MomentMeasurement(s, jac, m, m00_star, shift)
+
+    def _check_desired(self, s: np.ndarray, jac: np.ndarray) -> None:
+        if not (np.isfinite(s).all() and np.isfinite(jac).all()):
             # A current image's undefined features are the law's to report (status non-finite);
             # a desired one's would make every later step meaningless.
             bad = ", ".join(n for n, v in zip(self.names, s, strict=True) if not math.isfinite(v)) or "their Jacobian"
@@ -242,7 +270,33 @@ class MomentFeatures(VisualFeature):
                 f"the desired image's features are undefined ({bad}): too little structure in view "
                 "for the moments (for example one bright pixel, or a symmetric pattern)"
             )
-        return MomentMeasurement(s, jac, m, m00_star, shift)
+
+    def _measure_affine(
+        self, image: np.ndarray, m: np.ndarray, m00_star: float, shift: float | None, reference: Measurement | None
+    ) -> MomentMeasurement:
+        """photometric="affine": the features of the normalised moments (photometric.py)."""
+        n = self._squares.moments(np.square(image, dtype=np.float64))
+        M = self._weight_moments
+        if reference is None:
+            mu, sigma = mean_and_spread(float(m[0, 0]), float(n[0, 0]), float(M[0, 0]))  # ValueError: no contrast
+            spread, _ = second_order_spread(normalised_moments(m, float(n[0, 0]), M, mu, sigma)[0])
+            if not spread > 0:
+                raise ValueError(f"the desired image's normalised moments have no spread (S* = {spread:.3g})")
+            ref = Reference(mu, sigma, spread)
+        else:
+            assert isinstance(reference, MomentMeasurement)
+            if reference.reference is None:
+                raise TypeError("reference was measured with photometric='raw': measure it with this feature")
+            ref = reference.reference
+        try:
+            mh, J = normalised_moments(m, float(n[0, 0]), M, ref.mu, ref.sigma)
+        except ValueError as e:
+            raise TargetLost(f"nothing to normalise: {e}") from None
+        s, dsdmh = affine_features(mh, self.six_dof, ref, self.depth, self.orientation == "full-turn", shift)
+        jac = dsdmh @ J
+        if reference is None:
+            self._check_desired(s, jac)
+        return MomentMeasurement(s, jac, m, m00_star, shift, n, ref)
 
     def _shift_length(self, desired_image: np.ndarray, m00_star: float) -> float | None:
         """The d of the shift points, fixed at the desired image (None: the paper's)."""
@@ -262,4 +316,7 @@ class MomentFeatures(VisualFeature):
         if not isinstance(measurement, MomentMeasurement):
             raise TypeError(f"measurement must be a MomentMeasurement, got {type(measurement).__name__}")
         pl = self.default_plane if plane is None else checks.plane(plane)
-        return measurement.ds_dm @ _core.interaction_matrix(measurement.m, 3, pl, self._terms)  # eq. (30)
+        L_m = _core.interaction_matrix(measurement.m, 3, pl, self._terms)
+        if measurement.n is not None:  # photometric="affine": n_00's row too (photometric.py)
+            L_m = np.vstack([L_m, _core.interaction_matrix(measurement.n, 0, pl, self._terms)])
+        return measurement.ds_dm @ L_m  # eq. (30)
