@@ -143,3 +143,63 @@ def test_bad_input_is_named(stack):
     with pytest.raises(ValueError, match="photometric must be one of raw, affine"):
         pm.MomentFeatures(CAM, photometric="zn")
     assert "photometric='affine'" in repr(f)
+
+
+# --------------------------------------------------------------------------- ZN luminance
+
+
+def test_zn_luminance_does_not_see_a_change_of_light(stack):
+    # Measured: 1.3e-15 at most (s of order 1).
+    f = pm.LuminanceFeature(CAM, photometric="affine", depth=1.05)
+    desired = f.measure(stack[0])
+    for g, o in ((0.5, -0.2), (2.0, 0.2), (1.3, 0.07)):
+        lit, plain = f.measure(g * stack[3] + o, reference=desired), f.measure(stack[3], reference=desired)
+        np.testing.assert_allclose(f.error(lit, desired), f.error(plain, desired), rtol=0, atol=1e-12)
+
+
+def test_zn_luminance_interaction_matches_the_cameras_motion(stack):
+    # Per velocity column, max_pixels |L - L_fd| / max_pixels |L_fd|: measured 2.2e-5 to 3.3e-4,
+    # the raw luminance's 2.3e-5 to 3.2e-4 with the same renderer (the gradient's stencil).
+    f = pm.LuminanceFeature(CAM, photometric="affine", depth=1.05)
+    desired = f.measure(stack[0])
+    L = f.interaction(desired, plane_params(POSE_FULL))
+    cols = []
+    for j in range(6):
+        up, down = f.measure(stack[1 + 2 * j], reference=desired), f.measure(stack[2 + 2 * j], reference=desired)
+        cols.append((f.error(up, desired) - f.error(down, desired)) / (2 * H))
+    Lfd = np.stack(cols, axis=1)
+    rel = np.max(np.abs(L - Lfd), axis=0) / np.max(np.abs(Lfd), axis=0)
+    assert rel.max() < 6e-4, rel
+
+
+@pytest.mark.parametrize("where", ["desired", "current", "mean"])
+def test_zn_normal_equations_equal_the_materialised_ones(stack, where):
+    # The one-pass H and g (a, b summed once) against L (N, 6) built and multiplied in NumPy:
+    # measured H 2.9e-15, g 1.1e-14 relative, the norm 8.5e-14 absolute (of ~500).
+    f = pm.LuminanceFeature(CAM, photometric="affine", depth=1.05)
+    pl = plane_params(POSE_FULL)
+    desired = f.measure(stack[0])
+    current = f.measure(1.3 * render_stack(POSE_PATCH, FULL)[0] + 0.1, reference=desired)
+    terms = {"desired": [(1.0, desired, pl)], "current": [(1.0, current, pl)]}.get(
+        where, [(0.5, current, pl), (0.5, desired, pl)]
+    )
+    Hm, g, norm = f.normal_equations(current, desired, terms)
+    L = sum(c * f.interaction(m, p) for c, m, p in terms)
+    e = f.error(current, desired)
+    np.testing.assert_allclose(Hm, L.T @ L, rtol=0, atol=1e-13 * np.abs(L.T @ L).max())
+    np.testing.assert_allclose(g, L.T @ e, rtol=0, atol=1e-13 * np.abs(L.T @ e).max())
+    assert norm == pytest.approx(np.linalg.norm(e), rel=1e-13)
+
+
+def test_zn_bad_input_is_named():
+    f = pm.LuminanceFeature(CAM, photometric="affine")
+    with pytest.raises(ValueError, match="no contrast inside the border"):
+        f.measure(np.full(CAM.shape, 0.3))
+    desired = f.measure(np.random.default_rng(0).random(CAM.shape))
+    with pytest.raises(pm.TargetLost, match="no contrast"):
+        f.measure(np.full(CAM.shape, 0.3), reference=desired)
+    bad = np.full(CAM.shape, 0.3)
+    bad[100, 100] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        f.measure(bad, reference=desired)
+    assert "photometric='affine'" in repr(f)

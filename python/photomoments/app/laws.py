@@ -84,7 +84,12 @@ def build_law(method: str, camera: Camera, desired: np.ndarray, o: LawOptions, *
         )
     stencil = spec.get("stencil", "5-point")
     luminance = LuminanceFeature(
-        camera, dof=dof, depth=depth, stencil=stencil, **(border if name == "luminance" else {})
+        camera,
+        dof=dof,
+        depth=depth,
+        stencil=stencil,
+        photometric=spec.get("photometric", "raw"),
+        **(border if name == "luminance" else {}),
     )
     if name == "luminance":
         return Servo(luminance, desired, interaction="desired", gain=gain, mu=spec.get("mu", None))

@@ -67,8 +67,8 @@ Parser = Callable[[str], Any]
 METHOD_OPTIONS: dict[str, dict[str, Parser]] = {
     "wpm": {"a": _positive_float, "photometric": _photometric},
     "uwpm": {"photometric": _photometric},
-    "luminance": {"mu": _non_negative_float, "border": _positive_int, "stencil": _stencil},
-    "hybrid": {"a": _positive_float, "switch": _positive_float},
+    "luminance": {"mu": _non_negative_float, "border": _positive_int, "stencil": _stencil, "photometric": _photometric},
+    "hybrid": {"a": _positive_float, "switch": _positive_float, "photometric": _photometric},
     "dct": {"components": _positive_int, "border": _positive_int},
     "pca": {"components": _positive_int, "views": _positive_int, "range": _positive_float},
     "pgm": {"spread": _positive_float, "border": _positive_int},

@@ -5,6 +5,12 @@ L_I = -∇Iᵀ L_x per pixel (gradients by a five-point central difference).
 It is a `DenseFeature`: the law asks it for H = L̂ᵀL̂ and g = L̂ᵀ(I - I*), which the Rust core
 sums in one pass over the pixels without an (N, 6) matrix for L̂ = L_I(I*) (ViSP's photometric
 servoing example). The current and mean L̂ are built from L_I at the current image.
+
+`photometric="affine"` is the zero-mean normalised form (ZN-SSD): s = (I - μ)/σ with μ, σ the
+mean and standard deviation of the interior pixels, invariant to I -> g I + o, and its exact
+L = L_Ĩ - 1 aᵀ - Ĩ bᵀ with a = mean(L_Ĩ), b = mean(Ĩ L_Ĩ) (d/dt of μ and σ), L_Ĩ = L_I / σ.
+Since 1ᵀĨ = 0 and ĨᵀĨ = N, H = L_ĨᵀL_Ĩ - N (a aᵀ + b bᵀ) and g = L_Ĩᵀe - b Ĩᵀe: the same
+one pass per step, with a and b summed once per measurement (docs/features.md).
 """
 
 from __future__ import annotations
@@ -20,7 +26,8 @@ from .. import _core, checks
 from ..camera import Camera
 from ..checks import Plane
 from ..image import as_image, describe_non_finite
-from .base import DenseFeature, Dof, Measurement, Term
+from .base import DenseFeature, Dof, Measurement, TargetLost, Term
+from .photometric import PHOTOMETRIC, Photometric
 
 #: Gradient stencils the core implements: a five-point central difference (exact on
 #: polynomials of degree <= 4), and ViSP's 7-tap smoothing derivative
@@ -87,6 +94,7 @@ class LuminanceMeasurement(Measurement):
     def __init__(self, image: np.ndarray) -> None:
         self.s = image
         self._native: dict[Plane, _core.Luminance] = {}
+        self._zn: dict[Plane, tuple[np.ndarray, np.ndarray]] = {}  # photometric="affine": (a, b)
 
 
 class LuminanceFeature(ImageFeature):
@@ -96,6 +104,8 @@ class LuminanceFeature(ImageFeature):
     (0, 0, 1/Z*). Asks the law for Levenberg-Marquardt with μ = 0.01 by default (`damping`),
     as ViSP's photometric example does. `Step.error` of a luminance servo is the
     one-element ‖I - I*‖ over the interior pixels, in the image's intensity units.
+    `photometric="affine"`: the zero-mean normalised image (ZN-SSD), invariant to a change of
+    light g I + o, with its exact L (the module's docstring); `Step.error` is then ‖Ĩ - Ĩ*‖.
     """
 
     names = ("|I - I*|",)
@@ -109,13 +119,16 @@ class LuminanceFeature(ImageFeature):
         dof: Dof = 6,
         depth: float = 1.0,
         stencil: Stencil = "5-point",
+        photometric: Photometric = "raw",
     ) -> None:
         self._set_camera(camera, dof, depth)
         self.stencil: Stencil = STENCIL(stencil)
         self.border = check_border(camera, border, self.stencil)
+        self.photometric: Photometric = PHOTOMETRIC(photometric)
 
     def __repr__(self) -> str:
         extra = f", stencil={self.stencil!r}" if self.stencil != "5-point" else ""
+        extra += f", photometric={self.photometric!r}" if self.photometric != "raw" else ""
         return f"LuminanceFeature(border={self.border}, dof={len(self.dof)}, depth={self.depth:g}{extra})"
 
     def measure(self, image: np.ndarray, *, reference: Measurement | None = None) -> LuminanceMeasurement:
@@ -125,7 +138,56 @@ class LuminanceFeature(ImageFeature):
         img = as_image(image, self.camera)
         if reference is None and (msg := describe_non_finite(img)):
             raise ValueError(msg)
+        if self.photometric == "affine":
+            b = self.border
+            inner = np.asarray(img, np.float64)[b:-b, b:-b]
+            mu, sigma = float(inner.mean()), float(inner.std())
+            if not sigma > 1e-12 * abs(mu):  # rounding's σ of a flat image; NaN: a non-finite pixel
+                msg = describe_non_finite(inner) or f"the image has no contrast inside the border (σ = {sigma:.3g})"
+                raise (ValueError if reference is None or describe_non_finite(inner) else TargetLost)(msg)
+            img = (np.asarray(img, np.float64) - mu) / sigma
         return LuminanceMeasurement(img)
+
+    def interaction(self, measurement: Measurement, plane: Plane | None = None) -> np.ndarray:
+        L = super().interaction(measurement, plane)
+        if self.photometric == "affine":
+            a, b = self._zn_terms(measurement, plane)
+            b_ = self.border
+            s = np.asarray(measurement.s, np.float64)[b_:-b_, b_:-b_].ravel()
+            L = L - a[None, :] - s[:, None] * b[None, :]
+        return L
+
+    def normal_equations(
+        self, current: Measurement, desired: Measurement, terms: Sequence[Term]
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        one = len(terms) == 1 and terms[0][0] == 1.0 and (terms[0][1] is current or terms[0][1] is desired)
+        if self.photometric == "raw" or not one:
+            return super().normal_equations(current, desired, terms)
+        _, at, plane = terms[0]
+        other = desired if at is current else current
+        native = self._native(at, plane)
+        g, ssd = _guarded(lambda: native.project(other.s), other.s)
+        if at is current:
+            g = -g
+        a, b = self._zn_terms(at, plane)
+        n = len(native)
+        bd = self.border
+        s_at = np.asarray(at.s, np.float64)[bd:-bd, bd:-bd]
+        s_other = np.asarray(other.s, np.float64)[bd:-bd, bd:-bd]
+        cross = float(np.vdot(s_at, s_other))  # Ĩ_atᵀ Ĩ_other; Ĩ_atᵀ e = ±(cross - N)
+        at_e = (cross - n) if at is desired else (n - cross)
+        H = native.hessian() - n * (np.outer(a, a) + np.outer(b, b))
+        return H, g - b * at_e, math.sqrt(ssd)
+
+    def _zn_terms(self, m: Measurement, plane: Plane | None) -> tuple[np.ndarray, np.ndarray]:
+        """a = mean(L_Ĩ) and b = mean(Ĩ L_Ĩ) at `m` (cached on it): two more passes, once."""
+        assert isinstance(m, LuminanceMeasurement)
+        pl = self.default_plane if plane is None else checks.plane(plane)
+        if pl not in m._zn:
+            native = self._native(m, pl)
+            n, s = len(native), np.asarray(m.s, np.float64)
+            m._zn[pl] = (native.project(s + 1.0)[0] / n, native.project(2.0 * s)[0] / n)
+        return m._zn[pl]
 
     def _native(self, m: Measurement, plane: Plane | None) -> _core.Luminance:
         """The core's L_I and H of the image of `m` for `plane` (cached on `m`)."""

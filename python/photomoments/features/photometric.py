@@ -54,10 +54,10 @@ class Reference:
 
 def mean_and_spread(m00: float, n00: float, M00: float) -> tuple[float, float]:
     """(μ, σ) of an image from its m_00, n_00 and the weight's M_00; ValueError when σ is not
-    positive (a uniform image: no contrast to normalise)."""
+    above rounding (σ <= 1e-12 |μ|: a uniform image, no contrast to normalise)."""
     mu = m00 / M00
     var = n00 / M00 - mu * mu
-    if not var > 0 or not math.isfinite(var):
+    if not var > 1e-24 * mu * mu or not math.isfinite(var):
         raise ValueError(f"the image has no contrast under the weight (weighted variance {var:.3g})")
     return mu, math.sqrt(var)
 
