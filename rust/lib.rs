@@ -31,6 +31,7 @@ pub mod pgm;
 pub mod pool;
 mod quad;
 pub mod render;
+pub mod robust;
 pub mod simd;
 pub mod solve;
 

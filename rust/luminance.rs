@@ -26,10 +26,10 @@ use pulp::{Simd, WithSimd};
 
 /// The desired image's luminance feature: its interior pixels, L_I and H.
 pub struct Luminance {
-    geom: Geometry,
-    border: usize,
+    pub(crate) geom: Geometry,
+    pub(crate) border: usize,
     /// I*, and its gradient in normalized coordinates, at the interior pixels, row by row.
-    i_star: Vec<f64>,
+    pub(crate) i_star: Vec<f64>,
     ix: Vec<f64>,
     iy: Vec<f64>,
     /// Powers x and x² of the interior columns.
@@ -42,7 +42,7 @@ pub struct Luminance {
 }
 
 /// Pixels per block of the H product: L_I is built and multiplied a block at a time (1.5 MB).
-const H_BLOCK: usize = 32 * 1024;
+pub(crate) const H_BLOCK: usize = 32 * 1024;
 
 /// The row of L_I (eq. 11) at normalized (x, y) for the gradient (ix, iy) and the plane.
 #[inline(always)]
@@ -259,7 +259,7 @@ impl Luminance {
     }
 
     /// Calls `f(k, rows)` for consecutive blocks of rows of L_I, k the first one's index.
-    fn for_each_block(&self, block: usize, mut f: impl FnMut(usize, &[[f64; 6]])) {
+    pub(crate) fn for_each_block(&self, block: usize, mut f: impl FnMut(usize, &[[f64; 6]])) {
         let inner = self.xs.len();
         let mut rows = Vec::with_capacity(block.min(self.len()));
         let mut first = 0;

@@ -10,6 +10,7 @@ use crate::image::{ImageView, Pixel};
 use crate::interaction::{self, GradientTerm};
 use crate::luminance::{Luminance, Stencil};
 use crate::moments::{Geometry, MomentEngine};
+use crate::robust::MEstimator;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{
     Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
@@ -218,6 +219,21 @@ fn luminance_new<T: Pixel + Element>(
     Luminance::new(geom, view2(&ro), plane, border, stencil).map_err(value_error)
 }
 
+type RobustOut = ([f64; 36], [f64; 6], f64, f64, f64);
+
+fn luminance_robust<T: Pixel + Element>(
+    py: Python<'_>,
+    lum: &Luminance,
+    a: &Bound<'_, PyArray2<T>>,
+    est: MEstimator,
+    min_scale: f64,
+) -> PyResult<RobustOut> {
+    let ro = a.try_readonly()?;
+    let view = view2(&ro);
+    let r = py.detach(|| lum.robust(view, est, min_scale)).map_err(value_error)?;
+    Ok((r.h, r.g, r.wssd, r.scale, r.kept))
+}
+
 fn luminance_project<T: Pixel + Element>(
     py: Python<'_>,
     lum: &Luminance,
@@ -258,6 +274,34 @@ impl PyLuminance {
     fn project<'py>(&self, py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
         let (g, ssd) = with_image!(image, "image", |a| luminance_project(py, &self.inner, a))?;
         Ok((g.to_vec().into_pyarray(py), ssd))
+    }
+
+    /// The robust normal equations for `image` (e = I - I*, rust/robust.rs): (H_w (6, 6),
+    /// g_w (6,), Σ w e², the scale σ, Σ w / N); `estimator` "tukey" or "huber"; releases the GIL.
+    #[pyo3(signature = (image, estimator, min_scale = 0.0))]
+    #[allow(clippy::type_complexity)]
+    fn robust<'py>(
+        &self,
+        py: Python<'py>,
+        image: &Bound<'py, PyAny>,
+        estimator: &str,
+        min_scale: f64,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>, f64, f64, f64)> {
+        let est = match estimator {
+            "tukey" => MEstimator::Tukey,
+            "huber" => MEstimator::Huber,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "estimator must be tukey or huber, got {other:?}"
+                )))
+            }
+        };
+        let (h, g, wssd, scale, kept) =
+            with_image!(image, "image", |a| luminance_robust(py, &self.inner, a, est, min_scale))?;
+        let h = Array2::from_shape_vec((6, 6), h.to_vec())
+            .expect("36 entries")
+            .into_pyarray(py);
+        Ok((h, g.to_vec().into_pyarray(py), wssd, scale, kept))
     }
 
     /// H = L_Iᵀ L_I at the desired image, (6, 6).

@@ -53,6 +53,7 @@ def test_options_are_typed():
         ("luminance:stencil=3-point", "stencil must be 5-point or visp-7-tap"),
         ("wpm:", "nothing after ':'"),
         ("uwpm:photometric=zn", "photometric must be raw or affine"),
+        ("luminance:robust=cauchy", "robust must be tukey or huber"),
     ],
 )
 def test_errors_name_the_method_and_the_option(text, match):
@@ -73,7 +74,9 @@ def test_every_method_round_trips(name, x, n):
         if key == "stencil":
             parts.append("stencil=5-point")
         elif key == "photometric":
-            parts.append("photometric=affine")
+            parts.append("photometric=affine" if name not in ("luminance", "hybrid") else "photometric=raw")
+        elif key == "robust":
+            parts.append("robust=huber")
         elif key == "bins":
             parts.append(f"bins={n}/{n + 1}")
         elif key in values:

@@ -81,6 +81,14 @@ class Luminance:
         self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
     ) -> tuple[npt.NDArray[np.float64], float]:
         """(L_Iᵀ (I - I*) (6,), Σ (I - I*)²); releases the GIL."""
+    def robust(
+        self,
+        image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64],
+        estimator: str,
+        min_scale: float = 0.0,
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float, float, float]:
+        """(H_w, g_w, Σ w e², σ, Σ w / N): the M-estimator's ("tukey", "huber") weighted normal
+        equations for e = I - I* (rust/robust.rs); releases the GIL."""
     def hessian(self) -> npt.NDArray[np.float64]:
         """H = L_Iᵀ L_I at the desired image, (6, 6)."""
     def interaction(self) -> npt.NDArray[np.float64]:

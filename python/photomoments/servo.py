@@ -149,7 +149,7 @@ class Servo(metaclass=_ByName):
             A = self._damped(H[np.ix_(cols, cols)])
             if _solve(A, np.zeros(len(A)), 1.0, MAX_CONDITION) is None:  # the step's own test
                 raise ValueError("H = L̂ᵀL̂ at the desired image is singular: the desired image has too little texture")
-            if self.interaction == "desired":
+            if self.interaction == "desired" and not f.reweighted:
                 self._H_star_damped = A
             return
         L = f.interaction(self.desired, self.desired_plane)

@@ -89,6 +89,7 @@ def build_law(method: str, camera: Camera, desired: np.ndarray, o: LawOptions, *
         depth=depth,
         stencil=stencil,
         photometric=spec.get("photometric", "raw"),
+        robust=spec.get("robust", None),
         **(border if name == "luminance" else {}),
     )
     if name == "luminance":

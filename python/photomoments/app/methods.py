@@ -60,6 +60,12 @@ def _photometric(text: str) -> str:
     return text
 
 
+def _robust(text: str) -> str:
+    if text not in ("tukey", "huber"):
+        raise ValueError(f"must be tukey or huber, got {text!r}")
+    return text
+
+
 Parser = Callable[[str], Any]
 
 #: Each method's options, in the order they are written, and how each is read. The study's
@@ -67,8 +73,14 @@ Parser = Callable[[str], Any]
 METHOD_OPTIONS: dict[str, dict[str, Parser]] = {
     "wpm": {"a": _positive_float, "photometric": _photometric},
     "uwpm": {"photometric": _photometric},
-    "luminance": {"mu": _non_negative_float, "border": _positive_int, "stencil": _stencil, "photometric": _photometric},
-    "hybrid": {"a": _positive_float, "switch": _positive_float, "photometric": _photometric},
+    "luminance": {
+        "mu": _non_negative_float,
+        "border": _positive_int,
+        "stencil": _stencil,
+        "photometric": _photometric,
+        "robust": _robust,
+    },
+    "hybrid": {"a": _positive_float, "switch": _positive_float, "photometric": _photometric, "robust": _robust},
     "dct": {"components": _positive_int, "border": _positive_int},
     "pca": {"components": _positive_int, "views": _positive_int, "range": _positive_float},
     "pgm": {"spread": _positive_float, "border": _positive_int},

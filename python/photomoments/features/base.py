@@ -106,7 +106,11 @@ Term = tuple[float, Measurement, "Plane | None"]
 
 
 class DenseFeature(VisualFeature):
-    """A feature with one value per pixel: the law asks it for the normal equations."""
+    """A feature with one value per pixel: the law asks it for the normal equations.
+    `reweighted`: its H changes from step to step even with L̂ at the desired image (an
+    M-estimator's weights), so the law must not keep H* (Servo asks every step)."""
+
+    reweighted: bool = False
 
     @abstractmethod
     def normal_equations(

@@ -11,6 +11,11 @@ mean and standard deviation of the interior pixels, invariant to I -> g I + o, a
 L = L_Ĩ - 1 aᵀ - Ĩ bᵀ with a = mean(L_Ĩ), b = mean(Ĩ L_Ĩ) (d/dt of μ and σ), L_Ĩ = L_I / σ.
 Since 1ᵀĨ = 0 and ĨᵀĨ = N, H = L_ĨᵀL_Ĩ - N (a aᵀ + b bᵀ) and g = L_Ĩᵀe - b Ĩᵀe: the same
 one pass per step, with a and b summed once per measurement (docs/features.md).
+
+`robust="tukey"` or `"huber"` is M-estimation against occluders (rust/robust.rs): per-pixel
+weights w from the residual with ViSP's MAD scale, H = L̂ᵀ W L̂ and g = L̂ᵀ W e recomputed at
+every step (iteratively reweighted, also with L̂ at the desired image); `Step.error` is then
+(Σ w e²)^½, the residual of the pixels kept.
 """
 
 from __future__ import annotations
@@ -36,6 +41,24 @@ Stencil = Literal["5-point", "visp-7-tap"]
 STENCIL: checks.Choice[Stencil] = checks.Choice("stencil", Stencil)
 STENCILS = STENCIL.choices
 _REACH: dict[Stencil, int] = {"5-point": 2, "visp-7-tap": 3}
+#: The M-estimators of `LuminanceFeature(robust=...)` (rust/robust.rs).
+Robust = Literal["tukey", "huber"]
+ROBUST: checks.Choice[Robust] = checks.Choice("robust", Robust)
+TUKEY_C, HUBER_K, MAD_TO_SIGMA = 4.6851, 1.345, 1.4826
+
+
+def robust_weights(e: np.ndarray, estimator: Robust) -> np.ndarray:
+    """The M-estimator's per-pixel weights of the residuals `e` (NumPy; the core's are the
+    same formula): u = |e - med(e)| / (1.4826 MAD), Tukey (1 - (u/c)²)² below c, Huber min(1, k/u)."""
+    d = np.abs(e - np.median(e))
+    scale = MAD_TO_SIGMA * float(np.median(d))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = d / scale if scale > 0 else np.where(d == 0, 0.0, np.inf)
+        if ROBUST(estimator) == "tukey":
+            return np.where(u < TUKEY_C, (1 - (u / TUKEY_C) ** 2) ** 2, 0.0)
+        return np.where(u <= HUBER_K, 1.0, HUBER_K / u)
+
+
 T = TypeVar("T")
 
 
@@ -106,6 +129,8 @@ class LuminanceFeature(ImageFeature):
     one-element ‖I - I*‖ over the interior pixels, in the image's intensity units.
     `photometric="affine"`: the zero-mean normalised image (ZN-SSD), invariant to a change of
     light g I + o, with its exact L (the module's docstring); `Step.error` is then ‖Ĩ - Ĩ*‖.
+    `robust="tukey"` or `"huber"`: M-estimation, the pixels weighted by their residual at every
+    step (the module's docstring); not with photometric="affine" (not built).
     """
 
     names = ("|I - I*|",)
@@ -120,15 +145,21 @@ class LuminanceFeature(ImageFeature):
         depth: float = 1.0,
         stencil: Stencil = "5-point",
         photometric: Photometric = "raw",
+        robust: Robust | None = None,
     ) -> None:
         self._set_camera(camera, dof, depth)
         self.stencil: Stencil = STENCIL(stencil)
         self.border = check_border(camera, border, self.stencil)
         self.photometric: Photometric = PHOTOMETRIC(photometric)
+        self.robust: Robust | None = None if robust is None else ROBUST(robust)
+        if self.robust is not None and self.photometric == "affine":
+            raise ValueError("robust= with photometric='affine' is not built: choose one")
+        self.reweighted = self.robust is not None
 
     def __repr__(self) -> str:
         extra = f", stencil={self.stencil!r}" if self.stencil != "5-point" else ""
         extra += f", photometric={self.photometric!r}" if self.photometric != "raw" else ""
+        extra += f", robust={self.robust!r}" if self.robust is not None else ""
         return f"LuminanceFeature(border={self.border}, dof={len(self.dof)}, depth={self.depth:g}{extra})"
 
     def measure(self, image: np.ndarray, *, reference: Measurement | None = None) -> LuminanceMeasurement:
@@ -161,6 +192,8 @@ class LuminanceFeature(ImageFeature):
         self, current: Measurement, desired: Measurement, terms: Sequence[Term]
     ) -> tuple[np.ndarray, np.ndarray, float]:
         one = len(terms) == 1 and terms[0][0] == 1.0 and (terms[0][1] is current or terms[0][1] is desired)
+        if self.robust is not None:
+            return self._robust_normal_equations(current, desired, terms, one)
         if self.photometric == "raw" or not one:
             return super().normal_equations(current, desired, terms)
         _, at, plane = terms[0]
@@ -178,6 +211,25 @@ class LuminanceFeature(ImageFeature):
         at_e = (cross - n) if at is desired else (n - cross)
         H = native.hessian() - n * (np.outer(a, a) + np.outer(b, b))
         return H, g - b * at_e, math.sqrt(ssd)
+
+    def _robust_normal_equations(
+        self, current: Measurement, desired: Measurement, terms: Sequence[Term], one: bool
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        """H = L̂ᵀ W L̂, g = L̂ᵀ W e, (Σ w e²)^½: one core pass for one L̂, else NumPy."""
+        estimator = self.robust
+        assert estimator is not None
+        if one:
+            _, at, plane = terms[0]
+            other = desired if at is current else current
+            native = self._native(at, plane)
+            H, g, wssd, _, _ = _guarded(lambda: native.robust(other.s, estimator), other.s)
+            return H, (-g if at is current else g), math.sqrt(wssd)
+        e = self.error(current, desired)
+        L = np.zeros((len(e), 6))
+        for c, m, pl in terms:
+            L += c * ImageFeature.interaction(self, m, pl)
+        w = robust_weights(e, estimator)
+        return (L * w[:, None]).T @ L, L.T @ (w * e), float(np.sqrt(np.sum(w * e * e)))
 
     def _zn_terms(self, m: Measurement, plane: Plane | None) -> tuple[np.ndarray, np.ndarray]:
         """a = mean(L_Ĩ) and b = mean(Ĩ L_Ĩ) at `m` (cached on it): two more passes, once."""
