@@ -88,3 +88,43 @@ def test_hybrid_options_are_checked(photo):
     small = pm.Servo(pm.LuminanceFeature(other, depth=Z), desired[::2, ::2])
     with pytest.raises(ValueError, match="same camera"):
         pm.HybridServo(moments, small, switch_below=1e-2)
+
+
+def _scripted(servo, norms):
+    """Make `servo.step` return, step by step, a Step with these error norms (status ok)."""
+    it = iter(norms)
+
+    def step(image, plane=None):
+        n = next(it)
+        return pm.Step(np.full(6, n), np.array([n]), n, pm.Status.OK, np.array([n]))
+
+    servo.step = step
+    return servo
+
+
+@pytest.mark.parametrize(
+    "hand_back,phases",
+    [
+        # the moments' error rising above 10 x switch_below hands back at once (step 2)
+        ("moments", [0, 1, 0, 0, 0]),
+        # the luminance residual's: kept while it falls (10, 8, 6), back when it passes 2 x 6
+        ("residual", [0, 1, 1, 1, 0]),
+    ],
+)
+def test_the_hand_back_rules(photo, hand_back, phases):
+    desired = photo.render(CAM, sim.pose((0, 0, Z)))
+    moments, luminance = servos(desired)
+    _scripted(moments, [1.0, 1e-3, 5e-2, 5e-1, 2.0])  # biased: e_m grows as luminance goes on
+    _scripted(luminance, [10.0, 8.0, 6.0, 15.0])
+    hybrid = pm.HybridServo(moments, luminance, switch_below=2e-3, hand_back=hand_back)
+    for _ in phases:
+        hybrid.step(desired)
+    assert hybrid.phases == phases
+
+
+def test_the_residual_rule_is_checked(photo):
+    desired = photo.render(CAM, sim.pose((0, 0, Z)))
+    with pytest.raises(ValueError, match="hand_back must be one of moments, residual"):
+        pm.HybridServo(*servos(desired), switch_below=1e-2, hand_back="never")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="residual_factor must exceed 1"):
+        pm.HybridServo(*servos(desired), switch_below=1e-2, hand_back="residual", residual_factor=0.5)

@@ -77,6 +77,8 @@ def test_every_method_round_trips(name, x, n):
             parts.append("photometric=affine" if name not in ("luminance", "hybrid") else "photometric=raw")
         elif key == "robust":
             parts.append("robust=huber")
+        elif key == "hand_back":
+            parts.append("hand_back=residual")
         elif key == "bins":
             parts.append(f"bins={n}/{n + 1}")
         elif key in values:

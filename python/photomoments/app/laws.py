@@ -97,5 +97,6 @@ def build_law(method: str, camera: Camera, desired: np.ndarray, o: LawOptions, *
     moments = Servo(moment_feature(method, camera, o), desired, interaction="desired", gain=gain)
     if name == "hybrid":  # Gauss-Newton near the goal: no damping to slow the last steps
         switch = spec.get("switch", o.hybrid_switch)
-        return HybridServo(moments, Servo(luminance, desired, gain=gain, mu=0.0), switch_below=switch)
+        second = Servo(luminance, desired, gain=gain, mu=0.0)
+        return HybridServo(moments, second, switch_below=switch, hand_back=spec.get("hand_back", "moments"))
     return moments

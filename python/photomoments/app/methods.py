@@ -66,6 +66,12 @@ def _robust(text: str) -> str:
     return text
 
 
+def _hand_back(text: str) -> str:
+    if text not in ("moments", "residual"):
+        raise ValueError(f"must be moments or residual, got {text!r}")
+    return text
+
+
 Parser = Callable[[str], Any]
 
 #: Each method's options, in the order they are written, and how each is read. The study's
@@ -80,7 +86,13 @@ METHOD_OPTIONS: dict[str, dict[str, Parser]] = {
         "photometric": _photometric,
         "robust": _robust,
     },
-    "hybrid": {"a": _positive_float, "switch": _positive_float, "photometric": _photometric, "robust": _robust},
+    "hybrid": {
+        "a": _positive_float,
+        "switch": _positive_float,
+        "photometric": _photometric,
+        "robust": _robust,
+        "hand_back": _hand_back,
+    },
     "dct": {"components": _positive_int, "border": _positive_int},
     "pca": {"components": _positive_int, "views": _positive_int, "range": _positive_float},
     "pgm": {"spread": _positive_float, "border": _positive_int},
