@@ -74,3 +74,12 @@ def test_seeds_and_widths():
 def test_bad_runs_are_named(args, match):
     with pytest.raises(ValueError, match=match):
         bench_run(*args, count=4, seed=3)
+
+
+def test_a_last_step_behind_the_plane_is_left_scene_not_an_error():
+    # v-c's start 77 on coins with a = 1300: the 300th step takes the camera behind the plane,
+    # so the loop ends "ok" after its iterations and the final image cannot be rendered; the
+    # row said "error: ValueError: the camera is behind the scene plane" before.
+    pytest.importorskip("skimage")
+    row = bench_run("v-c", "coins", "wpm:a=1300", "none", 77, count=243, seed=0)
+    assert row["status"] == "left-scene" and not row["converged"] and row["final_ssd"] is None

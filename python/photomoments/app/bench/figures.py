@@ -86,8 +86,8 @@ def rate_by_scene(path: Path, rows: Sequence[Row]) -> str:
     methods = _ordered([r["method"] for r in rows])
     scenes = _ordered([r["scene"] for r in rows])
     names = [s if not s.startswith("file:") else Path(s[5:].rpartition("@")[0]).name for s in scenes]
-    width = 1.6 + max(2.4, 0.75 * len(methods))
-    fig = Figure(figsize=(width * len(perturbations), 1.0 + 0.3 * len(scenes)))
+    width = 1.8 + max(2.4, 0.9 * len(methods))
+    fig = Figure(figsize=(width * len(perturbations) + 1.0, 1.6 + 0.32 * len(scenes)), layout="constrained")
     axes = fig.subplots(1, len(perturbations), squeeze=False, sharey=True)[0]
     for ax, q in zip(axes, perturbations, strict=True):
         rate = np.full((len(scenes), len(methods)), np.nan)
@@ -98,11 +98,11 @@ def rate_by_scene(path: Path, rows: Sequence[Row]) -> str:
                     continue
                 k = sum(bool(r["converged"]) for r in here)
                 rate[i, j] = 100 * k / len(here)
-                colour = "black" if 30 < rate[i, j] < 85 else "white"
+                colour = "white" if rate[i, j] < 50 else "black"  # viridis: dark below, bright above
                 ax.text(j, i, f"{k}/{len(here)}", ha="center", va="center", fontsize=6.5, color=colour)
         image = ax.imshow(rate, cmap="viridis", vmin=0, vmax=100, aspect="auto")
         ax.set_xticks(range(len(methods)), methods, rotation=30, ha="right", fontsize=8)
         ax.set_yticks(range(len(scenes)), names, fontsize=8)
         ax.set_title(q, fontsize=9)
-    fig.colorbar(image, ax=list(axes), label="converged (%)", fraction=0.03, pad=0.02)
+    fig.colorbar(image, ax=list(axes), label="converged (%)", shrink=0.9)
     return save_png(fig, path)

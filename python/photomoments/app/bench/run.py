@@ -138,7 +138,11 @@ def bench_run(
         velocity_limits=p.velocity_limits,
     )
     left = tr.status in (sim.StopReason.LEFT_SCENE, None)
-    final_ssd = math.inf if left else ssd(world.render(p.camera, tr.poses[-1]), desired)
+    status = str(tr.status)
+    try:
+        final_ssd = math.inf if left else ssd(world.render(p.camera, tr.poses[-1]), desired)
+    except ValueError:  # the last step took the camera behind the plane (no step after it saw it)
+        left, status, final_ssd = True, str(sim.StopReason.LEFT_SCENE), math.inf
     return BenchRow(
         protocol=p.name,
         scene=scene,
@@ -149,7 +153,7 @@ def bench_run(
         start_translation_m=s.translation_m,
         start_rotation_deg=s.rotation_deg,
         converged=bool(not left and p.success(s.cMo, tr.poses[-1], final_ssd)),
-        status=str(tr.status),
+        status=status,
         iterations=tr.iterations,
         translation_error_m=number(tr.final_translation_error),
         rotation_error_deg=number(tr.final_rotation_error_deg),
