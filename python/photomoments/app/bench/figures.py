@@ -1,5 +1,6 @@
-"""The benchmark's figures, from its rows: the rate of each method with its 95 % Wilson
-interval, one panel per perturbation (pooled over the scenes and protocols of the run), and
+"""The benchmark's figures, from its rows: the rate of each method with its 95 % interval
+(Wilson's on one scene, the bootstrap over scenes on several), one panel per perturbation
+(pooled over the scenes and protocols of the run), and
 the rate against the start's displacement (by the protocol's labels, in the order of their
 median displacement), one line per method; and the rate per texture, a grid of scenes x
 methods."""
@@ -14,7 +15,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..output import save_png
-from .stats import wilson_interval
+from .stats import bootstrap_pooled_rate, wilson_interval
 
 Row = Mapping[str, Any]
 
@@ -24,9 +25,12 @@ def _ordered(values: Sequence[str]) -> list[str]:
 
 
 def rate_by_method(path: Path, rows: Sequence[Row]) -> str:
-    """Bars of each method's rate, with Wilson intervals, a panel per perturbation."""
+    """Bars of each method's rate, a panel per perturbation, with its 95 % interval: Wilson's
+    on one scene, the bootstrap over scenes when the rows hold several (the starts are nested
+    in the scenes: summary.py's `pooled`)."""
     perturbations = _ordered([r["perturbation"] for r in rows])
     methods = _ordered([r["method"] for r in rows])
+    pooled = len({r["scene"] for r in rows}) > 1
     fig = Figure(figsize=(max(4.0, 1.1 * len(methods)) * len(perturbations), 3.4))
     axes = fig.subplots(1, len(perturbations), squeeze=False, sharey=True)[0]
     for ax, q in zip(axes, perturbations, strict=True):
@@ -34,17 +38,29 @@ def rate_by_method(path: Path, rows: Sequence[Row]) -> str:
         for m in methods:
             here = [r for r in rows if r["perturbation"] == q and r["method"] == m]
             k = sum(bool(r["converged"]) for r in here)
-            lo, hi = wilson_interval(k, len(here)) if here else (0.0, 0.0)
             rate = k / len(here) if here else 0.0
+            if not here:
+                lo, hi = 0.0, 0.0
+            elif pooled:
+                per_scene = [
+                    (
+                        sum(bool(r["converged"]) for r in here if r["scene"] == s),
+                        sum(1 for r in here if r["scene"] == s),
+                    )
+                    for s in _ordered([r["scene"] for r in here])
+                ]
+                lo, hi = bootstrap_pooled_rate(per_scene)[1:] if len(per_scene) > 1 else wilson_interval(k, len(here))
+            else:
+                lo, hi = wilson_interval(k, len(here))
             rates.append(100 * rate)
-            lows.append(100 * (rate - lo))
-            highs.append(100 * (hi - rate))
+            lows.append(100 * max(rate - lo, 0.0))
+            highs.append(100 * max(hi - rate, 0.0))
         x = np.arange(len(methods))
         ax.bar(x, rates, color=(0.3, 0.5, 0.75), yerr=[lows, highs], capsize=3)
         ax.set_xticks(x, methods, rotation=30, ha="right", fontsize=8)
         ax.set_title(q, fontsize=9)
         ax.set_ylim(0, 100)
-    axes[0].set_ylabel("converged (%), 95 % Wilson")
+    axes[0].set_ylabel("converged (%), 95 % " + ("bootstrap over scenes" if pooled else "Wilson"), fontsize=8)
     fig.tight_layout()
     return save_png(fig, path)
 
