@@ -146,3 +146,11 @@ def test_a_texture_file_from_the_command_line(tmp_path):
     rows = [json.loads(r) for r in _rows(tmp_path / "o")]
     assert {r["scene"] for r in rows} == {f"file:{tmp_path / 'wall.png'}@3.2"} and len(rows) == 4
     assert cli.main([*args, "--texture", str(tmp_path / "wall.png"), "--out", str(tmp_path / "p")]) == 2  # no width
+
+
+def test_v_d_runs_once_on_its_table_whatever_the_scenes():
+    cfg = BenchConfig(protocols=("v-d", "random-6dof"), scenes=("texture", "hopper"), starts=2)
+    tasks = cfg.tasks()
+    assert {t[1] for t in tasks if t[0] == "v-d"} == {"table"}
+    assert {t[1] for t in tasks if t[0] == "random-6dof"} == {"texture", "hopper"}
+    assert len(tasks) == 2 + 2 * 2
