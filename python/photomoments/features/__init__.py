@@ -42,20 +42,17 @@ from .dct import DCTFeature
 from .luminance import STENCIL, LuminanceFeature, LuminanceMeasurement, Stencil
 from .mapping import LuminanceMapping, MappingMeasurement
 from .mi import HESSIAN_TERMS, HessianTerms, MIMeasurement, MutualInformationFeature
+from .moment_formulas import Features, feature_interaction, scara_features, six_dof_features
 from .moments import (
     FEATURE_MOMENTS,
     ORIENTATION,
     SHIFT_MODE,
-    Features,
     MomentFeatures,
     MomentMeasurement,
     Orientation,
     ShiftMode,
     ShiftRule,
     check_shift,
-    feature_interaction,
-    scara_features,
-    six_dof_features,
     wrap_alpha,
 )
 from .pca import PCAFeature

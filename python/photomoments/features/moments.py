@@ -27,17 +27,15 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from .. import _core, checks
 from ..camera import Camera
 from ..checks import Plane
-from ..interaction import interaction_matrix
 from ..moments import MomentEngine, moment_indices
 from ..weights import RadialWeight, Weight
 from .base import ALL_DOF, DOF, SCARA_DOF, Dof, Measurement, TargetLost, VisualFeature
-from .photometric import PHOTOMETRIC, Photometric, Reference, affine_features, mean_and_spread, normalised_moments
-from .photometric import spread as second_order_spread
+from .moment_formulas import SCARA_NAMES, SIX_DOF_NAMES
+from .photometric import PHOTOMETRIC, Photometric, Reference, affine_measure
 
 #: The moments the features read, in this order (the columns of ∂s/∂m, the rows of L_m).
 FEATURE_MOMENTS = moment_indices(3)
@@ -74,47 +72,6 @@ LOST_FRACTION = 1e-12
 def _signed(m: np.ndarray) -> str:
     """What a negative m00 means (a signed image: int16, int32 or float), for TargetLost."""
     return ": the negative pixels of a signed image outweigh the positive ones" if m[0, 0] < 0 else ""
-
-
-@dataclass(frozen=True)
-class Features:
-    """Feature values `s` (k,) and their Jacobian `ds_dm` (k, 10) with respect to the moments
-    in FEATURE_MOMENTS; `names` labels the entries."""
-
-    s: np.ndarray
-    ds_dm: np.ndarray
-    names: tuple[str, ...]
-
-
-SCARA_NAMES = ("xn", "yn", "an", "alpha")
-SIX_DOF_NAMES = ("xn", "yn", "an", "rP1", "rP2", "alpha")
-
-
-def _moments(m: object) -> np.ndarray:
-    a = np.asarray(m, dtype=np.float64)
-    if a.ndim != 2 or a.shape[0] != a.shape[1]:
-        raise ValueError(f"features need moments up to order 3, a square (>=4, >=4) array; got shape {a.shape}")
-    return a
-
-
-def scara_features(m: object, m00_star: float, z_star: float) -> Features:
-    """s = (x_n, y_n, a_n, α) of eq. (33) for moments `m` (to order >= 3), the desired area
-    moment m00* and the desired depth Z* (m)."""
-    s, jac = _core.features(_moments(m), False, float(m00_star), float(z_star))
-    return Features(s, jac, SCARA_NAMES)
-
-
-def six_dof_features(m: object, m00_star: float, z_star: float) -> Features:
-    """s = (x_n, y_n, a_n, r_P1, r_P2, α) of eq. (44)."""
-    s, jac = _core.features(_moments(m), True, float(m00_star), float(z_star))
-    return Features(s, jac, SIX_DOF_NAMES)
-
-
-def feature_interaction(f: Features, m: ArrayLike, plane: object, weight: Weight) -> np.ndarray:
-    """L_s = (∂s/∂m) L_m (eq. 30): the (k, 6) interaction matrix of the features `f` of the
-    moments `m`, for the scene plane (A, B, C) and the weight the moments were computed with."""
-    L: np.ndarray = f.ds_dm @ interaction_matrix(m, 3, plane, weight)
-    return L
 
 
 def wrap_alpha(e: float, period: float = math.pi) -> float:
@@ -276,24 +233,14 @@ class MomentFeatures(VisualFeature):
     ) -> MomentMeasurement:
         """photometric="affine": the features of the normalised moments (photometric.py)."""
         n = self._squares.moments(np.square(image, dtype=np.float64))
-        M = self._weight_moments
-        if reference is None:
-            mu, sigma = mean_and_spread(float(m[0, 0]), float(n[0, 0]), float(M[0, 0]))  # ValueError: no contrast
-            spread, _ = second_order_spread(normalised_moments(m, float(n[0, 0]), M, mu, sigma)[0])
-            if not spread > 0:
-                raise ValueError(f"the desired image's normalised moments have no spread (S* = {spread:.3g})")
-            ref = Reference(mu, sigma, spread)
-        else:
+        if reference is not None:
             assert isinstance(reference, MomentMeasurement)
             if reference.reference is None:
                 raise TypeError("reference was measured with photometric='raw': measure it with this feature")
-            ref = reference.reference
-        try:
-            mh, J = normalised_moments(m, float(n[0, 0]), M, ref.mu, ref.sigma)
-        except ValueError as e:
-            raise TargetLost(f"nothing to normalise: {e}") from None
-        s, dsdmh = affine_features(mh, self.six_dof, ref, self.depth, self.orientation == "full-turn", shift)
-        jac = dsdmh @ J
+        ref = None if reference is None else reference.reference
+        s, jac, ref = affine_measure(
+            m, n, self._weight_moments, ref, self.six_dof, self.depth, self.orientation == "full-turn", shift
+        )
         if reference is None:
             self._check_desired(s, jac)
         return MomentMeasurement(s, jac, m, m00_star, shift, n, ref)

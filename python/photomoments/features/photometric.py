@@ -33,6 +33,7 @@ import numpy as np
 
 from .. import _core, checks
 from ..moments import moment_indices
+from .base import TargetLost
 
 #: What a moment feature reads of the light: "raw" the image's moments (the paper's), "affine"
 #: the moments normalised to the desired image's weighted mean and spread (this module).
@@ -120,3 +121,30 @@ def affine_features(
     jac[1] = an * dyg + yg * dan
     jac[2] = dan
     return s, jac
+
+
+def affine_measure(
+    m: np.ndarray,
+    n: np.ndarray,
+    M: np.ndarray,
+    ref: Reference | None,
+    six_dof: bool,
+    z_star: float,
+    full_turn: bool,
+    shift: float | None,
+) -> tuple[np.ndarray, np.ndarray, Reference]:
+    """s, ∂s/∂(m, n_00) (k, 11) and the reference of an image's moments `m`, those of its
+    square `n` and the weight's `M`; `ref` None for the desired image (ValueError if it has
+    no contrast or no spread), the desired's for a current one (TargetLost if it has none)."""
+    if ref is None:
+        mu, sigma = mean_and_spread(float(m[0, 0]), float(n[0, 0]), float(M[0, 0]))  # ValueError: no contrast
+        S, _ = spread(normalised_moments(m, float(n[0, 0]), M, mu, sigma)[0])
+        if not S > 0:
+            raise ValueError(f"the desired image's normalised moments have no spread (S* = {S:.3g})")
+        ref = Reference(mu, sigma, S)
+    try:
+        mh, J = normalised_moments(m, float(n[0, 0]), M, ref.mu, ref.sigma)
+    except ValueError as e:
+        raise TargetLost(f"nothing to normalise: {e}") from None
+    s, dsdmh = affine_features(mh, six_dof, ref, z_star, full_turn, shift)
+    return s, dsdmh @ J, ref

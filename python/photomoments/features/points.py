@@ -27,12 +27,11 @@ from ..checks import Plane
 from ..points import as_points, point_interaction_matrix, point_moments
 from ..weights import UniformWeight, Weight
 from .base import ALL_DOF, Dof, Measurement, TargetLost, VisualFeature
+from .moment_formulas import SCARA_NAMES, SIX_DOF_NAMES
 from .moments import (
     LOST_FRACTION,
     ORIENTATION,
-    SCARA_NAMES,
     SHIFT_MODE,
-    SIX_DOF_NAMES,
     Orientation,
     ShiftMode,
     ShiftRule,

@@ -1,0 +1,55 @@
+"""The features of eqs. (33) and (44) as functions of the moments, for a caller that holds
+moments (MomentFeatures, features/moments.py, measures images): s and the exact ∂s/∂m from
+the Rust core's dual numbers, and L_s = (∂s/∂m) L_m (eq. 30)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .. import _core
+from ..interaction import interaction_matrix
+from ..weights import Weight
+
+
+@dataclass(frozen=True)
+class Features:
+    """Feature values `s` (k,) and their Jacobian `ds_dm` (k, 10) with respect to the moments
+    in FEATURE_MOMENTS; `names` labels the entries."""
+
+    s: np.ndarray
+    ds_dm: np.ndarray
+    names: tuple[str, ...]
+
+
+SCARA_NAMES = ("xn", "yn", "an", "alpha")
+SIX_DOF_NAMES = ("xn", "yn", "an", "rP1", "rP2", "alpha")
+
+
+def _moments(m: object) -> np.ndarray:
+    a = np.asarray(m, dtype=np.float64)
+    if a.ndim != 2 or a.shape[0] != a.shape[1]:
+        raise ValueError(f"features need moments up to order 3, a square (>=4, >=4) array; got shape {a.shape}")
+    return a
+
+
+def scara_features(m: object, m00_star: float, z_star: float) -> Features:
+    """s = (x_n, y_n, a_n, α) of eq. (33) for moments `m` (to order >= 3), the desired area
+    moment m00* and the desired depth Z* (m)."""
+    s, jac = _core.features(_moments(m), False, float(m00_star), float(z_star))
+    return Features(s, jac, SCARA_NAMES)
+
+
+def six_dof_features(m: object, m00_star: float, z_star: float) -> Features:
+    """s = (x_n, y_n, a_n, r_P1, r_P2, α) of eq. (44)."""
+    s, jac = _core.features(_moments(m), True, float(m00_star), float(z_star))
+    return Features(s, jac, SIX_DOF_NAMES)
+
+
+def feature_interaction(f: Features, m: ArrayLike, plane: object, weight: Weight) -> np.ndarray:
+    """L_s = (∂s/∂m) L_m (eq. 30): the (k, 6) interaction matrix of the features `f` of the
+    moments `m`, for the scene plane (A, B, C) and the weight the moments were computed with."""
+    L: np.ndarray = f.ds_dm @ interaction_matrix(m, 3, plane, weight)
+    return L
