@@ -134,7 +134,9 @@ def test_v_d_on_a_table_of_boxes_ends_within_half_a_millimetre(tmp_path):
     assert wpm["status"] == "ok" and not wpm["converged"] and wpm["iterations"] == 300
     assert wpm["final_translation_error_m"] == pytest.approx(4.27e-4, rel=0.01)
     assert wpm["final_rotation_error_deg"] == pytest.approx(1.73e-2, rel=0.01)
-    assert wpm["final_error_norm"] < 1e-6  # measured 3.0e-7
+    # measured 3.0e-7 with the AVX-512 kernels, 1.02e-6 with AVX2 and 4.3e-7 with the scalar
+    # ones (the same pose to 1e-4): the floor the edge samples set, read in each kernel's rounding
+    assert wpm["final_error_norm"] < 1.5e-6
 
 
 @pytest.mark.slow
