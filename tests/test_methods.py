@@ -21,6 +21,7 @@ from photomoments.app.methods import METHOD_OPTIONS, MethodSpec, canonical, pars
         ("mi:bins=8/16/32", "mi:bins=8/16/32"),
         ("mi:border=12,bins=16", "mi:bins=16,border=12"),
         ("luminance:stencil=visp-7-tap,mu=0", "luminance:mu=0,stencil=visp-7-tap"),
+        ("luminance:field=2,photometric=affine", "luminance:photometric=affine,field=2"),
         ("pca:views=400,range=1.5,components=16", "pca:components=16,views=400,range=1.5"),
     ],
 )
@@ -54,6 +55,7 @@ def test_options_are_typed():
         ("wpm:", "nothing after ':'"),
         ("uwpm:photometric=zn", "photometric must be raw or affine"),
         ("luminance:robust=cauchy", "robust must be tukey or huber"),
+        ("hybrid:field=-1", "field must be a non-negative integer, got '-1'"),
     ],
 )
 def test_errors_name_the_method_and_the_option(text, match):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import photomoments as pm
-from photomoments.features.luminance import HUBER_K, MAD_TO_SIGMA, TUKEY_C, robust_weights
+from photomoments.features.robust import HUBER_K, MAD_TO_SIGMA, TUKEY_C, robust_weights
 
 CAM = pm.Camera(160, 120, 200.0, 200.0, 80.0, 60.0)
 

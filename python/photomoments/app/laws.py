@@ -93,6 +93,7 @@ def build_law(method: str, camera: Camera, desired: np.ndarray, o: LawOptions, *
         stencil=stencil,
         photometric=spec.get("photometric", "raw"),
         robust=spec.get("robust", None),
+        field=spec.get("field", 0),
         **(border if name == "luminance" else {}),
     )
     if name == "luminance":

@@ -43,6 +43,13 @@ def _positive_int(text: str) -> int:
     return v
 
 
+def _non_negative_int(text: str) -> int:
+    v = int(text)
+    if v < 0:
+        raise ValueError(f"must be a non-negative integer, got {text!r}")
+    return v
+
+
 def _int_stages(text: str) -> tuple[int, ...]:
     """One or more positive integers separated by '/': the stages of a coarse-to-fine law."""
     return tuple(_positive_int(t) for t in text.split("/"))
@@ -78,12 +85,14 @@ METHOD_OPTIONS: dict[str, dict[str, Parser]] = {
         "border": _positive_int,
         "stencil": _stencil,
         "photometric": _photometric,
+        "field": _non_negative_int,
         "robust": _robust,
     },
     "hybrid": {
         "a": _positive_float,
         "switch": _positive_float,
         "photometric": _photometric,
+        "field": _non_negative_int,
         "robust": _robust,
         "hand_back": _hand_back,
         "noise": _non_negative_float,

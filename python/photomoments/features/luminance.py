@@ -11,6 +11,9 @@ mean and standard deviation of the interior pixels, invariant to I -> g I + o, a
 L = L_Ĩ - 1 aᵀ - Ĩ bᵀ with a = mean(L_Ĩ), b = mean(Ĩ L_Ĩ) (d/dt of μ and σ), L_Ĩ = L_I / σ.
 Since 1ᵀĨ = 0 and ĨᵀĨ = N, H = L_ĨᵀL_Ĩ - N (a aᵀ + b bᵀ) and g = L_Ĩᵀe - b Ĩᵀe: the same
 one pass per step, with a and b summed once per measurement (docs/features.md).
+`field=d` (with "affine") also removes an additive light field, a polynomial of degree d in the
+image (moving lights; field.py has the feature and its exact L, materialised once per
+measurement).
 
 `robust="tukey"` or `"huber"` is M-estimation against occluders (rust/robust.rs): per-pixel
 weights w from the residual with ViSP's MAD scale, H = L̂ᵀ W L̂ and g = L̂ᵀ W e recomputed at
@@ -32,7 +35,9 @@ from ..camera import Camera
 from ..checks import Plane
 from ..image import as_image, describe_non_finite
 from .base import DenseFeature, Dof, Measurement, TargetLost, Term
+from .field import FieldBasis
 from .photometric import PHOTOMETRIC, Photometric
+from .robust import ROBUST, Robust, robust_weights
 
 #: Gradient stencils the core implements: a five-point central difference (exact on
 #: polynomials of degree <= 4), and ViSP's 7-tap smoothing derivative
@@ -41,24 +46,6 @@ Stencil = Literal["5-point", "visp-7-tap"]
 STENCIL: checks.Choice[Stencil] = checks.Choice("stencil", Stencil)
 STENCILS = STENCIL.choices
 _REACH: dict[Stencil, int] = {"5-point": 2, "visp-7-tap": 3}
-#: The M-estimators of `LuminanceFeature(robust=...)` (rust/robust.rs).
-Robust = Literal["tukey", "huber"]
-ROBUST: checks.Choice[Robust] = checks.Choice("robust", Robust)
-TUKEY_C, HUBER_K, MAD_TO_SIGMA = 4.6851, 1.345, 1.4826
-
-
-def robust_weights(e: np.ndarray, estimator: Robust) -> np.ndarray:
-    """The M-estimator's per-pixel weights of the residuals `e` (NumPy; the core's are the
-    same formula): u = |e - med(e)| / (1.4826 MAD), Tukey (1 - (u/c)²)² below c, Huber min(1, k/u)."""
-    d = np.abs(e - np.median(e))
-    scale = MAD_TO_SIGMA * float(np.median(d))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = d / scale if scale > 0 else np.where(d == 0, 0.0, np.inf)
-        if ROBUST(estimator) == "tukey":
-            return np.where(u < TUKEY_C, (1 - (u / TUKEY_C) ** 2) ** 2, 0.0)
-        return np.where(u <= HUBER_K, 1.0, HUBER_K / u)
-
-
 T = TypeVar("T")
 
 
@@ -114,10 +101,12 @@ class LuminanceMeasurement(Measurement):
     """An image measured by the luminance feature. `s` is the image as given (validated);
     the native L_I of the image is kept per plane once asked for."""
 
-    def __init__(self, image: np.ndarray) -> None:
+    def __init__(self, image: np.ndarray, source: np.ndarray | None = None) -> None:
         self.s = image
+        self.source = image if source is None else source  # the image whose gradient gives L_I
         self._native: dict[Plane, _core.Luminance] = {}
         self._zn: dict[Plane, tuple[np.ndarray, np.ndarray]] = {}  # photometric="affine": (a, b)
+        self._field: dict[Plane, tuple[np.ndarray, np.ndarray]] = {}  # field > 0: (L, H)
 
 
 class LuminanceFeature(ImageFeature):
@@ -129,6 +118,8 @@ class LuminanceFeature(ImageFeature):
     one-element ‖I - I*‖ over the interior pixels, in the image's intensity units.
     `photometric="affine"`: the zero-mean normalised image (ZN-SSD), invariant to a change of
     light g I + o, with its exact L (the module's docstring); `Step.error` is then ‖Ĩ - Ĩ*‖.
+    `field=d` (with photometric="affine"): also invariant to an additive light field, any
+    polynomial of degree d in the image (field.py; 0, the default, is ZN-SSD).
     `robust="tukey"` or `"huber"`: M-estimation, the pixels weighted by their residual at every
     step (the module's docstring); not with photometric="affine" (not built).
     """
@@ -146,6 +137,7 @@ class LuminanceFeature(ImageFeature):
         stencil: Stencil = "5-point",
         photometric: Photometric = "raw",
         robust: Robust | None = None,
+        field: int = 0,
     ) -> None:
         self._set_camera(camera, dof, depth)
         self.stencil: Stencil = STENCIL(stencil)
@@ -155,11 +147,16 @@ class LuminanceFeature(ImageFeature):
         if self.robust is not None and self.photometric == "affine":
             raise ValueError("robust= with photometric='affine' is not built: choose one")
         self.reweighted = self.robust is not None
+        self.field = checks.integer("field", field, minimum=0)
+        if self.field and self.photometric != "affine":
+            raise ValueError(f"field={self.field} removes a light field with the gain: it needs photometric='affine'")
+        self._basis: FieldBasis | None = None
 
     def __repr__(self) -> str:
         extra = f", stencil={self.stencil!r}" if self.stencil != "5-point" else ""
         extra += f", photometric={self.photometric!r}" if self.photometric != "raw" else ""
         extra += f", robust={self.robust!r}" if self.robust is not None else ""
+        extra += f", field={self.field}" if self.field else ""
         return f"LuminanceFeature(border={self.border}, dof={len(self.dof)}, depth={self.depth:g}{extra})"
 
     def measure(self, image: np.ndarray, *, reference: Measurement | None = None) -> LuminanceMeasurement:
@@ -172,14 +169,32 @@ class LuminanceFeature(ImageFeature):
         if self.photometric == "affine":
             b = self.border
             inner = np.asarray(img, np.float64)[b:-b, b:-b]
-            mu, sigma = float(inner.mean()), float(inner.std())
+            if self.field:
+                residual, sigma = self.basis.residual(img, b)
+                mu = float(np.abs(inner).max())  # the scale rounding's σ is measured against
+            else:
+                mu, sigma = float(inner.mean()), float(inner.std())
             if not sigma > 1e-12 * abs(mu):  # rounding's σ of a flat image; NaN: a non-finite pixel
-                msg = describe_non_finite(inner) or f"the image has no contrast inside the border (σ = {sigma:.3g})"
+                less = f" less a polynomial of degree {self.field}" if self.field else ""
+                msg = (
+                    describe_non_finite(inner) or f"the image has no contrast inside the border{less} (σ = {sigma:.3g})"
+                )
                 raise (ValueError if reference is None or describe_non_finite(inner) else TargetLost)(msg)
+            if self.field:
+                return LuminanceMeasurement(residual / sigma, np.asarray(img, np.float64) / sigma)
             img = (np.asarray(img, np.float64) - mu) / sigma
         return LuminanceMeasurement(img)
 
+    @property
+    def basis(self) -> FieldBasis:
+        """The light field's polynomials on this camera's image (made once, when first asked)."""
+        if self._basis is None:
+            self._basis = FieldBasis(self.camera.width, self.camera.height, self.border, self.field)
+        return self._basis
+
     def interaction(self, measurement: Measurement, plane: Plane | None = None) -> np.ndarray:
+        if self.field:
+            return self._field_terms(measurement, plane)[0]
         L = super().interaction(measurement, plane)
         if self.photometric == "affine":
             a, b = self._zn_terms(measurement, plane)
@@ -196,6 +211,11 @@ class LuminanceFeature(ImageFeature):
             return self._robust_normal_equations(current, desired, terms, one)
         if self.photometric == "raw" or not one:
             return super().normal_equations(current, desired, terms)
+        if self.field:  # L (N, 6) and H kept on the measurement; one product a step
+            _, at, plane = terms[0]
+            L, H = self._field_terms(at, plane)
+            e = self.error(current, desired)
+            return H, L.T @ e, float(np.linalg.norm(e))
         _, at, plane = terms[0]
         other = desired if at is current else current
         native = self._native(at, plane)
@@ -241,6 +261,19 @@ class LuminanceFeature(ImageFeature):
             m._zn[pl] = (native.project(s + 1.0)[0] / n, native.project(2.0 * s)[0] / n)
         return m._zn[pl]
 
+    def _field_terms(self, m: Measurement, plane: Plane | None) -> tuple[np.ndarray, np.ndarray]:
+        """L = P L_Ĩ - s bᵀ and H = LᵀL at `m` (field.py; cached on it)."""
+        assert isinstance(m, LuminanceMeasurement)
+        pl = self.default_plane if plane is None else checks.plane(plane)
+        if pl not in m._field:
+            bd = self.border
+            L_tilde = ImageFeature.interaction(self, m, pl)
+            s = np.asarray(m.s, np.float64)[bd:-bd, bd:-bd].ravel()
+            b = L_tilde.T @ s / len(s)
+            L = self.basis.project_out(L_tilde) - s[:, None] * b[None, :]
+            m._field[pl] = (L, L.T @ L)
+        return m._field[pl]
+
     def _native(self, m: Measurement, plane: Plane | None) -> _core.Luminance:
         """The core's L_I and H of the image of `m` for `plane` (cached on `m`)."""
         if not isinstance(m, LuminanceMeasurement):
@@ -250,9 +283,9 @@ class LuminanceFeature(ImageFeature):
             cam = self.camera
             m._native[pl] = _guarded(
                 lambda: _core.Luminance(
-                    cam.width, cam.height, cam.px, cam.py, cam.u0, cam.v0, m.s, pl, self.border, self.stencil
+                    cam.width, cam.height, cam.px, cam.py, cam.u0, cam.v0, m.source, pl, self.border, self.stencil
                 ),
-                m.s,
+                m.source,
             )
         return m._native[pl]
 
