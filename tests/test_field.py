@@ -30,6 +30,26 @@ def gaussian_light(centre, sd, peak):
     return peak * np.exp(-((cols - centre[0]) ** 2 + (rows - centre[1]) ** 2) / (2 * sd**2))
 
 
+@pytest.mark.parametrize("degree", [0, 1, 3, 5])
+def test_the_separable_fit_is_least_squares_on_the_monomials(degree):
+    # Against numpy.linalg.lstsq on the monomials x^i y^j, a 64 x 48 image: measured 4.0e-15
+    # (residual) and 3.8e-15 (P L) at most, at degree 5 (the monomials' own conditioning).
+    basis = FieldBasis(64, 48, 3, degree)
+    rng = np.random.default_rng(degree)
+    image, L = rng.random((48, 64)), rng.random((42 * 58, 6))
+    x, y = np.linspace(-1, 1, 64)[None, :], np.linspace(-1, 1, 48)[:, None]
+    powers = [(i, k - i) for k in range(degree + 1) for i in range(k + 1)]
+    assert len(basis) == len(powers)
+    monomials = [np.broadcast_to(x**i * y**j, image.shape) for i, j in powers]
+    phi = np.stack([m[3:-3, 3:-3].ravel() for m in monomials], axis=1)
+    beta = np.linalg.lstsq(phi, image[3:-3, 3:-3].ravel(), rcond=None)[0]
+    residual, sigma = basis.residual(image, 3)
+    np.testing.assert_allclose(residual, image - np.tensordot(beta, monomials, axes=1), rtol=0, atol=1e-14)
+    assert sigma == pytest.approx(np.linalg.norm(residual[3:-3, 3:-3]) / np.sqrt(phi.shape[0]), rel=1e-14)
+    projected = L - phi @ np.linalg.lstsq(phi, L, rcond=None)[0]
+    np.testing.assert_allclose(basis.project_out(L), projected, rtol=0, atol=1e-14)
+
+
 @pytest.mark.parametrize("degree", [1, 2, 3])
 def test_the_feature_does_not_see_a_gain_and_a_field_of_its_degree(stack, degree):
     # Measured: 1.2e-13 at most (s of order 1); a field one degree more is seen (0.14 to 0.63).

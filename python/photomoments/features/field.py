@@ -21,40 +21,57 @@ has a gradient of 4e-4 a pixel at most, a textured scene's are 1e-2 to 1e-1.
 from __future__ import annotations
 
 import numpy as np
+from numpy.polynomial import legendre
 
 from .. import checks
 
 
 class FieldBasis:
-    """The polynomials of degree <= `degree` on a `width` x `height` image: `full` their values
-    on every pixel (K, height, width), `q` an orthonormal basis (N, K) of them on the interior
-    (`border` pixels off each side), and `coefficients` the map from `q`'s to `full`'s."""
+    """The polynomials of degree <= `degree` on a `width` x `height` image, as products
+    P_i(x) P_j(y) of Legendre polynomials (i + j <= degree: the same span as the monomials
+    x^i y^j, better conditioned), fitted on the interior (`border` pixels off each side).
+    Separable: a fit or a projection is two small matrix products over the image, not a
+    (pixels, K) basis read from memory (34 MB at degree 4)."""
 
     def __init__(self, width: int, height: int, border: int, degree: int) -> None:
-        self.degree = checks.integer("field", degree, minimum=0)
-        x = np.linspace(-1.0, 1.0, width)[None, :]
-        y = np.linspace(-1.0, 1.0, height)[:, None]
-        powers = [(i, k - i) for k in range(degree + 1) for i in range(k, -1, -1)]
-        self.full = np.stack([np.broadcast_to(x**i * y**j, (height, width)) for i, j in powers])
-        b = border
-        inner = self.full[:, b:-b, b:-b].reshape(len(powers), -1).T  # (N, K)
-        self.q, r = np.linalg.qr(inner)
-        self.coefficients = np.linalg.inv(r)  # inner @ inv(r) = q
+        self.degree = d = checks.integer("field", degree, minimum=0)
+        self.border = b = border
+        self.vx = legendre.legvander(np.linspace(-1.0, 1.0, width), d)  # (W, d + 1)
+        self.vy = legendre.legvander(np.linspace(-1.0, 1.0, height), d)  # (H, d + 1)
+        self.vx_in, self.vy_in = self.vx[b:-b], self.vy[b:-b]
+        self.i = np.array([i for k in range(d + 1) for i in range(k, -1, -1)])  # x's degree
+        self.j = np.array([k - i for k in range(d + 1) for i in range(k, -1, -1)])  # y's
+        gx, gy = self.vx_in.T @ self.vx_in, self.vy_in.T @ self.vy_in
+        self.gram = gx[np.ix_(self.i, self.i)] * gy[np.ix_(self.j, self.j)]  # (K, K), separable
+        self.n = len(self.vx_in) * len(self.vy_in)
 
     def __len__(self) -> int:
-        return int(self.q.shape[1])
+        return len(self.i)
+
+    def _coefficients(self, inner: np.ndarray) -> np.ndarray:
+        """The least-squares field's coefficients of the image `inner` (h, w), or of each
+        column of a stack (k, h, w): (..., d + 1, d + 1), [j, i] the coefficient of
+        P_i(x) P_j(y), zero above the degree."""
+        sums = self.vy_in.T @ (inner @ self.vx_in)  # (..., j, i): Σ P_j(y) P_i(x) I
+        c = np.linalg.solve(self.gram, sums[..., self.j, self.i].reshape(-1, len(self)).T)
+        out = np.zeros((*inner.shape[:-2], self.degree + 1, self.degree + 1))
+        out[..., self.j, self.i] = c.T.reshape(*inner.shape[:-2], len(self))
+        return out
 
     def residual(self, image: np.ndarray, border: int) -> tuple[np.ndarray, float]:
         """(image less its least-squares field, on every pixel; the residual's σ over the
         interior): the field is fitted on the interior and extended to the border."""
         b = border
-        inner = np.asarray(image, np.float64)[b:-b, b:-b].ravel()
-        c = self.q.T @ inner
-        fit = np.tensordot(self.coefficients @ c, self.full, axes=1)
-        out = np.asarray(image, np.float64) - fit
-        return out, float(np.linalg.norm(out[b:-b, b:-b]) / np.sqrt(inner.size))
+        img = np.asarray(image, np.float64)
+        out = img - self.vy @ self._coefficients(img[b:-b, b:-b]) @ self.vx.T
+        r = out[b:-b, b:-b]  # einsum, not norm: norm copies a strided slice (10x slower)
+        return out, float(np.sqrt(np.einsum("ij,ij->", r, r) / self.n))
 
     def project_out(self, L: np.ndarray) -> np.ndarray:
-        """P L = L - Q (Qᵀ L) for L with one row per interior pixel."""
-        out: np.ndarray = L - self.q @ (self.q.T @ L)
+        """P L for L with one row per interior pixel, row by row (N, k): each column less its
+        least-squares field."""
+        h, w = len(self.vy_in), len(self.vx_in)
+        stack = np.ascontiguousarray(np.moveaxis(L.reshape(h, w, -1), -1, 0))  # (k, h, w)
+        fit = self.vy_in @ self._coefficients(stack) @ self.vx_in.T
+        out: np.ndarray = L - np.moveaxis(fit, 0, -1).reshape(L.shape)
         return out
