@@ -58,6 +58,19 @@ def test_step_luminance(benchmark, images, mu):
 
 
 @pytest.mark.benchmark(group=GROUP)
+@pytest.mark.parametrize(
+    "options",
+    [{"photometric": "affine"}, {"photometric": "affine", "field": 2}, {"photometric": "affine", "field": 4}],
+    ids=["zn", "zn-field2", "zn-field4"],
+)
+def test_step_luminance_normalised(benchmark, images, options):
+    # ZN-SSD and luminance less its light field (features/field.py), L at the desired image.
+    desired, current = images
+    s = pm.Servo(pm.LuminanceFeature(CAM, **options), desired, interaction="desired")
+    assert benchmark(s.step, current).status == "ok"
+
+
+@pytest.mark.benchmark(group=GROUP)
 @pytest.mark.parametrize("interaction", ["desired", "current"])
 def test_step_dct(benchmark, images, interaction):
     # DCT-VS, k = 32: the coefficients (and, with the current L̂, L_s from the gradient) in Rust.

@@ -56,6 +56,8 @@ def test_options_are_typed():
         ("uwpm:photometric=zn", "photometric must be raw or affine"),
         ("luminance:robust=cauchy", "robust must be tukey or huber"),
         ("hybrid:field=-1", "field must be a non-negative integer, got '-1'"),
+        ("luminance:field=2", "field=2 needs photometric=affine"),
+        ("hybrid:photometric=affine,robust=tukey", "robust= with photometric=affine is not built"),
     ],
 )
 def test_errors_name_the_method_and_the_option(text, match):
@@ -83,6 +85,8 @@ def test_every_method_round_trips(name, x, n):
             parts.append("hand_back=residual")
         elif key == "occluders":
             parts.append("occluders=static")
+        elif key == "field":  # with photometric=raw, as robust= needs
+            parts.append("field=0")
         elif key == "bins":
             parts.append(f"bins={n}/{n + 1}")
         elif key in values:

@@ -160,6 +160,12 @@ def parse_method(text: str) -> MethodSpec:
             raise ValueError(f"method {text!r}: {key} {err}") from None
     if rest.strip() == "" and text.strip().endswith(":"):
         raise ValueError(f"method {text!r}: nothing after ':' (write the name alone, or key=value options)")
+    # What LuminanceFeature refuses, refused here, before a study or a benchmark starts.
+    affine = given.get("photometric", "raw") == "affine"
+    if given.get("field", 0) and not affine:
+        raise ValueError(f"method {text!r}: field={given['field']} needs photometric=affine (it removes the gain too)")
+    if "robust" in given and affine:
+        raise ValueError(f"method {text!r}: robust= with photometric=affine is not built: choose one")
     return MethodSpec(name, tuple((k, given[k]) for k in allowed if k in given))
 
 
