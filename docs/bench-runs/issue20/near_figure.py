@@ -63,7 +63,7 @@ def main() -> None:
                 continue
             k, n, err = c
             grid[i, j] = math.log10(max(min(err, 10.0), 1e-7))
-            mm = f"{err * 1e3:.2g} mm" if err < 1 else ("left" if math.isinf(err) else f"{err:.2g} m")
+            mm = f"{err * 1e3:.2g} mm" if err < 0.1 else ("left" if math.isinf(err) else f"{err:.2g} m")
             ax.text(j, i, f"{k}/{n}\n{mm}", ha="center", va="center", fontsize=8)
     image = ax.imshow(grid, cmap="RdYlGn_r", vmin=-7, vmax=0, aspect="auto")
     ax.set_xticks(range(len(RUNS)), [label for _, label in RUNS])
