@@ -228,3 +228,19 @@ def gradient_moment_row_matrix(cMo, texture, weight, delta=1e-5):
         for j in range(6):
             L[k, j] = -np.sum(xw * (Ix * Lx[j] + Iy * Ly[j]))
     return img, L
+
+
+def check_dense_normal_equations(f, desired, current, where, tol=1e-13):
+    """A dense feature's (H, g, ‖e‖) from normal_equations against L from f.interaction,
+    multiplied in NumPy, with L at the "desired", "current" or "mean" (half of each) image,
+    for the plane of POSE_FULL: relative `tol` on H and g, and on the norm."""
+    pl = plane_params(POSE_FULL)
+    terms = {"desired": [(1.0, desired, pl)], "current": [(1.0, current, pl)]}.get(
+        where, [(0.5, current, pl), (0.5, desired, pl)]
+    )
+    Hm, g, norm = f.normal_equations(current, desired, terms)
+    L = sum(c * f.interaction(m, p) for c, m, p in terms)
+    e = f.error(current, desired)
+    np.testing.assert_allclose(Hm, L.T @ L, rtol=0, atol=tol * np.abs(L.T @ L).max())
+    np.testing.assert_allclose(g, L.T @ e, rtol=0, atol=tol * np.abs(L.T @ e).max())
+    assert abs(norm / np.linalg.norm(e) - 1) <= tol

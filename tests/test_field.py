@@ -9,7 +9,7 @@ import pytest
 
 import photomoments as pm
 from photomoments.features.field import FieldBasis
-from physics import CAM, FULL, POSE_FULL, POSE_PATCH, H, plane_params, render_stack
+from physics import CAM, FULL, POSE_FULL, POSE_PATCH, H, check_dense_normal_equations, plane_params, render_stack
 
 
 @pytest.fixture(scope="module")
@@ -116,18 +116,9 @@ def test_normal_equations_equal_the_materialised_ones(stack, where):
     # H kept on the measurement, g and the norm against L from interaction(): measured equal
     # to the last bit for one L (the same matrix), and for the mean L (the generic path).
     f = pm.LuminanceFeature(CAM, photometric="affine", field=2, depth=1.05)
-    pl = plane_params(POSE_FULL)
     desired = f.measure(stack[0])
     current = f.measure(1.3 * render_stack(POSE_PATCH, FULL)[0] + polynomial(2, 5), reference=desired)
-    terms = {"desired": [(1.0, desired, pl)], "current": [(1.0, current, pl)]}.get(
-        where, [(0.5, current, pl), (0.5, desired, pl)]
-    )
-    Hm, g, norm = f.normal_equations(current, desired, terms)
-    L = sum(c * f.interaction(m, p) for c, m, p in terms)
-    e = f.error(current, desired)
-    np.testing.assert_allclose(Hm, L.T @ L, rtol=0, atol=1e-13 * np.abs(L.T @ L).max())
-    np.testing.assert_allclose(g, L.T @ e, rtol=0, atol=1e-13 * np.abs(L.T @ e).max())
-    assert norm == pytest.approx(np.linalg.norm(e), rel=1e-13)
+    check_dense_normal_equations(f, desired, current, where)
 
 
 def test_bad_input_is_named():

@@ -12,7 +12,18 @@ import pytest
 import photomoments as pm
 from photomoments import _core
 from photomoments.features.photometric import affine_features, normalised_moments
-from physics import CAM, FULL, POSE_FULL, POSE_PATCH, H, fd_interaction, plane_params, render_stack, row_errors
+from physics import (
+    CAM,
+    FULL,
+    POSE_FULL,
+    POSE_PATCH,
+    H,
+    check_dense_normal_equations,
+    fd_interaction,
+    plane_params,
+    render_stack,
+    row_errors,
+)
 
 WEIGHT = pm.RadialWeight(a=2500.0)  # vanishes on the border: eq. (28)'s assumption holds
 
@@ -215,18 +226,9 @@ def test_zn_normal_equations_equal_the_materialised_ones(stack, where):
     # The one-pass H and g (a, b summed once) against L (N, 6) built and multiplied in NumPy:
     # measured H 2.9e-15, g 1.1e-14 relative, the norm 8.5e-14 absolute (of ~500).
     f = pm.LuminanceFeature(CAM, photometric="affine", depth=1.05)
-    pl = plane_params(POSE_FULL)
     desired = f.measure(stack[0])
     current = f.measure(1.3 * render_stack(POSE_PATCH, FULL)[0] + 0.1, reference=desired)
-    terms = {"desired": [(1.0, desired, pl)], "current": [(1.0, current, pl)]}.get(
-        where, [(0.5, current, pl), (0.5, desired, pl)]
-    )
-    Hm, g, norm = f.normal_equations(current, desired, terms)
-    L = sum(c * f.interaction(m, p) for c, m, p in terms)
-    e = f.error(current, desired)
-    np.testing.assert_allclose(Hm, L.T @ L, rtol=0, atol=1e-13 * np.abs(L.T @ L).max())
-    np.testing.assert_allclose(g, L.T @ e, rtol=0, atol=1e-13 * np.abs(L.T @ e).max())
-    assert norm == pytest.approx(np.linalg.norm(e), rel=1e-13)
+    check_dense_normal_equations(f, desired, current, where)
 
 
 def test_zn_bad_input_is_named():

@@ -169,11 +169,9 @@ class LuminanceFeature(ImageFeature):
         if self.photometric == "affine":
             b = self.border
             inner = np.asarray(img, np.float64)[b:-b, b:-b]
-            if self.field:
-                residual, sigma = self.basis.residual(img, b)
-                mu = float(np.abs(inner).max())  # the scale rounding's σ is measured against
-            else:
-                mu, sigma = float(inner.mean()), float(inner.std())
+            # mu: the scale rounding's σ is measured against
+            residual, sigma = self.basis.residual(img, b) if self.field else (img, float(inner.std()))
+            mu = float(np.abs(inner).max()) if self.field else float(inner.mean())
             if not sigma > 1e-12 * abs(mu):  # rounding's σ of a flat image; NaN: a non-finite pixel
                 less = f" less a polynomial of degree {self.field}" if self.field else ""
                 msg = (
