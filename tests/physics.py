@@ -244,3 +244,17 @@ def check_dense_normal_equations(f, desired, current, where, tol=1e-13):
     np.testing.assert_allclose(Hm, L.T @ L, rtol=0, atol=tol * np.abs(L.T @ L).max())
     np.testing.assert_allclose(g, L.T @ e, rtol=0, atol=tol * np.abs(L.T @ e).max())
     assert abs(norm / np.linalg.norm(e) - 1) <= tol
+
+
+def dense_fd_column_errors(f, stack, h=H):
+    """A dense feature's L at stack[0] (for the plane of POSE_FULL) against the central
+    differences of its error through the stack made by render_stack: per velocity column,
+    max_pixels |L - L_fd| / max_pixels |L_fd|."""
+    desired = f.measure(stack[0])
+    L = f.interaction(desired, plane_params(POSE_FULL))
+    cols = []
+    for j in range(6):
+        up, down = f.measure(stack[1 + 2 * j], reference=desired), f.measure(stack[2 + 2 * j], reference=desired)
+        cols.append((f.error(up, desired) - f.error(down, desired)) / (2 * h))
+    Lfd = np.stack(cols, axis=1)
+    return np.max(np.abs(L - Lfd), axis=0) / np.max(np.abs(Lfd), axis=0)

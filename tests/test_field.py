@@ -9,7 +9,15 @@ import pytest
 
 import photomoments as pm
 from photomoments.features.field import FieldBasis
-from physics import CAM, FULL, POSE_FULL, POSE_PATCH, H, check_dense_normal_equations, plane_params, render_stack
+from physics import (
+    CAM,
+    FULL,
+    POSE_FULL,
+    POSE_PATCH,
+    check_dense_normal_equations,
+    dense_fd_column_errors,
+    render_stack,
+)
 
 
 @pytest.fixture(scope="module")
@@ -82,15 +90,7 @@ def test_the_interaction_matrix_matches_the_cameras_motion(stack, degree):
     # Per velocity column, max_pixels |L - L_fd| / max_pixels |L_fd|: measured 2.3e-5 to
     # 3.4e-4 (degrees 1 and 2), as ZN-SSD's 2.2e-5 to 3.3e-4 and the raw luminance's with the
     # same renderer (the gradient stencil's error).
-    f = pm.LuminanceFeature(CAM, photometric="affine", field=degree, depth=1.05)
-    desired = f.measure(stack[0])
-    L = f.interaction(desired, plane_params(POSE_FULL))
-    cols = []
-    for j in range(6):
-        up, down = f.measure(stack[1 + 2 * j], reference=desired), f.measure(stack[2 + 2 * j], reference=desired)
-        cols.append((f.error(up, desired) - f.error(down, desired)) / (2 * H))
-    Lfd = np.stack(cols, axis=1)
-    rel = np.max(np.abs(L - Lfd), axis=0) / np.max(np.abs(Lfd), axis=0)
+    rel = dense_fd_column_errors(pm.LuminanceFeature(CAM, photometric="affine", field=degree, depth=1.05), stack)
     assert rel.max() < 6e-4, rel
 
 

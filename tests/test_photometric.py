@@ -19,6 +19,7 @@ from physics import (
     POSE_PATCH,
     H,
     check_dense_normal_equations,
+    dense_fd_column_errors,
     fd_interaction,
     plane_params,
     render_stack,
@@ -209,15 +210,7 @@ def test_zn_luminance_does_not_see_a_change_of_light(stack):
 def test_zn_luminance_interaction_matches_the_cameras_motion(stack):
     # Per velocity column, max_pixels |L - L_fd| / max_pixels |L_fd|: measured 2.2e-5 to 3.3e-4,
     # the raw luminance's 2.3e-5 to 3.2e-4 with the same renderer (the gradient's stencil).
-    f = pm.LuminanceFeature(CAM, photometric="affine", depth=1.05)
-    desired = f.measure(stack[0])
-    L = f.interaction(desired, plane_params(POSE_FULL))
-    cols = []
-    for j in range(6):
-        up, down = f.measure(stack[1 + 2 * j], reference=desired), f.measure(stack[2 + 2 * j], reference=desired)
-        cols.append((f.error(up, desired) - f.error(down, desired)) / (2 * H))
-    Lfd = np.stack(cols, axis=1)
-    rel = np.max(np.abs(L - Lfd), axis=0) / np.max(np.abs(Lfd), axis=0)
+    rel = dense_fd_column_errors(pm.LuminanceFeature(CAM, photometric="affine", depth=1.05), stack)
     assert rel.max() < 6e-4, rel
 
 
