@@ -335,6 +335,46 @@ impl MomentEngine {
         let n = self.order + 1;
         let mut m = vec![0.0; n * n];
         let y_shift = self.raw(img, &mut m);
+        self.finish(m, y_shift)
+    }
+
+    /// The moments of the float64 image whose row r `render_row(r, buf)` writes (`width`
+    /// pixels), the same bits as `moments` of that image. Where the AVX-512 pass applies
+    /// (`fast_path`) the image is never held: each pair of rows is rendered and measured in
+    /// turn, in L1. Elsewhere the image is rendered whole, then measured.
+    pub fn moments_rendered(&self, render_row: &dyn Fn(usize, &mut [f64])) -> Result<Vec<f64>, Error> {
+        let n = self.order + 1;
+        let mut m = vec![0.0; n * n];
+        if let Some(qr) = &self.quad {
+            let half = self.fold.half;
+            let weight = |pr: &RowPair| {
+                self.weight.as_ref().map(|w| {
+                    let u = w.index[pr.bottom.or(pr.top).expect("a pair has a row")];
+                    &w.rows.as_slice()[u * w.stride..u * w.stride + half]
+                })
+            };
+            let tables = QuadTables {
+                n,
+                fold: self.fold,
+                xipow: self.xipow.as_slice(),
+                half_padded: self.half_padded,
+                pairs: &qr.pairs,
+                etapow: &qr.etapow,
+                weight: &weight,
+            };
+            if quad::raw_moments_rendered(&tables, render_row, &mut m) {
+                return self.finish(m, qr.y_shift);
+            }
+        }
+        let (w, h) = (self.geom.width, self.geom.height);
+        let mut img = vec![0.0f64; w * h];
+        img.chunks_exact_mut(w).enumerate().for_each(|(r, row)| render_row(r, row));
+        self.moments(ImageView::from_slice(&img, h, w).expect("h * w pixels"))
+    }
+
+    /// The moments in (x, y) from the kernel's raw sums: the shifts, dA, the finite check.
+    fn finish(&self, mut m: Vec<f64>, y_shift: f64) -> Result<Vec<f64>, Error> {
+        let n = self.order + 1;
         shift_abscissa(&mut m, n, self.x_shift);
         shift_ordinate(&mut m, n, y_shift);
         let da = self.geom.pixel_area();
@@ -596,6 +636,9 @@ mod tests {
                             }
                             let view = unsafe { ImageView::from_raw(t.as_ptr(), h, w, 1, h as isize) };
                             assert_eq!(e.moments(view).unwrap(), m);
+                            // Rows handed over one at a time (the fused render pass): the same bits.
+                            let rows = |r: usize, out: &mut [f64]| out.copy_from_slice(&img[r * w..(r + 1) * w]);
+                            assert_eq!(e.moments_rendered(&rows).unwrap(), m);
                         }
                     }
                 }

@@ -186,6 +186,42 @@ impl PyMomentKernel {
         Err(dtype_error(stack, "stack"))
     }
 
+    /// The moments of the image `_core.render_plane(texture, g, width, height, antialias,
+    /// bias)` renders at this kernel's camera size, the same bits, without the image (rendered
+    /// and measured two rows at a time where the AVX-512 pass applies). One thread.
+    #[pyo3(signature = (texture, g, antialias=true, bias=0.0))]
+    fn plane_moments<'py>(
+        &self,
+        py: Python<'py>,
+        texture: &crate::python_render::PyMipTexture,
+        g: PyReadonlyArray2<'py, f64>,
+        antialias: bool,
+        bias: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let gv = g.as_array();
+        if gv.dim() != (3, 3) {
+            return Err(PyValueError::new_err(format!("g must be 3x3, got shape {:?}", gv.dim())));
+        }
+        let g = crate::python_render::homography(gv);
+        let engine = &*self.engine;
+        let geom = engine.geometry();
+        let opt = crate::render::RenderOptions { width: geom.width, height: geom.height, antialias, bias };
+        let tex = texture.inner.clone();
+        let m = py
+            .detach(|| crate::render::plane_moments(&tex, &g, &opt, engine))
+            .map_err(value_error)?;
+        let n = engine.order() + 1;
+        Ok(Array2::from_shape_vec((n, n), m).expect("n*n moments").into_pyarray(py))
+    }
+
+    /// Whether images go through the AVX-512 pass folded in both axes (and `plane_moments`
+    /// renders two rows at a time): AVX-512, a weight the same at (±x, ±y) about a principal
+    /// point on the half-pixel grid, order <= 10.
+    #[getter]
+    fn fast_path(&self) -> bool {
+        self.engine.fast_path()
+    }
+
     #[getter]
     fn width(&self) -> usize {
         self.engine.geometry().width

@@ -17,7 +17,7 @@ fn value_error(e: Error) -> PyErr {
 /// A texture and its mip-map (float32 texels), built once per scene.
 #[pyclass(name = "MipTexture", module = "photomoments._core", frozen)]
 pub struct PyMipTexture {
-    inner: Arc<MipTexture>,
+    pub(crate) inner: Arc<MipTexture>,
 }
 
 #[pymethods]
@@ -50,7 +50,7 @@ impl PyMipTexture {
     }
 }
 
-fn homography(a: ArrayView2<'_, f64>) -> [f64; 9] {
+pub(crate) fn homography(a: ArrayView2<'_, f64>) -> [f64; 9] {
     core::array::from_fn(|k| a[(k / 3, k % 3)])
 }
 

@@ -122,6 +122,50 @@ pub(crate) fn raw_moments<T: Pixel>(t: &QuadTables<'_>, img: ImageView<'_, T>, o
     }
 }
 
+/// Raw moments as [`raw_moments`] gives them for the float64 image whose row r
+/// `render_row(r, buf)` writes (`width` pixels), never holding more than the two rows of a
+/// pair: the fused render-and-measure pass of the simulator. The same pair sums in the same
+/// order as [`raw_moments`] on the rendered image, so the same bits. False (nothing rendered)
+/// where the fast path does not apply.
+pub(crate) fn raw_moments_rendered(
+    t: &QuadTables<'_>,
+    render_row: &dyn Fn(usize, &mut [f64]),
+    out: &mut [f64],
+) -> bool {
+    if !(t.fold.folded && (1..=MAX_N).contains(&t.n) && available()) {
+        return false;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        let (n, width) = (t.n, t.fold.width);
+        let zero = vec![0.0f64; width];
+        let (mut top, mut bottom) = (zero.clone(), zero.clone());
+        let mut sums = vec![0.0f64; t.pairs.len() * 2 * n];
+        for (j, pair) in t.pairs.iter().enumerate() {
+            let (s0, s1) = sums[j * 2 * n..(j + 1) * 2 * n].split_at_mut(n);
+            let row = |r: Option<usize>, buf: &mut Vec<f64>| -> bool {
+                r.map(|r| render_row(r, buf)).is_some()
+            };
+            let (has_top, has_bottom) = (row(pair.top, &mut top), row(pair.bottom, &mut bottom));
+            let top_row: &[f64] = if has_top { &top } else { &zero };
+            let bottom_row: &[f64] = if has_bottom { &bottom } else { &zero };
+            let w = (t.weight)(pair);
+            // SAFETY: as in raw_moments; the rows are `width` long, and the rows just
+            // rendered (in L1) stand in for the prefetch addresses.
+            unsafe {
+                x86::pair_dispatch(t, top_row, bottom_row, [top_row.as_ptr(), bottom_row.as_ptr()], w, s0, s1)
+            };
+        }
+        combine(n, &sums, t.etapow, out);
+        true
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (render_row, out);
+        false
+    }
+}
+
 /// Row r of the image (gathered into `buf` if strided), or `zero` outside it.
 fn row_of<'s, T: Pixel>(img: &ImageView<'s, T>, r: Option<usize>, zero: &'s [T], buf: &'s mut [T]) -> &'s [T] {
     match r.map(|r| (r, img.row_slice(r))) {

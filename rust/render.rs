@@ -530,6 +530,29 @@ pub fn render_plane(tex: &MipTexture, g: &[f64; 9], opt: &RenderOptions, out: &m
     Ok(())
 }
 
+/// The moments `engine` gives of the image `render_plane` renders, the same bits, without
+/// the image: each pair of rows is rendered and measured in turn where the engine's AVX-512
+/// pass applies (MomentEngine::moments_rendered). One thread: the callers that need many run
+/// many of these at once.
+pub fn plane_moments(
+    tex: &MipTexture,
+    g: &[f64; 9],
+    opt: &RenderOptions,
+    engine: &crate::moments::MomentEngine,
+) -> Result<Vec<f64>, Error> {
+    opt.validate()?;
+    check_homography(g)?;
+    let geom = engine.geometry();
+    if (geom.width, geom.height) != (opt.width, opt.height) {
+        return Err(Error::BadParameter(format!(
+            "the moment engine's camera is {}x{}, the render's {}x{}",
+            geom.width, geom.height, opt.width, opt.height
+        )));
+    }
+    let row = simd::plane_row_fn();
+    engine.moments_rendered(&|v, out| row(tex, g, opt, v, out))
+}
+
 /// A quad of a 3-D scene: its texture (edge mode Clamp) and its homography G.
 pub struct Quad<'a> {
     pub texture: &'a MipTexture,

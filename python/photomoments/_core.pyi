@@ -50,10 +50,17 @@ class MomentKernel:
     def height(self) -> int: ...
     @property
     def order(self) -> int: ...
+    @property
+    def fast_path(self) -> bool: ...
     def moments(
         self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
     ) -> npt.NDArray[np.float64]:
         """(order+1, order+1) float64; releases the GIL."""
+    def plane_moments(
+        self, texture: MipTexture, g: npt.NDArray[np.float64], antialias: bool = True, bias: float = 0.0
+    ) -> npt.NDArray[np.float64]:
+        """The moments of render_plane(texture, g, width, height, antialias, bias), the same
+        bits, without the image; one thread, releases the GIL."""
     def moments_batch(
         self, stack: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
     ) -> npt.NDArray[np.float64]:

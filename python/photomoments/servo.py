@@ -192,12 +192,21 @@ class Servo(metaclass=_ByName):
         """The velocity for the current image; `plane` = (A, B, C) of the scene now, for
         interaction "current" or "mean" (None: the feature's default plane). A bad image
         (shape, dtype, NaN pixels) raises ValueError or TypeError."""
-        f = self.feature
         try:
-            cur = f.measure(image, reference=self.desired)
+            cur = self.feature.measure(image, reference=self.desired)
         except TargetLost:
+            return self.step_measurement(None, plane)
+        return self.step_measurement(cur, plane)
+
+    def step_measurement(self, current: Measurement | None, plane: Plane | None = None) -> Step:
+        """`step` from the current image's measurement by the law's feature (None: nothing
+        measured, TargetLost: status "lost"); sim.simulate's fused pass needs no image."""
+        f, cur = self.feature, current
+        if cur is None:
             nan = np.full(len(self.desired.s) if not self._scalar else 1, np.nan)
             return Step(np.zeros(6), nan, math.inf, Status.LOST, nan)
+        if not isinstance(cur, Measurement):
+            raise TypeError(f"current must be a Measurement of the law's feature, got {type(cur).__name__}")
         if plane is not None:
             plane = checks.plane(plane)
         if isinstance(f, CostFeature):

@@ -222,16 +222,30 @@ class MomentFeatures(VisualFeature):
             shift = reference.shift
         if self.photometric == "affine":
             return self._measure_affine(image, m, m00_star, shift, reference)
-        s, jac = _core.features(
-            m,
-            self.six_dof,
-            m00_star,
-            self.depth,
-            self.orientation == "full-turn",
-            shift,
-            self.shift_mode == "fixed",
-        )
-        if reference is None:
+        return self._measure_raw(m, m00_star, shift, reference is None, image)
+
+    @property
+    def fusable(self) -> bool:
+        """Whether `measure_moments` applies: raw moments (no photometric="affine") and no mask."""
+        return self.photometric == "raw" and self.mask is None
+
+    def measure_moments(self, m: np.ndarray, *, reference: Measurement) -> MomentMeasurement:
+        """`measure(image, reference=reference)` from `m = self.engine.moments(image)`, when
+        `fusable`: sim.simulate's fused pass renders and measures without the image."""
+        if not self.fusable:
+            raise ValueError(f"measure_moments needs raw, unmasked features, not {self!r}")
+        if not isinstance(reference, MomentMeasurement):
+            raise TypeError(f"reference must be a MomentMeasurement, got {type(reference).__name__}")
+        if not m[0, 0] > LOST_FRACTION * reference.m00_star:
+            raise TargetLost(f"nothing in view: m00 = {m[0, 0]:.3g}{_signed(m)}, m00* = {reference.m00_star:.3g}")
+        return self._measure_raw(m, reference.m00_star, reference.shift, False)
+
+    def _measure_raw(
+        self, m: np.ndarray, m00_star: float, shift: float | None, desired: bool, image: np.ndarray | None = None
+    ) -> MomentMeasurement:
+        full_turn, fixed = self.orientation == "full-turn", self.shift_mode == "fixed"
+        s, jac = _core.features(m, self.six_dof, m00_star, self.depth, full_turn, shift, fixed)
+        if desired:
             self._check_desired(s, jac)
         return MomentMeasurement(s, jac, m, m00_star, shift, image=None if self.mask is None else image)
 

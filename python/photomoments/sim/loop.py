@@ -14,6 +14,7 @@ from .. import checks
 from ..camera import Camera
 from ..features import VisualFeature
 from ..step import Status, Step
+from .fused import fused_step
 from .se3 import move, pose_error, saturate
 from .sensor import Capture
 from .status import RunStatus, StopReason
@@ -134,6 +135,7 @@ def simulate(
     velocity_limits: tuple[float, float] | None = None,
     observer: Observer | None = None,
     platform: Platform | None = None,
+    fused: bool = True,
 ) -> Trajectory:
     """Close the loop: render (through `sensor`, frame k at iteration k, from 1), step the
     servo (with the scene's plane when `true_depth`), move the camera by the velocity for dt
@@ -144,7 +146,9 @@ def simulate(
     sim.ArmPlatform, whose runs return an ArmTrajectory). `Trajectory.velocities` are the
     velocities applied, except at a step that ends the run by convergence or a status: that
     one is the law's, not applied (the camera stays). `observer`, if given, is called after
-    every step, the last one too (see Observer)."""
+    every step, the last one too (see Observer). `fused`: where the law needs only moments and
+    the scene gives them without an image (sim/fused.py), measure without rendering the image
+    (the same bits); no sensor or observer then, as they take images. False renders every image."""
     iterations = checks.integer("iterations", iterations, minimum=0)
     dt = checks.real("dt", dt, positive=True)
     threshold = checks.real("threshold", threshold, non_negative=True)
@@ -152,6 +156,9 @@ def simulate(
         vmax, wmax = (checks.real("velocity_limits", x, positive=True) for x in velocity_limits)
     if observer is not None and not callable(observer):
         raise TypeError(f"observer must be callable (see sim.Observer), got {type(observer).__name__}")
+    if not isinstance(fused, bool):
+        raise TypeError(f"fused must be True or False, got {fused!r}")
+    fast = fused_step(servo, scene) if fused and sensor is None and observer is None else None
     run = (FreeCamera() if platform is None else platform).begin(cMo_start)
     cMo = np.array(cMo_start, dtype=np.float64)
     poses, vels, errs, norms = [cMo.copy()], [], [], []
@@ -163,10 +170,13 @@ def simulate(
         except ValueError:  # the camera went behind the plane: nothing to servo on
             statuses.append(StopReason.LEFT_SCENE)
             break
-        img = scene.render(servo.camera, cMo)
-        if sensor is not None:
-            img = sensor.capture(img, frame=k + 1)
-        step = servo.step(img, plane=plane if true_depth else None)
+        if fast is not None:
+            step = fast(cMo, plane if true_depth else None)
+        else:
+            img = scene.render(servo.camera, cMo)
+            if sensor is not None:
+                img = sensor.capture(img, frame=k + 1)
+            step = servo.step(img, plane=plane if true_depth else None)
         v = step.velocity if velocity_limits is None else saturate(step.velocity, vmax, wmax)
         errs.append(step.error)
         norms.append(step.error_norm)

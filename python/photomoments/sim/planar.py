@@ -21,6 +21,7 @@ import numpy as np
 
 from .. import _core, checks
 from ..camera import Camera
+from ..moments import MomentEngine
 from .opencv_render import OpenCVRenderer
 
 Renderer = Literal["exact", "opencv"]
@@ -134,11 +135,30 @@ class PlanarScene:
             scale = self.texels_per_pixel(camera, cMo) if self.antialias else 0.0
             img = self._opencv.render(camera, H, scale)
         else:
-            g = np.linalg.inv(H)
-            if not np.isfinite(g).all():
-                raise ValueError("cMo puts the plane beyond float64's range (its homography has no finite inverse)")
+            g = self._inverse(H)
             img = _core.render_plane(self._mipmap(), g, camera.width, camera.height, self.antialias, self.lod_bias)
         return self._finish(img, dtype)
+
+    @staticmethod
+    def _inverse(H: np.ndarray) -> np.ndarray:
+        g = np.linalg.inv(H)
+        if not np.isfinite(g).all():
+            raise ValueError("cMo puts the plane beyond float64's range (its homography has no finite inverse)")
+        return g
+
+    def moments(self, engine: MomentEngine, cMo: np.ndarray) -> np.ndarray:
+        """`engine.moments(self.render(engine.camera, cMo))`, the same bits. With the exact
+        renderer and no blur the image is never made: the Rust pass renders two rows at a time
+        and measures them at once (where the moments' AVX-512 pass applies; elsewhere it renders
+        the image in Rust, then measures it). Raises ValueError if the camera is behind the plane."""
+        if not isinstance(engine, MomentEngine):
+            raise TypeError(f"engine must be a photomoments.MomentEngine, got {type(engine).__name__}")
+        if self._opencv is not None or self.blur > 0:
+            return engine.moments(self.render(engine.camera, cMo))
+        self.plane(cMo)  # raises if behind
+        g = self._inverse(self.homography(engine.camera, cMo))
+        m: np.ndarray = engine._kernel.plane_moments(self._mipmap(), g, self.antialias, self.lod_bias)
+        return m
 
     def render_batch(self, camera: Camera, poses: Sequence[np.ndarray], *, dtype: type = np.float64) -> np.ndarray:
         """Images (N, height, width) at N poses, on all cores; each equal, bit for bit, to
