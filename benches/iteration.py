@@ -12,6 +12,7 @@ Contenders, each as a median over rounds of the median of its calls in the round
   a run of ITERATIONS iterations from one converging start, divided by ITERATIONS;
 * its parts at the start pose: the fused moments, the render alone, the moments of a rendered
   image, one control step from the measurement;
+* the V-C study's luminance law (L at the desired image) the same two ways;
 * the OpenCV pair: warp the scene's texture through the pose's homography, then its moments.
 """
 
@@ -64,6 +65,11 @@ def contenders() -> dict[str, tuple[int, object]]:
         warped = cv2.warpPerspective(texture, H, (cam.width, cam.height), flags=cv2.INTER_LINEAR)
         cv2.moments(warped)
 
+    lum = method_servo(cfg, "luminance", cam)
+
+    def lum_run(fused: bool):
+        return lambda: sim.simulate(lum, scene, start, goal, iterations=ITERATIONS, dt=0.1, threshold=0.0, fused=fused)
+
     return {
         "simulate, fused (per iteration)": (ITERATIONS, run(True)),
         "simulate, fused=False (per iteration)": (ITERATIONS, run(False)),
@@ -71,6 +77,8 @@ def contenders() -> dict[str, tuple[int, object]]:
         "  render (exact)": (1, lambda: scene.render(cam, start)),
         "  moments of the float64 image": (1, lambda: engine.moments(img)),
         "  control step from the measurement": (1, lambda: servo.step_measurement(meas, plane)),
+        "luminance (L at I*): simulate, fused": (ITERATIONS, lum_run(True)),
+        "luminance (L at I*): simulate, fused=False": (ITERATIONS, lum_run(False)),
         "cv2.warpPerspective f32 bilinear + cv2.moments": (1, opencv),
         "  cv2.warpPerspective alone": (
             1,

@@ -305,6 +305,35 @@ impl Luminance {
         if img.rows() != h || img.cols() != w {
             return Err(Error::ShapeMismatch { expected: (h, w), got: (img.rows(), img.cols()) });
         }
+        self.project_rows(|r, row_buf| match img.row_slice(r) {
+            Some(row) => {
+                for (d, &i) in row_buf.iter_mut().zip(&row[b..w - b]) {
+                    *d = i.to_f64();
+                }
+            }
+            None => {
+                for (c, d) in row_buf.iter_mut().enumerate() {
+                    *d = img.get(r, b + c).to_f64();
+                }
+            }
+        })
+    }
+
+    /// `project` of the float64 image whose row r `render_row(r, buf)` writes (`width`
+    /// pixels), the same bits, without the image: each interior row is rendered, then summed
+    /// (the simulator's fused pass).
+    pub fn project_rendered(&self, render_row: &dyn Fn(usize, &mut [f64])) -> Result<([f64; 6], f64), Error> {
+        let (w, b) = (self.geom.width, self.border);
+        let mut full = vec![0.0f64; w];
+        self.project_rows(|r, row_buf| {
+            render_row(r, &mut full);
+            row_buf.copy_from_slice(&full[b..w - b]);
+        })
+    }
+
+    /// The pass of `project`, with `fill(r, buf)` writing the interior of image row r as f64.
+    fn project_rows(&self, mut fill: impl FnMut(usize, &mut [f64])) -> Result<([f64; 6], f64), Error> {
+        let (w, h, b) = (self.geom.width, self.geom.height, self.border);
         // Per row: S[p] = Σ_c x^p e Ix and T[p] = Σ_c x^p e Iy for p <= 2, e = I - I*;
         // then the moments Mx_pq, My_pq (p + q <= 2) with the row's y.
         let inner = w - 2 * b;
@@ -313,18 +342,7 @@ impl Luminance {
         let mut row_buf = vec![0.0f64; inner];
         let arch = crate::simd::arch();
         for (j, r) in (b..h - b).enumerate() {
-            match img.row_slice(r) {
-                Some(row) => {
-                    for (d, &i) in row_buf.iter_mut().zip(&row[b..w - b]) {
-                        *d = i.to_f64();
-                    }
-                }
-                None => {
-                    for (c, d) in row_buf.iter_mut().enumerate() {
-                        *d = img.get(r, b + c).to_f64();
-                    }
-                }
-            }
+            fill(r, &mut row_buf);
             let range = j * inner..(j + 1) * inner;
             let (is, ixs, iys) = (&self.i_star[range.clone()], &self.ix[range.clone()], &self.iy[range]);
             let (s, t, sq) = arch.dispatch(RowSums {

@@ -312,6 +312,32 @@ impl PyLuminance {
         Ok((g.to_vec().into_pyarray(py), ssd))
     }
 
+    /// `project(render_plane(texture, g, width, height, antialias, bias))`, the same bits,
+    /// without the image (each interior row rendered and summed in turn); one thread,
+    /// releases the GIL.
+    #[pyo3(signature = (texture, g, antialias=true, bias=0.0))]
+    fn plane_project<'py>(
+        &self,
+        py: Python<'py>,
+        texture: &crate::python_render::PyMipTexture,
+        g: PyReadonlyArray2<'py, f64>,
+        antialias: bool,
+        bias: f64,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+        let gv = g.as_array();
+        if gv.dim() != (3, 3) {
+            return Err(PyValueError::new_err(format!("g must be 3x3, got shape {:?}", gv.dim())));
+        }
+        let g = crate::python_render::homography(gv);
+        let lum = &self.inner;
+        let opt = crate::render::RenderOptions { width: lum.geom.width, height: lum.geom.height, antialias, bias };
+        let tex = texture.inner.clone();
+        let (gv, ssd) = py
+            .detach(|| crate::render::plane_luminance(&tex, &g, &opt, lum))
+            .map_err(value_error)?;
+        Ok((gv.to_vec().into_pyarray(py), ssd))
+    }
+
     /// The robust normal equations for `image` (e = I - I*, rust/robust.rs): (H_w (6, 6),
     /// g_w (6,), Σ w e², the scale σ, Σ w / N); `estimator` "tukey" or "huber"; releases the GIL.
     #[pyo3(signature = (image, estimator, min_scale = 0.0))]

@@ -553,7 +553,27 @@ pub fn plane_moments(
     engine.moments_rendered(&|v, out| row(tex, g, opt, v, out))
 }
 
-/// A quad of a 3-D scene: its texture (edge mode Clamp) and its homography G.
+/// `lum.project` of the image `render_plane` renders, the same bits, without the image: each
+/// interior row is rendered and summed in turn (Luminance::project_rendered). One thread.
+pub fn plane_luminance(
+    tex: &MipTexture,
+    g: &[f64; 9],
+    opt: &RenderOptions,
+    lum: &crate::luminance::Luminance,
+) -> Result<([f64; 6], f64), Error> {
+    opt.validate()?;
+    check_homography(g)?;
+    if (lum.geom.width, lum.geom.height) != (opt.width, opt.height) {
+        return Err(Error::BadParameter(format!(
+            "the luminance feature's camera is {}x{}, the render's {}x{}",
+            lum.geom.width, lum.geom.height, opt.width, opt.height
+        )));
+    }
+    let row = simd::plane_row_fn();
+    lum.project_rendered(&|v, out| row(tex, g, opt, v, out))
+}
+
+
 pub struct Quad<'a> {
     pub texture: &'a MipTexture,
     pub g: [f64; 9],

@@ -11,6 +11,7 @@ import pytest
 import photomoments as pm
 from photomoments import sim
 from photomoments.app import scenes
+from photomoments.features.projection import LuminanceProjection
 from photomoments.weights import PolynomialWeight
 
 CAM = pm.Camera.default()
@@ -123,9 +124,22 @@ def test_features_that_need_the_pixels_keep_the_image_path():
         servo.feature.measure_moments(np.zeros((9, 9)), reference=servo.desired)
     plain, _, _ = _servo(4)
     assert sim.fused.fused_step(plain, scene) is not None
-    assert sim.fused.fused_step(plain, sim.PlanarScene(TEXTURE, 1.6, renderer="opencv")) is not None
-    lum = pm.Servo(pm.LuminanceFeature(CAM, depth=1.0), scene.render(CAM, goal))
-    assert sim.fused.fused_step(lum, scene) is None
+    for other in (sim.PlanarScene(TEXTURE, 1.6, renderer="opencv"), sim.PlanarScene(TEXTURE, 1.6, blur=0.5)):
+        assert not other.fusable and other.fused_source(CAM, goal) is None
+        assert sim.fused.fused_step(plain, other) is None
+    desired = scene.render(CAM, goal)
+    for feature, interaction in (
+        (pm.LuminanceFeature(CAM, depth=1.0), "current"),
+        (pm.LuminanceFeature(CAM, depth=1.0), "mean"),
+        (pm.LuminanceFeature(CAM, depth=1.0, robust="tukey"), "desired"),
+        (pm.LuminanceFeature(CAM, depth=1.0, photometric="affine"), "desired"),
+    ):
+        assert sim.fused.fused_step(pm.Servo(feature, desired, interaction=interaction), scene) is None
+    lum = pm.Servo(pm.LuminanceFeature(CAM, depth=1.0), desired)
+    assert lum.feature.fusable and sim.fused.fused_step(lum, scene) is not None
+    # A Servo that reads the images itself (it masks what stays still): the image path.
+    masking = pm.OccluderMaskServo(pm.MomentFeatures(CAM, dof=4, depth=1.0), desired)
+    assert masking.feature.fusable and sim.fused.fused_step(masking, scene) is None
 
 
 def test_bad_input_to_the_fused_entries():
@@ -140,3 +154,50 @@ def test_bad_input_to_the_fused_entries():
     assert str(lost.status) == "lost" and not lost.velocity.any()
     with pytest.raises(pm.TargetLost):
         servo.feature.measure_moments(np.zeros((9, 9)), reference=servo.desired)
+
+
+@pytest.mark.parametrize("cam", [CAM, OFF_GRID, ODD], ids=["default", "off-grid", "odd"])
+@pytest.mark.parametrize("stencil,border", [("5-point", 2), ("visp-7-tap", 10)])
+def test_the_luminance_projection_is_the_projection_of_the_rendered_image(cam, stencil, border):
+    scene = sim.PlanarScene(TEXTURE, 1.6, background=9.0)
+    feature = pm.LuminanceFeature(cam, depth=1.0, stencil=stencil, border=border)
+    desired = feature.measure(scene.render(cam, POSES[0]))
+    native = feature._native(desired, (0.1, -0.2, 1.0))
+    for cMo in POSES:
+        expected = native.project(scene.render(cam, cMo))
+        got = native.plane_project(*scene.fused_source(cam, cMo))
+        assert np.array_equal(got[0], expected[0]) and got[1] == expected[1]
+
+
+@pytest.mark.parametrize("dof", [4, 6])
+def test_a_luminance_run_is_the_same_on_both_paths(dof):
+    scene = sim.PlanarScene(scenes.photograph(), 1.6)
+    goal = sim.pose((0.0, 0.0, 1.0))
+    servo = pm.Servo(pm.LuminanceFeature(CAM, depth=1.0, dof=dof), scene.render(CAM, goal), gain=1.0)
+    start = sim.pose((0.01, -0.01, 1.02), (0, 0, 2) if dof == 4 else (0.5, -0.5, 2))
+    runs = [sim.simulate(servo, scene, start, goal, iterations=15, dt=0.5, fused=f) for f in (True, False)]
+    for field in ("poses", "velocities", "errors", "error_norms"):
+        assert np.array_equal(getattr(runs[0], field), getattr(runs[1], field)), field
+    assert runs[0].error_norms[-1] < 0.5 * runs[0].error_norms[0]
+
+
+def test_a_projection_serves_only_the_desired_interaction():
+    scene = sim.PlanarScene(TEXTURE, 1.6)
+    goal = sim.pose((0.0, 0.0, 1.0))
+    feature = pm.LuminanceFeature(CAM, depth=1.0)
+    desired = feature.measure(scene.render(CAM, goal))
+    native = feature._native(desired, None)
+    projection = LuminanceProjection(*native.plane_project(*scene.fused_source(CAM, POSES[1])), native)
+    H, g, norm = feature.normal_equations(projection, desired, [(1.0, desired, None)])
+    image = feature.measure(scene.render(CAM, POSES[1]), reference=desired)
+    H2, g2, norm2 = feature.normal_equations(image, desired, [(1.0, desired, None)])
+    assert np.array_equal(H, H2) and np.array_equal(g, g2) and norm == norm2
+    with pytest.raises(ValueError, match="serves only"):
+        feature.normal_equations(projection, desired, [(1.0, desired, (0.0, 0.0, 2.0))])  # another plane
+    with pytest.raises(ValueError, match="serves only"):
+        feature.normal_equations(projection, desired, [(0.5, desired, None), (0.5, desired, None)])
+    robust = pm.LuminanceFeature(CAM, depth=1.0, robust="tukey")
+    with pytest.raises(ValueError, match="serves only"):
+        robust.normal_equations(projection, desired, [(1.0, desired, None)])
+    with pytest.raises(ValueError, match="g must be 3x3"):
+        native.plane_project(scene._mipmap(), np.eye(2))

@@ -88,6 +88,11 @@ class Luminance:
         self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
     ) -> tuple[npt.NDArray[np.float64], float]:
         """(L_Iᵀ (I - I*) (6,), Σ (I - I*)²); releases the GIL."""
+    def plane_project(
+        self, texture: MipTexture, g: npt.NDArray[np.float64], antialias: bool = True, bias: float = 0.0
+    ) -> tuple[npt.NDArray[np.float64], float]:
+        """project() of render_plane(texture, g, ...) at this camera's size, the same bits,
+        without the image; one thread, releases the GIL."""
     def robust(
         self,
         image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64],

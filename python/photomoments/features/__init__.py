@@ -39,7 +39,8 @@ from .base import (
     VisualFeature,
 )
 from .dct import DCTFeature
-from .luminance import STENCIL, LuminanceFeature, LuminanceMeasurement, Stencil
+from .dense import STENCIL, Stencil
+from .luminance import LuminanceFeature, LuminanceMeasurement
 from .mapping import LuminanceMapping, MappingMeasurement
 from .mi import HESSIAN_TERMS, HessianTerms, MIMeasurement, MutualInformationFeature
 from .moment_formulas import (

@@ -20,7 +20,7 @@ from __future__ import annotations
 from .. import _core, checks
 from ..camera import Camera
 from .base import Dof
-from .luminance import Stencil
+from .dense import Stencil
 from .mapping import LuminanceMapping
 
 

@@ -25,7 +25,7 @@ from ..camera import Camera
 from ..checks import Plane
 from ..image import as_image, describe_non_finite
 from .base import Dof, Measurement, VisualFeature
-from .luminance import STENCIL, Stencil, _guarded, check_border
+from .dense import STENCIL, Stencil, _guarded, check_border
 
 
 class MappingMeasurement(Measurement):

@@ -32,7 +32,7 @@ from ..camera import Camera
 from ..checks import Plane
 from ..image import as_image, describe_non_finite
 from .base import Cost, CostFeature, Dof, Measurement
-from .luminance import STENCIL, Stencil, _guarded, check_border
+from .dense import STENCIL, Stencil, _guarded, check_border
 
 #: Which terms of MI's Hessian the law uses: "full", the exact Hessian with ∂²I/∂v²
 #: neglected; "second-order", the φ'' term alone (ViSP's tracker's default, HESSIAN_NEW).

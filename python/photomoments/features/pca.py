@@ -30,7 +30,7 @@ from .. import _core, checks
 from ..camera import Camera
 from ..image import as_image, describe_non_finite
 from .base import Dof
-from .luminance import Stencil, check_border
+from .dense import Stencil, check_border
 from .mapping import LuminanceMapping
 
 

@@ -31,7 +31,7 @@ from ..camera import Camera
 from ..checks import Plane
 from ..image import as_image, describe_non_finite
 from .base import Dof, Measurement
-from .luminance import ImageFeature, _guarded
+from .dense import ImageFeature, _guarded
 
 
 class PGMMeasurement(Measurement):

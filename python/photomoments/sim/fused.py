@@ -1,12 +1,15 @@
-"""The loop's fused pass: where the law needs only an image's moments and the scene can
-give them without the image (a PlanarScene with the exact renderer and no blur), render and
-measure in one Rust pass, two rows at a time, and step the law from the measurement.
+"""The loop's fused pass: where the law needs of an image only what the core can sum while it
+renders it, render and measure in one Rust pass and step the law from the measurement, never
+making the image (a PlanarScene with the exact renderer and no blur: `fused_source`).
 
-The same bits as rendering then measuring (the same rows go through the same moment pass in
-the same order: tests/test_fused.py), so a run's trajectory does not depend on the path. It
-skips the image's 2.5 MB write and read and its NumPy allocation; a sensor, an observer or a
-feature that needs the pixels themselves (luminance, a mask, photometric="affine") keeps the
-image path.
+* Raw, unmasked moment features (WPM, UWPM, 6 dof): the moments, two rows at a time where the
+  AVX-512 moment pass runs (`PlanarScene.moments`).
+* Raw luminance, not robust, with L̂ at the desired image (interaction="desired", its default):
+  g = L_I*ᵀ (I - I*) and Σ (I - I*)², row by row (features/projection.py).
+
+The same bits as rendering then measuring (the same rows go through the same passes in the
+same order: tests/test_fused.py), so a run's trajectory does not depend on the path. A sensor,
+an observer or a feature that needs the pixels themselves keeps the image path.
 """
 
 from __future__ import annotations
@@ -17,7 +20,9 @@ from typing import Any
 import numpy as np
 
 from ..checks import Plane
-from ..features import MomentFeatures, TargetLost
+from ..features import LuminanceFeature, MomentFeatures, TargetLost
+from ..features.projection import LuminanceProjection
+from ..servo import Servo
 from ..step import Step
 
 FusedStep = Callable[[np.ndarray, "Plane | None"], Step]
@@ -26,23 +31,36 @@ FusedStep = Callable[[np.ndarray, "Plane | None"], Step]
 def fused_step(servo: Any, scene: Any) -> FusedStep | None:
     """A step at a pose cMo (with the scene's plane, or None) that never makes the image, or
     None when the law, its feature or the scene cannot take that path."""
-    feature = getattr(servo, "feature", None)
-    step_measurement = getattr(servo, "step_measurement", None)
-    moments = getattr(scene, "moments", None)
-    if not (
-        isinstance(feature, MomentFeatures) and feature.fusable and callable(step_measurement) and callable(moments)
-    ):
+    # A Servo, not a subclass that reads the images itself in `step` (OccluderMaskServo).
+    if not (isinstance(servo, Servo) and type(servo).step is Servo.step):
         return None
-    if feature.camera is not servo.camera and feature.camera != servo.camera:
+    feature: Any = servo.feature
+    step_measurement = servo.step_measurement
+    source = getattr(scene, "fused_source", None)
+    if not (callable(source) and getattr(scene, "fusable", False)):
         return None
-    engine, desired = feature.engine, servo.desired
+    if not getattr(feature, "fusable", False):
+        return None
+    camera, desired = servo.camera, servo.desired
+    if feature.camera != camera:
+        return None
+    if isinstance(feature, MomentFeatures):
+        engine = feature.engine
 
-    def step(cMo: np.ndarray, plane: Plane | None) -> Step:
-        try:
-            current = feature.measure_moments(moments(engine, cMo), reference=desired)
-        except TargetLost:
-            current = None
-        result: Step = step_measurement(current, plane)
-        return result
+        def moments(cMo: np.ndarray, plane: Plane | None) -> Step:
+            try:
+                current = feature.measure_moments(scene.moments(engine, cMo), reference=desired)
+            except TargetLost:
+                current = None
+            return step_measurement(current, plane)
 
-    return step
+        return moments
+    if isinstance(feature, LuminanceFeature) and servo.interaction == "desired":
+        native = feature._native(desired, servo.desired_plane)
+
+        def luminance(cMo: np.ndarray, plane: Plane | None) -> Step:
+            g, ssd = native.plane_project(*source(camera, cMo))
+            return step_measurement(LuminanceProjection(g, ssd, native), plane)
+
+        return luminance
+    return None

@@ -28,6 +28,9 @@ Renderer = Literal["exact", "opencv"]
 RENDERER: checks.Choice[Renderer] = checks.Choice("renderer", Renderer)
 RENDERERS: tuple[Renderer, ...] = RENDERER.choices
 
+#: What the core's fused passes render from: (mip-map, G, antialias, lod_bias).
+FusedSource = tuple[_core.MipTexture, np.ndarray, bool, float]
+
 #: Mip-map level of detail bias, in octaves, of the exact renderer (chosen by measurement:
 #: docs/simulator.md).
 LOD_BIAS = 0.0
@@ -153,12 +156,25 @@ class PlanarScene:
         the image in Rust, then measures it). Raises ValueError if the camera is behind the plane."""
         if not isinstance(engine, MomentEngine):
             raise TypeError(f"engine must be a photomoments.MomentEngine, got {type(engine).__name__}")
-        if self._opencv is not None or self.blur > 0:
+        source = self.fused_source(engine.camera, cMo)
+        if source is None:
             return engine.moments(self.render(engine.camera, cMo))
-        self.plane(cMo)  # raises if behind
-        g = self._inverse(self.homography(engine.camera, cMo))
-        m: np.ndarray = engine._kernel.plane_moments(self._mipmap(), g, self.antialias, self.lod_bias)
+        m: np.ndarray = engine._kernel.plane_moments(*source)
         return m
+
+    @property
+    def fusable(self) -> bool:
+        """Whether this scene's image is the exact render alone (no blur, not the OpenCV
+        renderer), which the core's fused passes can sum without making it (sim/fused.py)."""
+        return self._opencv is None and self.blur == 0
+
+    def fused_source(self, camera: Camera, cMo: np.ndarray) -> FusedSource | None:
+        """What the core's fused passes render from (the mip-map, the homography G, antialias,
+        lod_bias), or None when not `fusable`. Raises ValueError if the camera is behind the plane."""
+        if not self.fusable:
+            return None
+        self.plane(cMo)  # raises if behind
+        return (self._mipmap(), self._inverse(self.homography(camera, cMo)), self.antialias, self.lod_bias)
 
     def render_batch(self, camera: Camera, poses: Sequence[np.ndarray], *, dtype: type = np.float64) -> np.ndarray:
         """Images (N, height, width) at N poses, on all cores; each equal, bit for bit, to
