@@ -83,3 +83,28 @@ def test_a_last_step_behind_the_plane_is_left_scene_not_an_error():
     pytest.importorskip("skimage")
     row = bench_run("v-c", "coins", "wpm:a=1300", "none", 77, count=243, seed=0)
     assert row["status"] == "left-scene" and not row["converged"] and row["final_ssd"] is None
+
+
+def test_a_clean_run_takes_the_fused_pass_and_gives_the_image_path_row(monkeypatch):
+    """Perturbations that leave the pixels pass no sensor, so that sim.simulate may measure
+    without the image; the row is the image path's, bit for bit."""
+    from photomoments import sim
+    from photomoments.app.bench import run as run_module
+    from photomoments.app.bench.perturb import Perturbation
+
+    leaves = {text: Perturbation.parse(text).for_run(1).leaves_pixels for text in ("none", "depth:0.2", "latency:1")}
+    assert leaves == {"none": True, "depth:0.2": True, "latency:1": True}
+    assert not any(Perturbation.parse(t).for_run(1).leaves_pixels for t in ("lighting:0.2", "occlusion:0.05"))
+    calls = []
+    simulate = sim.simulate
+
+    def spy(*args, fused=True, **kw):
+        calls.append((fused, kw["sensor"], sim.fused.fused_step(args[0], args[1]) is not None))
+        return simulate(*args, fused=fused, **kw)
+
+    monkeypatch.setattr(run_module.sim, "simulate", spy)
+    fused = bench_run("random-6dof", "texture", "wpm", "none", 0, count=4, seed=3)
+    monkeypatch.setattr(run_module.sim, "simulate", lambda *a, **kw: spy(*a, fused=False, **kw))
+    image = bench_run("random-6dof", "texture", "wpm", "none", 0, count=4, seed=3)
+    assert calls == [(True, None, True), (False, None, True)]
+    assert {k: v for k, v in fused.items() if k != "seconds"} == {k: v for k, v in image.items() if k != "seconds"}

@@ -176,12 +176,20 @@ class RunPerturbation:
     calibration: tuple[float, float] = (1.0, 1.0)
     latency: int = 0
 
+    @property
+    def leaves_pixels(self) -> bool:
+        """Whether `current` gives every image back as it is (no perturbation, or one of the
+        depth, the calibration or the latency): the run needs no sensor, so that sim.simulate
+        may measure without the image (its fused pass)."""
+        p = self.perturbation
+        return p.strength == 0 or p.name in ("none", "depth", "calibration", "latency")
+
     def current(self, image: np.ndarray, frame: int) -> np.ndarray:
         """The current image at frame number `frame` (from 1 in sim.simulate) as this run's
         camera reads it; the image itself (not a copy) when this perturbation leaves it."""
         checks.integer("frame", frame, minimum=0)
         p = self.perturbation
-        if p.strength == 0 or p.name in ("none", "depth", "calibration", "latency"):
+        if self.leaves_pixels:
             return image
         if p.name == "lighting":
             return sim.Sensor(gain=self.gain, offset=self.offset).capture(image, frame)

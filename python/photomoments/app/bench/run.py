@@ -134,7 +134,7 @@ def bench_run(
         dt=p.dt,
         threshold=0.0,
         true_depth=False,
-        sensor=_Current(run),
+        sensor=None if run.leaves_pixels else _Current(run),  # None: the fused pass may run
         velocity_limits=p.velocity_limits,
     )
     left = tr.status in (sim.StopReason.LEFT_SCENE, None)
