@@ -12,7 +12,8 @@ Contenders, each as a median over rounds of the median of its calls in the round
   a run of ITERATIONS iterations from one converging start, divided by ITERATIONS;
 * its parts at the start pose: the fused moments, the render alone, the moments of a rendered
   image, one control step from the measurement;
-* the V-C study's luminance law (L at the desired image) the same two ways;
+* the V-C study's luminance law (L at the desired image) the same two ways, and WPM through an
+  8-bit sensor with a gain (applied in the fused pass, rust/pixel_ops.rs);
 * the OpenCV pair: warp the scene's texture through the pose's homography, then its moments.
 """
 
@@ -56,10 +57,11 @@ def contenders() -> dict[str, tuple[int, object]]:
     meas = servo.feature.measure_moments(engine.moments(img), reference=servo.desired)
     plane = scene.plane(start)
 
-    def run(fused: bool):
-        return lambda: sim.simulate(
-            servo, scene, start, goal, iterations=ITERATIONS, dt=0.1, threshold=0.0, fused=fused
-        )
+    def run(fused: bool, sensor: sim.Sensor | None = None):
+        kw = dict(iterations=ITERATIONS, dt=0.1, threshold=0.0, sensor=sensor, fused=fused)
+        return lambda: sim.simulate(servo, scene, start, goal, **kw)
+
+    eight_bit = sim.Sensor(bits=8, gain=1.2)
 
     def opencv():
         warped = cv2.warpPerspective(texture, H, (cam.width, cam.height), flags=cv2.INTER_LINEAR)
@@ -73,6 +75,8 @@ def contenders() -> dict[str, tuple[int, object]]:
     return {
         "simulate, fused (per iteration)": (ITERATIONS, run(True)),
         "simulate, fused=False (per iteration)": (ITERATIONS, run(False)),
+        "WPM, 8-bit sensor (gain 1.2): simulate, fused": (ITERATIONS, run(True, eight_bit)),
+        "WPM, 8-bit sensor (gain 1.2): simulate, fused=False": (ITERATIONS, run(False, eight_bit)),
         "  fused render + moments": (1, lambda: scene.moments(engine, start)),
         "  render (exact)": (1, lambda: scene.render(cam, start)),
         "  moments of the float64 image": (1, lambda: engine.moments(img)),

@@ -28,6 +28,7 @@ pub mod mi;
 pub mod moments;
 pub mod pca;
 pub mod pgm;
+pub mod pixel_ops;
 pub mod pool;
 mod quad;
 pub mod render;

@@ -368,7 +368,9 @@ impl MomentEngine {
         }
         let (w, h) = (self.geom.width, self.geom.height);
         let mut img = vec![0.0f64; w * h];
-        img.chunks_exact_mut(w).enumerate().for_each(|(r, row)| render_row(r, row));
+        img.chunks_exact_mut(w)
+            .enumerate()
+            .for_each(|(r, row)| render_row(r, row));
         self.moments(ImageView::from_slice(&img, h, w).expect("h * w pixels"))
     }
 

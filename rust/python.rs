@@ -78,6 +78,31 @@ pub(crate) fn stencil_of(name: &str) -> PyResult<Stencil> {
     }
 }
 
+/// A sensor's per-pixel perturbations as Python hands them over: (gain, offset, rectangles
+/// [(r0, r1, c0, c1, value)], quantize (to_codes, codes, from_codes) or None).
+type OpsTuple = (
+    f64,
+    f64,
+    Vec<(usize, usize, usize, usize, f64)>,
+    Option<(f64, f64, f64)>,
+);
+
+fn pixel_ops(ops: Option<OpsTuple>) -> Option<crate::pixel_ops::PixelOps> {
+    ops.map(|(gain, offset, rects, quantize)| crate::pixel_ops::PixelOps {
+        gain,
+        offset,
+        rects: rects
+            .into_iter()
+            .map(|(r0, r1, c0, c1, value)| crate::pixel_ops::Rect { r0, r1, c0, c1, value })
+            .collect(),
+        quantize: quantize.map(|(to_codes, codes, from_codes)| crate::pixel_ops::Quantize {
+            to_codes,
+            codes,
+            from_codes,
+        }),
+    })
+}
+
 #[pyclass(name = "MomentKernel", module = "photomoments._core", frozen)]
 struct PyMomentKernel {
     engine: Arc<MomentEngine>,
@@ -189,7 +214,8 @@ impl PyMomentKernel {
     /// The moments of the image `_core.render_plane(texture, g, width, height, antialias,
     /// bias)` renders at this kernel's camera size, the same bits, without the image (rendered
     /// and measured two rows at a time where the AVX-512 pass applies). One thread.
-    #[pyo3(signature = (texture, g, antialias=true, bias=0.0))]
+    /// `ops`: a sensor's per-pixel perturbations on each rendered row (rust/pixel_ops.rs).
+    #[pyo3(signature = (texture, g, antialias=true, bias=0.0, ops=None))]
     fn plane_moments<'py>(
         &self,
         py: Python<'py>,
@@ -197,10 +223,15 @@ impl PyMomentKernel {
         g: PyReadonlyArray2<'py, f64>,
         antialias: bool,
         bias: f64,
+        ops: Option<OpsTuple>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let ops = pixel_ops(ops);
         let gv = g.as_array();
         if gv.dim() != (3, 3) {
-            return Err(PyValueError::new_err(format!("g must be 3x3, got shape {:?}", gv.dim())));
+            return Err(PyValueError::new_err(format!(
+                "g must be 3x3, got shape {:?}",
+                gv.dim()
+            )));
         }
         let g = crate::python_render::homography(gv);
         let engine = &*self.engine;
@@ -208,7 +239,7 @@ impl PyMomentKernel {
         let opt = crate::render::RenderOptions { width: geom.width, height: geom.height, antialias, bias };
         let tex = texture.inner.clone();
         let m = py
-            .detach(|| crate::render::plane_moments(&tex, &g, &opt, engine))
+            .detach(|| crate::render::plane_moments(&tex, &g, &opt, engine, ops.as_ref()))
             .map_err(value_error)?;
         let n = engine.order() + 1;
         Ok(Array2::from_shape_vec((n, n), m).expect("n*n moments").into_pyarray(py))
@@ -315,7 +346,7 @@ impl PyLuminance {
     /// `project(render_plane(texture, g, width, height, antialias, bias))`, the same bits,
     /// without the image (each interior row rendered and summed in turn); one thread,
     /// releases the GIL.
-    #[pyo3(signature = (texture, g, antialias=true, bias=0.0))]
+    #[pyo3(signature = (texture, g, antialias=true, bias=0.0, ops=None))]
     fn plane_project<'py>(
         &self,
         py: Python<'py>,
@@ -323,17 +354,27 @@ impl PyLuminance {
         g: PyReadonlyArray2<'py, f64>,
         antialias: bool,
         bias: f64,
+        ops: Option<OpsTuple>,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+        let ops = pixel_ops(ops);
         let gv = g.as_array();
         if gv.dim() != (3, 3) {
-            return Err(PyValueError::new_err(format!("g must be 3x3, got shape {:?}", gv.dim())));
+            return Err(PyValueError::new_err(format!(
+                "g must be 3x3, got shape {:?}",
+                gv.dim()
+            )));
         }
         let g = crate::python_render::homography(gv);
         let lum = &self.inner;
-        let opt = crate::render::RenderOptions { width: lum.geom.width, height: lum.geom.height, antialias, bias };
+        let opt = crate::render::RenderOptions {
+            width: lum.geom.width,
+            height: lum.geom.height,
+            antialias,
+            bias,
+        };
         let tex = texture.inner.clone();
         let (gv, ssd) = py
-            .detach(|| crate::render::plane_luminance(&tex, &g, &opt, lum))
+            .detach(|| crate::render::plane_luminance(&tex, &g, &opt, lum, ops.as_ref()))
             .map_err(value_error)?;
         Ok((gv.to_vec().into_pyarray(py), ssd))
     }

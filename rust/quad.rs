@@ -143,9 +143,7 @@ pub(crate) fn raw_moments_rendered(
         let mut sums = vec![0.0f64; t.pairs.len() * 2 * n];
         for (j, pair) in t.pairs.iter().enumerate() {
             let (s0, s1) = sums[j * 2 * n..(j + 1) * 2 * n].split_at_mut(n);
-            let row = |r: Option<usize>, buf: &mut Vec<f64>| -> bool {
-                r.map(|r| render_row(r, buf)).is_some()
-            };
+            let row = |r: Option<usize>, buf: &mut Vec<f64>| -> bool { r.map(|r| render_row(r, buf)).is_some() };
             let (has_top, has_bottom) = (row(pair.top, &mut top), row(pair.bottom, &mut bottom));
             let top_row: &[f64] = if has_top { &top } else { &zero };
             let bottom_row: &[f64] = if has_bottom { &bottom } else { &zero };
@@ -153,7 +151,15 @@ pub(crate) fn raw_moments_rendered(
             // SAFETY: as in raw_moments; the rows are `width` long, and the rows just
             // rendered (in L1) stand in for the prefetch addresses.
             unsafe {
-                x86::pair_dispatch(t, top_row, bottom_row, [top_row.as_ptr(), bottom_row.as_ptr()], w, s0, s1)
+                x86::pair_dispatch(
+                    t,
+                    top_row,
+                    bottom_row,
+                    [top_row.as_ptr(), bottom_row.as_ptr()],
+                    w,
+                    s0,
+                    s1,
+                )
             };
         }
         combine(n, &sums, t.etapow, out);

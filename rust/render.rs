@@ -29,6 +29,7 @@
 //! Textures are stored as f32 (the scenes' data); every coordinate, weight and sum is f64.
 
 use crate::error::Error;
+use crate::pixel_ops::PixelOps;
 use rayon::prelude::*;
 use std::sync::OnceLock;
 
@@ -530,18 +531,38 @@ pub fn render_plane(tex: &MipTexture, g: &[f64; 9], opt: &RenderOptions, out: &m
     Ok(())
 }
 
-/// The moments `engine` gives of the image `render_plane` renders, the same bits, without
-/// the image: each pair of rows is rendered and measured in turn where the engine's AVX-512
-/// pass applies (MomentEngine::moments_rendered). One thread: the callers that need many run
-/// many of these at once.
+/// Row v of the plane through `g`, then `ops` (a sensor's per-pixel perturbations) on it.
+fn captured_row<'a>(
+    tex: &'a MipTexture,
+    g: &'a [f64; 9],
+    opt: &'a RenderOptions,
+    ops: Option<&'a PixelOps>,
+) -> impl Fn(usize, &mut [f64]) + 'a {
+    let row = simd::plane_row_fn();
+    move |v, out| {
+        row(tex, g, opt, v, out);
+        if let Some(ops) = ops {
+            ops.apply(v, out);
+        }
+    }
+}
+
+/// The moments `engine` gives of the image `render_plane` renders (then `ops`, if given), the
+/// same bits, without the image: each pair of rows is rendered and measured in turn where the
+/// engine's AVX-512 pass applies (MomentEngine::moments_rendered). One thread: the callers that
+/// need many run many of these at once.
 pub fn plane_moments(
     tex: &MipTexture,
     g: &[f64; 9],
     opt: &RenderOptions,
     engine: &crate::moments::MomentEngine,
+    ops: Option<&PixelOps>,
 ) -> Result<Vec<f64>, Error> {
     opt.validate()?;
     check_homography(g)?;
+    if let Some(ops) = ops {
+        ops.validate()?;
+    }
     let geom = engine.geometry();
     if (geom.width, geom.height) != (opt.width, opt.height) {
         return Err(Error::BadParameter(format!(
@@ -549,30 +570,32 @@ pub fn plane_moments(
             geom.width, geom.height, opt.width, opt.height
         )));
     }
-    let row = simd::plane_row_fn();
-    engine.moments_rendered(&|v, out| row(tex, g, opt, v, out))
+    engine.moments_rendered(&captured_row(tex, g, opt, ops))
 }
 
-/// `lum.project` of the image `render_plane` renders, the same bits, without the image: each
-/// interior row is rendered and summed in turn (Luminance::project_rendered). One thread.
+/// `lum.project` of the image `render_plane` renders (then `ops`, if given), the same bits,
+/// without the image: each interior row is rendered and summed in turn
+/// (Luminance::project_rendered). One thread.
 pub fn plane_luminance(
     tex: &MipTexture,
     g: &[f64; 9],
     opt: &RenderOptions,
     lum: &crate::luminance::Luminance,
+    ops: Option<&PixelOps>,
 ) -> Result<([f64; 6], f64), Error> {
     opt.validate()?;
     check_homography(g)?;
+    if let Some(ops) = ops {
+        ops.validate()?;
+    }
     if (lum.geom.width, lum.geom.height) != (opt.width, opt.height) {
         return Err(Error::BadParameter(format!(
             "the luminance feature's camera is {}x{}, the render's {}x{}",
             lum.geom.width, lum.geom.height, opt.width, opt.height
         )));
     }
-    let row = simd::plane_row_fn();
-    lum.project_rendered(&|v, out| row(tex, g, opt, v, out))
+    lum.project_rendered(&captured_row(tex, g, opt, ops))
 }
-
 
 pub struct Quad<'a> {
     pub texture: &'a MipTexture,

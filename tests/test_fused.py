@@ -201,3 +201,59 @@ def test_a_projection_serves_only_the_desired_interaction():
         robust.normal_equations(projection, desired, [(1.0, desired, None)])
     with pytest.raises(ValueError, match="g must be 3x3"):
         native.plane_project(scene._mipmap(), np.eye(2))
+
+
+SENSORS = [
+    sim.Sensor(bits=8),
+    sim.Sensor(bits=10, gain=1.3, offset=-0.05),
+    sim.Sensor(bits=8, flicker=0.01, seed=3),
+    sim.Sensor(occlusion=0.05, occlusion_value=0.7, seed=2),
+    sim.Sensor(gain=0.6, offset=0.1),
+    sim.Sensor(),
+]
+
+
+@pytest.mark.parametrize("k", range(len(SENSORS)))
+def test_a_sensor_without_noise_is_applied_in_the_fused_pass(k):
+    """Sensor.pixel_ops in the core (rust/pixel_ops.rs): the moments and the luminance sums of
+    the captured image, bit for bit, in two frames (the flicker's gain changes with the frame)."""
+    sensor, cam = SENSORS[k], CAM
+    scene = sim.PlanarScene(scenes.photograph(), 1.6)
+    engine = pm.MomentEngine(cam, 8, pm.RadialWeight(a=650.0), warn_border=False)
+    feature = pm.LuminanceFeature(cam, depth=1.0)
+    native = feature._native(feature.measure(scene.render(cam, POSES[0])), None)
+    for frame in (1, 5):
+        ops = sensor.pixel_ops(frame, cam.shape)
+        assert ops is not None
+        image = sensor.capture(scene.render(cam, POSES[1]), frame)
+        src = scene.fused_source(cam, POSES[1])
+        assert np.array_equal(engine._kernel.plane_moments(*src, ops.native()), engine.moments(image))
+        got, expected = native.plane_project(*src, ops.native()), native.project(image)
+        assert np.array_equal(got[0], expected[0]) and got[1] == expected[1]
+    assert sim.Sensor(bits=8, noise=1 / 255).pixel_ops(1, cam.shape) is None
+
+
+def test_a_run_through_a_quantizing_sensor_is_the_same_on_both_paths():
+    servo, scene, goal = _servo(4)
+    start = sim.pose((0.03, -0.02, 1.1), (0, 0, 8))
+    for sensor in (sim.Sensor(bits=8, gain=1.2, offset=-0.02), sim.Sensor(bits=8, noise=1 / 255)):
+        kw = dict(iterations=25, dt=0.1, sensor=sensor)
+        runs = [sim.simulate(servo, scene, start, goal, fused=f, **kw) for f in (True, False)]
+        for field in ("poses", "velocities", "errors", "error_norms"):
+            assert np.array_equal(getattr(runs[0], field), getattr(runs[1], field)), (sensor, field)
+
+
+def test_the_benchmarks_pixel_perturbations_in_the_fused_pass():
+    from photomoments.app.bench.perturb import Perturbation
+
+    scene = sim.PlanarScene(scenes.photograph(), 1.6)
+    engine = pm.MomentEngine(CAM, 8, pm.RadialWeight(a=650.0), warn_border=False)
+    src = scene.fused_source(CAM, POSES[1])
+    image = scene.render(CAM, POSES[1])
+    for text in ("none", "lighting:0.3", "occlusion:0.2", "depth:0.2", "sensor8:0"):
+        run = Perturbation.parse(text).for_run(7)
+        ops = run.pixel_ops(3, CAM.shape)
+        assert ops is not None, text
+        assert np.array_equal(engine._kernel.plane_moments(*src, ops.native()), engine.moments(run.current(image, 3)))
+    for text in ("lights:1", "blur:1", "sensor8:1"):  # the image path: fields, filters, noise
+        assert Perturbation.parse(text).for_run(7).pixel_ops(3, CAM.shape) is None, text

@@ -57,7 +57,13 @@ class MomentKernel:
     ) -> npt.NDArray[np.float64]:
         """(order+1, order+1) float64; releases the GIL."""
     def plane_moments(
-        self, texture: MipTexture, g: npt.NDArray[np.float64], antialias: bool = True, bias: float = 0.0
+        self,
+        texture: MipTexture,
+        g: npt.NDArray[np.float64],
+        antialias: bool = True,
+        bias: float = 0.0,
+        ops: tuple[float, float, list[tuple[int, int, int, int, float]], tuple[float, float, float] | None]
+        | None = None,
     ) -> npt.NDArray[np.float64]:
         """The moments of render_plane(texture, g, width, height, antialias, bias), the same
         bits, without the image; one thread, releases the GIL."""
@@ -89,7 +95,13 @@ class Luminance:
     ) -> tuple[npt.NDArray[np.float64], float]:
         """(L_Iᵀ (I - I*) (6,), Σ (I - I*)²); releases the GIL."""
     def plane_project(
-        self, texture: MipTexture, g: npt.NDArray[np.float64], antialias: bool = True, bias: float = 0.0
+        self,
+        texture: MipTexture,
+        g: npt.NDArray[np.float64],
+        antialias: bool = True,
+        bias: float = 0.0,
+        ops: tuple[float, float, list[tuple[int, int, int, int, float]], tuple[float, float, float] | None]
+        | None = None,
     ) -> tuple[npt.NDArray[np.float64], float]:
         """project() of render_plane(texture, g, ...) at this camera's size, the same bits,
         without the image; one thread, releases the GIL."""

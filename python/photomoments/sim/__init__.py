@@ -26,7 +26,7 @@ from .se3 import (
     skew,
     thetau,
 )
-from .sensor import SENSORS, Capture, Sensor, sensor
+from .sensor import SENSORS, Capture, PixelOps, Sensor, sensor
 from .status import RunStatus, StopReason
 from .views import learning_views, view_poses
 
@@ -45,6 +45,7 @@ __all__ = [
     "Law",
     "Motion",
     "Observer",
+    "PixelOps",
     "PlanarScene",
     "Platform",
     "PlatformRun",

@@ -7,6 +7,10 @@ making the image (a PlanarScene with the exact renderer and no blur: `fused_sour
 * Raw luminance, not robust, with L̂ at the desired image (interaction="desired", its default):
   g = L_I*ᵀ (I - I*) and Σ (I - I*)², row by row (features/projection.py).
 
+A sensor that draws no noise (gain, offset, flicker, an occluder, quantization: its
+`pixel_ops`) is applied to each row in the same pass (rust/pixel_ops.rs), with NumPy's
+operations in NumPy's order.
+
 The same bits as rendering then measuring (the same rows go through the same passes in the
 same order: tests/test_fused.py), so a run's trajectory does not depend on the path. A sensor,
 an observer or a feature that needs the pixels themselves keeps the image path.
@@ -24,13 +28,17 @@ from ..features import LuminanceFeature, MomentFeatures, TargetLost
 from ..features.projection import LuminanceProjection
 from ..servo import Servo
 from ..step import Step
+from .planar import FusedSource
+from .sensor import PixelOps
 
-FusedStep = Callable[[np.ndarray, "Plane | None"], Step]
+#: A fused step: (cMo, the plane for the law or None, the sensor's PixelOps or None) -> Step.
+FusedStep = Callable[[np.ndarray, "Plane | None", "PixelOps | None"], Step]
 
 
 def fused_step(servo: Any, scene: Any) -> FusedStep | None:
-    """A step at a pose cMo (with the scene's plane, or None) that never makes the image, or
-    None when the law, its feature or the scene cannot take that path."""
+    """A step at a pose cMo (with the scene's plane, or None; through a sensor's per-pixel
+    operations, or none) that never makes the image, or None when the law, its feature or the
+    scene cannot take that path."""
     # A Servo, not a subclass that reads the images itself in `step` (OccluderMaskServo).
     if not (isinstance(servo, Servo) and type(servo).step is Servo.step):
         return None
@@ -44,12 +52,20 @@ def fused_step(servo: Any, scene: Any) -> FusedStep | None:
     camera, desired = servo.camera, servo.desired
     if feature.camera != camera:
         return None
-    if isinstance(feature, MomentFeatures):
-        engine = feature.engine
 
-        def moments(cMo: np.ndarray, plane: Plane | None) -> Step:
+    def _source(cMo: np.ndarray) -> FusedSource:
+        src: FusedSource | None = source(camera, cMo)
+        assert src is not None  # the scene is fusable
+        return src
+
+    if isinstance(feature, MomentFeatures):
+        kernel = feature.engine._kernel
+
+        def moments(cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Step:
+            mip, g, antialias, bias = _source(cMo)
+            m = kernel.plane_moments(mip, g, antialias, bias, None if ops is None else ops.native())
             try:
-                current = feature.measure_moments(scene.moments(engine, cMo), reference=desired)
+                current = feature.measure_moments(m, reference=desired)
             except TargetLost:
                 current = None
             return step_measurement(current, plane)
@@ -58,8 +74,9 @@ def fused_step(servo: Any, scene: Any) -> FusedStep | None:
     if isinstance(feature, LuminanceFeature) and servo.interaction == "desired":
         native = feature._native(desired, servo.desired_plane)
 
-        def luminance(cMo: np.ndarray, plane: Plane | None) -> Step:
-            g, ssd = native.plane_project(*source(camera, cMo))
+        def luminance(cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Step:
+            mip, G, antialias, bias = _source(cMo)
+            g, ssd = native.plane_project(mip, G, antialias, bias, None if ops is None else ops.native())
             return step_measurement(LuminanceProjection(g, ssd, native), plane)
 
         return luminance

@@ -148,7 +148,8 @@ def simulate(
     one is the law's, not applied (the camera stays). `observer`, if given, is called after
     every step, the last one too (see Observer). `fused`: where the law needs only moments and
     the scene gives them without an image (sim/fused.py), measure without rendering the image
-    (the same bits); no sensor or observer then, as they take images. False renders every image."""
+    (the same bits), through the sensor's per-pixel operations where it draws no noise; not with
+    an observer, which takes the images. False renders every image."""
     iterations = checks.integer("iterations", iterations, minimum=0)
     dt = checks.real("dt", dt, positive=True)
     threshold = checks.real("threshold", threshold, non_negative=True)
@@ -158,7 +159,10 @@ def simulate(
         raise TypeError(f"observer must be callable (see sim.Observer), got {type(observer).__name__}")
     if not isinstance(fused, bool):
         raise TypeError(f"fused must be True or False, got {fused!r}")
-    fast = fused_step(servo, scene) if fused and sensor is None and observer is None else None
+    fast = fused_step(servo, scene) if fused and observer is None else None
+    ops_of = getattr(sensor, "pixel_ops", None) if sensor is not None else None
+    if sensor is not None and not callable(ops_of):
+        fast = None  # a capture that cannot say what it does to each pixel
     run = (FreeCamera() if platform is None else platform).begin(cMo_start)
     cMo = np.array(cMo_start, dtype=np.float64)
     poses, vels, errs, norms = [cMo.copy()], [], [], []
@@ -170,8 +174,9 @@ def simulate(
         except ValueError:  # the camera went behind the plane: nothing to servo on
             statuses.append(StopReason.LEFT_SCENE)
             break
-        if fast is not None:
-            step = fast(cMo, plane if true_depth else None)
+        ops = None if ops_of is None or fast is None else ops_of(k + 1, servo.camera.shape)
+        if fast is not None and (ops_of is None or ops is not None):  # ops None: it draws noise
+            step = fast(cMo, plane if true_depth else None, ops)
         else:
             img = scene.render(servo.camera, cMo)
             if sensor is not None:

@@ -62,6 +62,28 @@ class Sensor:
             and self.occlusion == 0
         )
 
+    def pixel_ops(self, frame: int, shape: tuple[int, int]) -> PixelOps | None:
+        """`capture(image, frame)` of an image of `shape` as per-pixel operations for the
+        fused pass, or None when it draws noise (the image path keeps NumPy's draws)."""
+        if self.noise:
+            return None
+        checks.integer("frame", frame, minimum=0)
+        gain = self.gain
+        if self.flicker:  # the frame's first draw, as capture makes it
+            gain = self.gain * (1.0 + self.flicker * np.random.default_rng([self.seed, frame]).standard_normal())
+        rects: tuple[tuple[int, int, int, int, float], ...] = ()
+        if self.occlusion:
+            h, w = shape
+            side = round(np.sqrt(self.occlusion * h * w))
+            place = np.random.default_rng([self.seed, 2**31 - 1])
+            r0, c0 = int(place.integers(0, max(1, h - side))), int(place.integers(0, max(1, w - side)))
+            rects = ((r0, r0 + side, c0, c0 + side, float(self.occlusion_value)),)
+        quantize = None
+        if self.bits is not None:
+            codes = 2**self.bits - 1
+            quantize = (codes / self.full_scale, float(codes), self.full_scale / codes)
+        return PixelOps(float(gain), float(self.offset), rects, quantize)
+
     def step(self) -> float:
         """The intensity of one quantization code (0 for an exact sensor)."""
         return 0.0 if self.bits is None else self.full_scale / (2**self.bits - 1)
@@ -97,6 +119,23 @@ class Sensor:
         return out
 
 
+@dataclass(frozen=True)
+class PixelOps:
+    """What a capture does to each pixel without drawing noise, in the order `Sensor.capture`
+    does it, for the core's fused passes (rust/pixel_ops.rs: the same operations, the same
+    bits): x `gain`, + `offset` (when non-zero), the rectangles (r0, r1, c0, c1, value) set to
+    their values, then `quantize` (to_codes, codes, from_codes) or None."""
+
+    gain: float = 1.0
+    offset: float = 0.0
+    rects: tuple[tuple[int, int, int, int, float], ...] = ()
+    quantize: tuple[float, float, float] | None = None
+
+    def native(self) -> tuple[float, float, list[tuple[int, int, int, int, float]], tuple[float, float, float] | None]:
+        """The tuple `_core`'s `plane_moments` and `plane_project` take as `ops`."""
+        return (float(self.gain), float(self.offset), [tuple(r) for r in self.rects], self.quantize)  # type: ignore[misc]
+
+
 class Capture(Protocol):
     """What sim.simulate reads its images through: a Sensor, or anything that turns the
     rendered irradiance of frame k (from 1) into the image the law sees."""
@@ -121,4 +160,4 @@ def sensor(name: str) -> Sensor:
     return checks.key("sensor", name, SENSORS)
 
 
-__all__ = ["SENSORS", "Capture", "Sensor", "sensor"]
+__all__ = ["SENSORS", "Capture", "PixelOps", "Sensor", "sensor"]

@@ -208,6 +208,22 @@ class RunPerturbation:
         assert self.sensor is not None
         return self.sensor.capture(image, frame)
 
+    def pixel_ops(self, frame: int, shape: tuple[int, int]) -> sim.PixelOps | None:
+        """`current(image, frame)` of an image of `shape` as per-pixel operations for
+        sim.simulate's fused pass (the same bits), or None where it needs the image (moving
+        lights, blur, a sensor's noise)."""
+        p = self.perturbation
+        if self.leaves_pixels:
+            return sim.PixelOps()
+        if p.name == "lighting":
+            return sim.Sensor(gain=self.gain, offset=self.offset).pixel_ops(frame, shape)
+        if p.name == "occlusion":
+            return sim.PixelOps(rects=tuple((*box, value) for box, value in self.patches(shape)))
+        if p.name in ("lights", "blur"):
+            return None
+        assert self.sensor is not None
+        return self.sensor.pixel_ops(frame, shape)
+
     def light_field(self, shape: tuple[int, ...], frame: int) -> np.ndarray:
         """What the moving lights add at `frame`: Σ peak exp(-|x - c(frame)|² / 2σ²), each
         centre on its own seeded path c(k) = centre + (W, H)/2 sin(ωk + φ) (periods of 50

@@ -99,6 +99,9 @@ class _Current:
     def capture(self, image: np.ndarray, frame: int = 0) -> np.ndarray:
         return self.run.current(image, frame)
 
+    def pixel_ops(self, frame: int, shape: tuple[int, int]) -> sim.PixelOps | None:
+        return self.run.pixel_ops(frame, shape)
+
 
 def bench_run(
     protocol_name: str,
