@@ -279,26 +279,8 @@ impl MomentEngine {
     /// ordinate shift still to apply (non-zero only from the fast path, which works in η).
     fn raw<T: Pixel>(&self, img: ImageView<'_, T>, m: &mut [f64]) -> f64 {
         let half = self.fold.half;
-        if let Some(qr) = &self.quad {
-            let weight = |pr: &RowPair| {
-                self.weight.as_ref().map(|w| {
-                    let r = pr.bottom.or(pr.top).expect("a pair has a row");
-                    let u = w.index[r];
-                    &w.rows.as_slice()[u * w.stride..u * w.stride + half]
-                })
-            };
-            let tables = QuadTables {
-                n: self.order + 1,
-                fold: self.fold,
-                xipow: self.xipow.as_slice(),
-                half_padded: self.half_padded,
-                pairs: &qr.pairs,
-                etapow: &qr.etapow,
-                weight: &weight,
-            };
-            if quad::raw_moments(&tables, img, m) {
-                return qr.y_shift;
-            }
+        if let Some(y_shift) = self.with_quad(|tables| quad::raw_moments(tables, img, m)) {
+            return y_shift;
         }
         let weight_row = |r: usize| match &self.weight {
             None => FoldedRow::Uniform,
@@ -345,26 +327,8 @@ impl MomentEngine {
     pub fn moments_rendered(&self, render_row: &dyn Fn(usize, &mut [f64])) -> Result<Vec<f64>, Error> {
         let n = self.order + 1;
         let mut m = vec![0.0; n * n];
-        if let Some(qr) = &self.quad {
-            let half = self.fold.half;
-            let weight = |pr: &RowPair| {
-                self.weight.as_ref().map(|w| {
-                    let u = w.index[pr.bottom.or(pr.top).expect("a pair has a row")];
-                    &w.rows.as_slice()[u * w.stride..u * w.stride + half]
-                })
-            };
-            let tables = QuadTables {
-                n,
-                fold: self.fold,
-                xipow: self.xipow.as_slice(),
-                half_padded: self.half_padded,
-                pairs: &qr.pairs,
-                etapow: &qr.etapow,
-                weight: &weight,
-            };
-            if quad::raw_moments_rendered(&tables, render_row, &mut m) {
-                return self.finish(m, qr.y_shift);
-            }
+        if let Some(y_shift) = self.with_quad(|tables| quad::raw_moments_rendered(tables, render_row, &mut m)) {
+            return self.finish(m, y_shift);
         }
         let (w, h) = (self.geom.width, self.geom.height);
         let mut img = vec![0.0f64; w * h];
@@ -372,6 +336,30 @@ impl MomentEngine {
             .enumerate()
             .for_each(|(r, row)| render_row(r, row));
         self.moments(ImageView::from_slice(&img, h, w).expect("h * w pixels"))
+    }
+
+    /// `pass(tables)` with the AVX-512 pass's tables (see quad), and the ordinate shift still
+    /// to apply when it ran (it returns true); None when the engine has no quad path or the
+    /// pass does not apply.
+    fn with_quad(&self, pass: impl FnOnce(&QuadTables<'_>) -> bool) -> Option<f64> {
+        let qr = self.quad.as_ref()?;
+        let half = self.fold.half;
+        let weight = |pr: &RowPair| {
+            self.weight.as_ref().map(|w| {
+                let u = w.index[pr.bottom.or(pr.top).expect("a pair has a row")];
+                &w.rows.as_slice()[u * w.stride..u * w.stride + half]
+            })
+        };
+        let tables = QuadTables {
+            n: self.order + 1,
+            fold: self.fold,
+            xipow: self.xipow.as_slice(),
+            half_padded: self.half_padded,
+            pairs: &qr.pairs,
+            etapow: &qr.etapow,
+            weight: &weight,
+        };
+        pass(&tables).then_some(qr.y_shift)
     }
 
     /// The moments in (x, y) from the kernel's raw sums: the shifts, dA, the finite check.

@@ -103,6 +103,30 @@ fn pixel_ops(ops: Option<OpsTuple>) -> Option<crate::pixel_ops::PixelOps> {
     })
 }
 
+/// What a fused pass takes from Python: the homography g (3x3), the render options at the
+/// camera's `size` (width, height), the per-pixel ops.
+fn fused_inputs(
+    g: PyReadonlyArray2<'_, f64>,
+    (width, height): (usize, usize),
+    antialias: bool,
+    bias: f64,
+    ops: Option<OpsTuple>,
+) -> PyResult<(
+    [f64; 9],
+    crate::render::RenderOptions,
+    Option<crate::pixel_ops::PixelOps>,
+)> {
+    let gv = g.as_array();
+    if gv.dim() != (3, 3) {
+        return Err(PyValueError::new_err(format!(
+            "g must be 3x3, got shape {:?}",
+            gv.dim()
+        )));
+    }
+    let opt = crate::render::RenderOptions { width, height, antialias, bias };
+    Ok((crate::python_render::homography(gv), opt, pixel_ops(ops)))
+}
+
 #[pyclass(name = "MomentKernel", module = "photomoments._core", frozen)]
 struct PyMomentKernel {
     engine: Arc<MomentEngine>,
@@ -225,18 +249,9 @@ impl PyMomentKernel {
         bias: f64,
         ops: Option<OpsTuple>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let ops = pixel_ops(ops);
-        let gv = g.as_array();
-        if gv.dim() != (3, 3) {
-            return Err(PyValueError::new_err(format!(
-                "g must be 3x3, got shape {:?}",
-                gv.dim()
-            )));
-        }
-        let g = crate::python_render::homography(gv);
         let engine = &*self.engine;
-        let geom = engine.geometry();
-        let opt = crate::render::RenderOptions { width: geom.width, height: geom.height, antialias, bias };
+        let size = (engine.geometry().width, engine.geometry().height);
+        let (g, opt, ops) = fused_inputs(g, size, antialias, bias, ops)?;
         let tex = texture.inner.clone();
         let m = py
             .detach(|| crate::render::plane_moments(&tex, &g, &opt, engine, ops.as_ref()))
@@ -356,22 +371,8 @@ impl PyLuminance {
         bias: f64,
         ops: Option<OpsTuple>,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
-        let ops = pixel_ops(ops);
-        let gv = g.as_array();
-        if gv.dim() != (3, 3) {
-            return Err(PyValueError::new_err(format!(
-                "g must be 3x3, got shape {:?}",
-                gv.dim()
-            )));
-        }
-        let g = crate::python_render::homography(gv);
         let lum = &self.inner;
-        let opt = crate::render::RenderOptions {
-            width: lum.geom.width,
-            height: lum.geom.height,
-            antialias,
-            bias,
-        };
+        let (g, opt, ops) = fused_inputs(g, (lum.geom.width, lum.geom.height), antialias, bias, ops)?;
         let tex = texture.inner.clone();
         let (gv, ssd) = py
             .detach(|| crate::render::plane_luminance(&tex, &g, &opt, lum, ops.as_ref()))

@@ -531,6 +531,29 @@ pub fn render_plane(tex: &MipTexture, g: &[f64; 9], opt: &RenderOptions, out: &m
     Ok(())
 }
 
+/// The checks of a fused pass: the options, the homography, the ops, and the size of the
+/// camera of `what` against the render's.
+fn check_fused(
+    g: &[f64; 9],
+    opt: &RenderOptions,
+    ops: Option<&PixelOps>,
+    (width, height): (usize, usize),
+    what: &str,
+) -> Result<(), Error> {
+    opt.validate()?;
+    check_homography(g)?;
+    if let Some(ops) = ops {
+        ops.validate()?;
+    }
+    if (width, height) != (opt.width, opt.height) {
+        return Err(Error::BadParameter(format!(
+            "{what} camera is {width}x{height}, the render's {}x{}",
+            opt.width, opt.height
+        )));
+    }
+    Ok(())
+}
+
 /// Row v of the plane through `g`, then `ops` (a sensor's per-pixel perturbations) on it.
 fn captured_row<'a>(
     tex: &'a MipTexture,
@@ -558,18 +581,8 @@ pub fn plane_moments(
     engine: &crate::moments::MomentEngine,
     ops: Option<&PixelOps>,
 ) -> Result<Vec<f64>, Error> {
-    opt.validate()?;
-    check_homography(g)?;
-    if let Some(ops) = ops {
-        ops.validate()?;
-    }
     let geom = engine.geometry();
-    if (geom.width, geom.height) != (opt.width, opt.height) {
-        return Err(Error::BadParameter(format!(
-            "the moment engine's camera is {}x{}, the render's {}x{}",
-            geom.width, geom.height, opt.width, opt.height
-        )));
-    }
+    check_fused(g, opt, ops, (geom.width, geom.height), "the moment engine's")?;
     engine.moments_rendered(&captured_row(tex, g, opt, ops))
 }
 
@@ -583,20 +596,17 @@ pub fn plane_luminance(
     lum: &crate::luminance::Luminance,
     ops: Option<&PixelOps>,
 ) -> Result<([f64; 6], f64), Error> {
-    opt.validate()?;
-    check_homography(g)?;
-    if let Some(ops) = ops {
-        ops.validate()?;
-    }
-    if (lum.geom.width, lum.geom.height) != (opt.width, opt.height) {
-        return Err(Error::BadParameter(format!(
-            "the luminance feature's camera is {}x{}, the render's {}x{}",
-            lum.geom.width, lum.geom.height, opt.width, opt.height
-        )));
-    }
+    check_fused(
+        g,
+        opt,
+        ops,
+        (lum.geom.width, lum.geom.height),
+        "the luminance feature's",
+    )?;
     lum.project_rendered(&captured_row(tex, g, opt, ops))
 }
 
+/// A quad of a 3-D scene: its texture (edge mode Clamp) and its homography G.
 pub struct Quad<'a> {
     pub texture: &'a MipTexture,
     pub g: [f64; 9],

@@ -54,8 +54,9 @@ from .moment_formulas import (
     feature_interaction,
     scara_features,
     six_dof_features,
+    wrap_alpha,
 )
-from .moments import FEATURE_MOMENTS, MomentFeatures, MomentMeasurement, wrap_alpha
+from .moments import FEATURE_MOMENTS, MomentFeatures, MomentMeasurement
 from .pca import PCAFeature
 from .pgm import PGMFeature, PGMMeasurement
 from .points import PointMeasurement, PointMomentFeatures

@@ -4,6 +4,7 @@ the Rust core's dual numbers, and L_s = (∂s/∂m) L_m (eq. 30)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -78,3 +79,11 @@ def feature_interaction(f: Features, m: ArrayLike, plane: object, weight: Weight
     moments `m`, for the scene plane (A, B, C) and the weight the moments were computed with."""
     L: np.ndarray = f.ds_dm @ interaction_matrix(m, 3, plane, weight)
     return L
+
+
+def wrap_alpha(e: float, period: float = math.pi) -> float:
+    """An α error wrapped into (-period/2, period/2]: the paper's α is defined modulo π (eq. 33
+    halves an angle); the full-turn α modulo 2π."""
+    half = period / 2
+    w = (e + half) % period - half
+    return half if w == -half else w

@@ -45,6 +45,7 @@ from .moment_formulas import (  # the options' types and checks live there, by t
     ShiftMode,
     ShiftRule,
     check_shift,
+    wrap_alpha,
 )
 from .photometric import PHOTOMETRIC, Photometric, Reference, affine_measure
 
@@ -58,14 +59,6 @@ LOST_FRACTION = 1e-12
 def _signed(m: np.ndarray) -> str:
     """What a negative m00 means (a signed image: int16, int32 or float), for TargetLost."""
     return ": the negative pixels of a signed image outweigh the positive ones" if m[0, 0] < 0 else ""
-
-
-def wrap_alpha(e: float, period: float = math.pi) -> float:
-    """An α error wrapped into (-period/2, period/2]: the paper's α is defined modulo π (eq. 33
-    halves an angle); the full-turn α modulo 2π."""
-    half = period / 2
-    w = (e + half) % period - half
-    return half if w == -half else w
 
 
 @dataclass(frozen=True)

@@ -36,8 +36,9 @@ from .moment_formulas import (
     ShiftMode,
     ShiftRule,
     check_shift,
+    wrap_alpha,
 )
-from .moments import LOST_FRACTION, wrap_alpha
+from .moments import LOST_FRACTION
 
 #: The units of the points `measure` takes: pixels (u, v) of the camera, or normalized (x, y).
 Units = Literal["pixel", "normalized"]

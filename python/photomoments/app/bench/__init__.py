@@ -15,8 +15,9 @@ protocols where the starts come from and what counts as success: v-c, look-at (d
 
 from __future__ import annotations
 
+from .latency import PerturbedLaw
 from .normal import normal_quantile
-from .perturb import PERTURBATIONS, Perturbation, PerturbedLaw, RunPerturbation
+from .perturb import PERTURBATIONS, Perturbation, RunPerturbation
 from .protocol_starts import Start
 from .protocols import PROTOCOL, PROTOCOLS, Protocol, ProtocolName, protocol
 from .run import BenchRow, bench_run
