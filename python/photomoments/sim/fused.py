@@ -12,8 +12,9 @@ A sensor that draws no noise (gain, offset, flicker, an occluder, quantization: 
 operations in NumPy's order.
 
 The same bits as rendering then measuring (the same rows go through the same passes in the
-same order: tests/test_fused.py), so a run's trajectory does not depend on the path. A sensor,
-an observer or a feature that needs the pixels themselves keeps the image path.
+same order: tests/test_fused.py), so a run's trajectory does not depend on the path. A sensor
+that draws noise, an observer, a law that reads the images itself or a feature that needs the
+pixels themselves keeps the image path.
 """
 
 from __future__ import annotations

@@ -146,10 +146,11 @@ def simulate(
     sim.ArmPlatform, whose runs return an ArmTrajectory). `Trajectory.velocities` are the
     velocities applied, except at a step that ends the run by convergence or a status: that
     one is the law's, not applied (the camera stays). `observer`, if given, is called after
-    every step, the last one too (see Observer). `fused`: where the law needs only moments and
-    the scene gives them without an image (sim/fused.py), measure without rendering the image
-    (the same bits), through the sensor's per-pixel operations where it draws no noise; not with
-    an observer, which takes the images. False renders every image."""
+    every step, the last one too (see Observer). `fused`: where the law needs of each image only
+    what the core sums as it renders it (moments; luminance with L at I*) and the scene is an
+    exact plane (sim/fused.py), measure without making the image (the same bits), through the
+    sensor's per-pixel operations where it draws no noise; not with an observer, which takes
+    the images. False renders every image."""
     iterations = checks.integer("iterations", iterations, minimum=0)
     dt = checks.real("dt", dt, positive=True)
     threshold = checks.real("threshold", threshold, non_negative=True)
