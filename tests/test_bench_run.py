@@ -104,7 +104,6 @@ def test_a_clean_run_takes_the_fused_pass_and_gives_the_image_path_row(monkeypat
 
     monkeypatch.setattr(run_module.sim, "simulate", spy)
     fused = bench_run("random-6dof", "texture", "wpm", "none", 0, count=4, seed=3)
-    monkeypatch.setattr(run_module.sim, "simulate", lambda *a, **kw: spy(*a, fused=False, **kw))
-    image = bench_run("random-6dof", "texture", "wpm", "none", 0, count=4, seed=3)
+    image = bench_run("random-6dof", "texture", "wpm", "none", 0, count=4, seed=3, fused=False)
     assert calls == [(True, None, True), (False, None, True)]
     assert {k: v for k, v in fused.items() if k != "seconds"} == {k: v for k, v in image.items() if k != "seconds"}

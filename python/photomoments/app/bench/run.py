@@ -1,7 +1,7 @@
 """One run of the benchmark: a protocol's start, on a scene, by a method, under a
 perturbation; the pieces of this package put together (protocols.py, scenes.py, perturb.py,
 app/laws.py), and the row the statistics (summary.py) read. The runner that runs many of them
-on the study's pool and Dask back-ends, with resume, is not built yet (issue 19).
+on the study's pool and Dask back-ends, with resume, is runner.py.
 
 The plane of a scene is scaled to the protocol: `scenes.py` sizes each one for the default
 camera at 1.8 m, and a protocol with another camera or depth sees the same share of it
@@ -112,10 +112,12 @@ def bench_run(
     *,
     count: int | None = None,
     seed: int = 0,
+    fused: bool = True,
 ) -> BenchRow:
     """The run from start number `start` of `protocol_name`'s `count` starts drawn with `seed`
     (None: the protocol's default count), on `scene`, by `method` (app/methods.py), under
-    `perturbation` (perturb.py's text: "none", "lighting:0.2", ...)."""
+    `perturbation` (perturb.py's text: "none", "lighting:0.2", ...). `fused` is sim.simulate's
+    (False: every image rendered, the path before issue 21; benches/workload.py compares)."""
     p = protocol(protocol_name)
     method, perturb, scene = canonical(method), Perturbation.parse(perturbation), scene_of(protocol_name, scene)
     starts = _starts(p.name, count, seed)
@@ -139,6 +141,7 @@ def bench_run(
         true_depth=False,
         sensor=None if run.leaves_pixels else _Current(run),  # None: the fused pass may run
         velocity_limits=p.velocity_limits,
+        fused=fused,
     )
     left = tr.status in (sim.StopReason.LEFT_SCENE, None)
     status = str(tr.status)
