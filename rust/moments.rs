@@ -338,6 +338,29 @@ impl MomentEngine {
         self.moments(ImageView::from_slice(&img, h, w).expect("h * w pixels"))
     }
 
+    /// `(moments, squares.moments of its square)` of the float64 image whose row r
+    /// `render_row(r, buf)` writes, the same bits as the two passes over the image and its
+    /// square (np.square: x * x): the lighting-invariant moment features' two sets. The image
+    /// is rendered once, whole, then measured twice.
+    pub fn moments_and_squares_rendered(
+        &self,
+        squares: &MomentEngine,
+        render_row: &dyn Fn(usize, &mut [f64]),
+    ) -> Result<(Vec<f64>, Vec<f64>), Error> {
+        let (w, h) = (self.geom.width, self.geom.height);
+        if squares.geom != self.geom {
+            return Err(Error::BadParameter("the squares' engine has another camera".into()));
+        }
+        let mut img = vec![0.0f64; w * h];
+        img.chunks_exact_mut(w)
+            .enumerate()
+            .for_each(|(r, row)| render_row(r, row));
+        let m = self.moments(ImageView::from_slice(&img, h, w).expect("h * w pixels"))?;
+        img.iter_mut().for_each(|v| *v *= *v);
+        let n = squares.moments(ImageView::from_slice(&img, h, w).expect("h * w pixels"))?;
+        Ok((m, n))
+    }
+
     /// `pass(tables)` with the AVX-512 pass's tables (see quad), and the ordinate shift still
     /// to apply when it ran (it returns true); None when the engine has no quad path or the
     /// pass does not apply.

@@ -260,6 +260,35 @@ impl PyMomentKernel {
         Ok(Array2::from_shape_vec((n, n), m).expect("n*n moments").into_pyarray(py))
     }
 
+    /// `(plane_moments(...), squares.moments of the image's square)`, the same bits as the two
+    /// passes over the image: the lighting-invariant moments' two sets. One thread.
+    #[pyo3(signature = (squares, texture, g, antialias=true, bias=0.0, ops=None))]
+    #[allow(clippy::too_many_arguments)] // mirrors plane_moments, with the squares' kernel
+    #[allow(clippy::type_complexity)]
+    fn plane_moments_and_squares<'py>(
+        &self,
+        py: Python<'py>,
+        squares: &PyMomentKernel,
+        texture: &crate::python_render::PyMipTexture,
+        g: PyReadonlyArray2<'py, f64>,
+        antialias: bool,
+        bias: f64,
+        ops: Option<OpsTuple>,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let (engine, sq) = (&*self.engine, &*squares.engine);
+        let size = (engine.geometry().width, engine.geometry().height);
+        let (g, opt, ops) = fused_inputs(g, size, antialias, bias, ops)?;
+        let tex = texture.inner.clone();
+        let (m, n) = py
+            .detach(|| crate::render::plane_moments_and_squares(&tex, &g, &opt, engine, sq, ops.as_ref()))
+            .map_err(value_error)?;
+        let (a, b) = (engine.order() + 1, sq.order() + 1);
+        Ok((
+            Array2::from_shape_vec((a, a), m).expect("a*a moments").into_pyarray(py),
+            Array2::from_shape_vec((b, b), n).expect("b*b moments").into_pyarray(py),
+        ))
+    }
+
     /// Whether images go through the AVX-512 pass folded in both axes (and `plane_moments`
     /// renders two rows at a time): AVX-512, a weight the same at (±x, ±y) about a principal
     /// point on the half-pixel grid, order <= 10.

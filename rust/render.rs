@@ -586,6 +586,21 @@ pub fn plane_moments(
     engine.moments_rendered(&captured_row(tex, g, opt, ops))
 }
 
+/// `plane_moments` by `engine` and the moments by `squares` of the image's square, the same
+/// bits as the two passes over the image (MomentEngine::moments_and_squares_rendered).
+pub fn plane_moments_and_squares(
+    tex: &MipTexture,
+    g: &[f64; 9],
+    opt: &RenderOptions,
+    engine: &crate::moments::MomentEngine,
+    squares: &crate::moments::MomentEngine,
+    ops: Option<&PixelOps>,
+) -> Result<(Vec<f64>, Vec<f64>), Error> {
+    let geom = engine.geometry();
+    check_fused(g, opt, ops, (geom.width, geom.height), "the moment engine's")?;
+    engine.moments_and_squares_rendered(squares, &captured_row(tex, g, opt, ops))
+}
+
 /// `lum.project` of the image `render_plane` renders (then `ops`, if given), the same bits,
 /// without the image: each interior row is rendered and summed in turn
 /// (Luminance::project_rendered). One thread.

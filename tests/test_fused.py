@@ -120,7 +120,7 @@ def test_features_that_need_the_pixels_keep_the_image_path():
     servo, scene, goal = _servo(4, mask=mask)
     assert not servo.feature.fusable
     assert sim.fused.fused_step(servo, scene) is None
-    with pytest.raises(ValueError, match="raw, unmasked"):
+    with pytest.raises(ValueError, match="unmasked"):
         servo.feature.measure_moments(np.zeros((9, 9)), reference=servo.desired)
     plain, _, _ = _servo(4)
     assert sim.fused.fused_step(plain, scene) is not None
@@ -257,3 +257,31 @@ def test_the_benchmarks_pixel_perturbations_in_the_fused_pass():
         assert np.array_equal(engine._kernel.plane_moments(*src, ops.native()), engine.moments(run.current(image, 3)))
     for text in ("lights:1", "blur:1", "sensor8:1"):  # the image path: fields, filters, noise
         assert Perturbation.parse(text).for_run(7).pixel_ops(3, CAM.shape) is None, text
+
+
+def test_the_invariant_moments_take_the_fused_pass_with_their_squares():
+    """photometric="affine": the moments of I and of I² from one render (plane_moments_and_squares)
+    are those of the captured image and its square, bit for bit; a lit run is the same on both
+    paths."""
+    scene = sim.PlanarScene(scenes.photograph(), 1.6)
+    goal = sim.pose((0.0, 0.0, 1.0))
+    feature = pm.MomentFeatures(CAM, dof=4, depth=1.0, photometric="affine")
+    servo = pm.Servo(feature, scene.render(CAM, goal))
+    assert feature.fusable and sim.fused.fused_step(servo, scene) is not None
+    sensor = sim.Sensor(gain=1.3, offset=0.05, bits=10)
+    ops = sensor.pixel_ops(1, CAM.shape)
+    image = sensor.capture(scene.render(CAM, POSES[1]), 1)
+    m, n = feature.engine._kernel.plane_moments_and_squares(
+        feature._squares._kernel, *scene.fused_source(CAM, POSES[1]), ops.native()
+    )
+    assert np.array_equal(m, feature.engine.moments(image))
+    assert np.array_equal(n, feature._squares.moments(np.square(image)))
+    with pytest.raises(ValueError, match="squares"):
+        feature.measure_moments(m, reference=servo.desired)  # the affine features need them
+    start = sim.pose((0.03, -0.02, 1.1), (0, 0, 8))
+    runs = [
+        sim.simulate(servo, scene, start, goal, iterations=25, dt=0.1, sensor=sensor, fused=f) for f in (True, False)
+    ]
+    for field in ("poses", "velocities", "errors", "error_norms"):
+        assert np.array_equal(getattr(runs[0], field), getattr(runs[1], field)), field
+    assert runs[0].error_norms[-1] < 0.5 * runs[0].error_norms[0]

@@ -52,6 +52,18 @@ class MomentKernel:
     def order(self) -> int: ...
     @property
     def fast_path(self) -> bool: ...
+    def plane_moments_and_squares(
+        self,
+        squares: MomentKernel,
+        texture: MipTexture,
+        g: npt.NDArray[np.float64],
+        antialias: bool = True,
+        bias: float = 0.0,
+        ops: tuple[float, float, list[tuple[int, int, int, int, float]], tuple[float, float, float] | None]
+        | None = None,
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """(plane_moments(...), squares' moments of the image's square), the same bits as the
+        two passes over the image; one thread, releases the GIL."""
     def moments(
         self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
     ) -> npt.NDArray[np.float64]:

@@ -87,3 +87,16 @@ def wrap_alpha(e: float, period: float = math.pi) -> float:
     half = period / 2
     w = (e + half) % period - half
     return half if w == -half else w
+
+
+def check_desired(names: tuple[str, ...], s: np.ndarray, jac: np.ndarray) -> None:
+    """ValueError when the desired image's features `s` (named `names`) or their Jacobian are
+    not finite."""
+    if not (np.isfinite(s).all() and np.isfinite(jac).all()):
+        # A current image's undefined features are the law's to report (status non-finite);
+        # a desired one's would make every later step meaningless.
+        bad = ", ".join(n for n, v in zip(names, s, strict=True) if not math.isfinite(v)) or "their Jacobian"
+        raise ValueError(
+            f"the desired image's features are undefined ({bad}): too little structure in view "
+            "for the moments (for example one bright pixel, or a symmetric pattern)"
+        )

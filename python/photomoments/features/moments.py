@@ -44,6 +44,7 @@ from .moment_formulas import (  # the options' types and checks live there, by t
     Orientation,
     ShiftMode,
     ShiftRule,
+    check_desired,
     check_shift,
     wrap_alpha,
 )
@@ -214,21 +215,28 @@ class MomentFeatures(VisualFeature):
                 )
             shift = reference.shift
         if self.photometric == "affine":
-            return self._measure_affine(image, m, m00_star, shift, reference)
+            squares = self._squares.moments(np.square(image, dtype=np.float64))
+            return self._measure_affine(squares, m, m00_star, shift, reference)
         return self._measure_raw(m, m00_star, shift, reference is None, image)
 
     @property
     def fusable(self) -> bool:
-        """Whether `measure_moments` applies: raw moments (no photometric="affine") and no mask."""
-        return self.photometric == "raw" and self.mask is None
+        """Whether `measure_moments` applies: no mask (the fused pass has no image to mask)."""
+        return self.mask is None
 
-    def measure_moments(self, m: np.ndarray, *, reference: Measurement) -> MomentMeasurement:
-        """`measure(image, reference=reference)` from `m = self.engine.moments(image)`, when
-        `fusable`: sim.simulate's fused pass renders and measures without the image."""
+    def measure_moments(
+        self, m: np.ndarray, *, reference: Measurement, squares: np.ndarray | None = None
+    ) -> MomentMeasurement:
+        """`measure(image, reference=)` from `m = self.engine.moments(image)` (photometric="affine":
+        and `squares`, `self._squares`'s of image²), when `fusable`: sim.simulate's fused pass."""
         if not self.fusable:
-            raise ValueError(f"measure_moments needs raw, unmasked features, not {self!r}")
+            raise ValueError(f"measure_moments needs unmasked features, not {self!r}")
         if not isinstance(reference, MomentMeasurement):
             raise TypeError(f"reference must be a MomentMeasurement, got {type(reference).__name__}")
+        if (squares is None) != (self.photometric == "raw"):
+            raise ValueError("squares (the moments of I²) are the affine features', and they need them")
+        if squares is not None:
+            return self._measure_affine(squares, m, reference.m00_star, reference.shift, reference)
         if not m[0, 0] > LOST_FRACTION * reference.m00_star:
             raise TargetLost(f"nothing in view: m00 = {m[0, 0]:.3g}{_signed(m)}, m00* = {reference.m00_star:.3g}")
         return self._measure_raw(m, reference.m00_star, reference.shift, False)
@@ -239,24 +247,15 @@ class MomentFeatures(VisualFeature):
         full_turn, fixed = self.orientation == "full-turn", self.shift_mode == "fixed"
         s, jac = _core.features(m, self.six_dof, m00_star, self.depth, full_turn, shift, fixed)
         if desired:
-            self._check_desired(s, jac)
+            check_desired(self.names, s, jac)
         return MomentMeasurement(s, jac, m, m00_star, shift, image=None if self.mask is None else image)
 
-    def _check_desired(self, s: np.ndarray, jac: np.ndarray) -> None:
-        if not (np.isfinite(s).all() and np.isfinite(jac).all()):
-            # A current image's undefined features are the law's to report (status non-finite);
-            # a desired one's would make every later step meaningless.
-            bad = ", ".join(n for n, v in zip(self.names, s, strict=True) if not math.isfinite(v)) or "their Jacobian"
-            raise ValueError(
-                f"the desired image's features are undefined ({bad}): too little structure in view "
-                "for the moments (for example one bright pixel, or a symmetric pattern)"
-            )
-
     def _measure_affine(
-        self, image: np.ndarray, m: np.ndarray, m00_star: float, shift: float | None, reference: Measurement | None
+        self, squares: np.ndarray, m: np.ndarray, m00_star: float, shift: float | None, reference: Measurement | None
     ) -> MomentMeasurement:
-        """photometric="affine": the features of the normalised moments (photometric.py)."""
-        n = self._squares.moments(np.square(image, dtype=np.float64)) - self._noise_moments
+        """photometric="affine": the features of the normalised moments (photometric.py), from
+        the moments m of I and those of I² (`squares`)."""
+        n = squares - self._noise_moments
         if reference is not None:
             assert isinstance(reference, MomentMeasurement)
             if reference.reference is None:
@@ -266,7 +265,7 @@ class MomentFeatures(VisualFeature):
             m, n, self._weight_moments, ref, self.six_dof, self.depth, self.orientation == "full-turn", shift
         )
         if reference is None:
-            self._check_desired(s, jac)
+            check_desired(self.names, s, jac)
         return MomentMeasurement(s, jac, m, m00_star, shift, n, ref)
 
     def _shift_length(self, desired_image: np.ndarray, m00_star: float) -> float | None:

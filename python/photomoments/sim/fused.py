@@ -2,8 +2,9 @@
 renders it, render and measure in one Rust pass and step the law from the measurement, never
 making the image (a PlanarScene with the exact renderer and no blur: `fused_source`).
 
-* Raw, unmasked moment features (WPM, UWPM, 6 dof): the moments, two rows at a time where the
-  AVX-512 moment pass runs (`PlanarScene.moments`).
+* Unmasked moment features (WPM, UWPM, 6 dof): the moments, two rows at a time where the
+  AVX-512 moment pass runs (`PlanarScene.moments`); with photometric="affine" also those of
+  I², from the same render (rendered whole, then measured twice).
 * Raw luminance, not robust, with L̂ at the desired image (interaction="desired", its default):
   g = L_I*ᵀ (I - I*) and Σ (I - I*)², row by row (features/projection.py).
 
@@ -61,12 +62,18 @@ def fused_step(servo: Any, scene: Any) -> FusedStep | None:
 
     if isinstance(feature, MomentFeatures):
         kernel = feature.engine._kernel
+        squares = feature._squares._kernel if feature.photometric == "affine" else None
 
         def moments(cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Step:
             mip, g, antialias, bias = _source(cMo)
-            m = kernel.plane_moments(mip, g, antialias, bias, None if ops is None else ops.native())
+            native = None if ops is None else ops.native()
             try:
-                current = feature.measure_moments(m, reference=desired)
+                if squares is None:
+                    m = kernel.plane_moments(mip, g, antialias, bias, native)
+                    current = feature.measure_moments(m, reference=desired)
+                else:  # photometric="affine": the moments of I² too, from the same render
+                    m, n = kernel.plane_moments_and_squares(squares, mip, g, antialias, bias, native)
+                    current = feature.measure_moments(m, reference=desired, squares=n)
             except TargetLost:
                 current = None
             return step_measurement(current, plane)
