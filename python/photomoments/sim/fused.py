@@ -51,9 +51,7 @@ def fused_step(servo: Any, scene: Any) -> FusedStep | None:
         return None
     if not getattr(feature, "fusable", False):
         return None
-    camera, desired = servo.camera, servo.desired
-    if feature.camera != camera:
-        return None
+    camera, desired = servo.camera, servo.desired  # a Servo's camera is its feature's
 
     def _source(cMo: np.ndarray) -> FusedSource:
         src: FusedSource | None = source(camera, cMo)
