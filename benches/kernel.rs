@@ -1,5 +1,7 @@
 //! Criterion benchmarks of the Rust kernel alone (no Python): `cargo bench`.
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use photomoments::luminance::Stencil;
+use photomoments::luminance_matrix as luminance;
 use photomoments::solve::solve_square;
 use photomoments::{features, interaction_matrix, FeatureSet, Geometry, GradientTerm, ImageView, MomentEngine};
 use std::hint::black_box;
@@ -76,6 +78,31 @@ fn interaction(c: &mut Criterion) {
     c.bench_function("interaction_matrix/order3/radial", |b| {
         b.iter(|| interaction_matrix(black_box(&m), 9, 3, [0.0, 0.0, 1.0], &radial).unwrap())
     });
+    // docs/visp.md's row: L of the ten m_pq, p + q <= 3, uniform weight (moments to order 4),
+    // ViSP's vpMomentBasic + vpFeatureMomentBasic; a tilted plane, as the peer's.
+    let e4 = MomentEngine::new(g, 4, None).unwrap();
+    let m4 = e4
+        .moments(ImageView::from_slice(&image_u8(&g), 480, 640).unwrap())
+        .unwrap();
+    c.bench_function("interaction_matrix/order3/uniform", |b| {
+        b.iter(|| interaction_matrix(black_box(&m4), 5, 3, [0.1, -0.2, 1.5], &[]).unwrap())
+    });
+}
+
+/// docs/visp.md's row: L_I (N x 6) of a 640x480 image, border 10, Z = 1, one thread (the
+/// pool of `RAYON_NUM_THREADS=1`), against ViSP's vpFeatureLuminance buildFrom + interaction.
+fn luminance(c: &mut Criterion) {
+    let g = geometry(640, 480);
+    let img = image_u8(&g);
+    let border = 10;
+    let n = luminance::interaction_len(&g, border, Stencil::FivePoint).unwrap();
+    let mut out = vec![0.0; n];
+    c.bench_function("luminance/interaction_of_image/640x480", |b| {
+        b.iter(|| {
+            let view = ImageView::from_slice(black_box(&img), 480, 640).unwrap();
+            luminance::interaction_of_image(&g, view, [0.0, 0.0, 1.0], border, Stencil::FivePoint, &mut out).unwrap()
+        })
+    });
 }
 
 /// The control law's square solve and the features with their Jacobian: the small algebra of
@@ -113,5 +140,5 @@ fn control_algebra(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, moments, interaction, control_algebra);
+criterion_group!(benches, moments, interaction, luminance, control_algebra);
 criterion_main!(benches);

@@ -24,6 +24,7 @@ pub mod image;
 pub mod interaction;
 pub mod kernel;
 pub mod luminance;
+pub mod luminance_matrix;
 pub mod mi;
 pub mod moments;
 pub mod pca;

@@ -139,6 +139,35 @@ impl Stencil {
     }
 }
 
+/// `out[j] = scale · stencil(f)` at each j, with `f(d)[j]` the value at offset d from the
+/// j-th point: `Stencil::apply`'s operations in its order (the same bits), along slices so
+/// that the loop vectorises.
+#[inline(always)]
+pub(crate) fn derivative<'a>(stencil: Stencil, scale: f64, f: impl Fn(isize) -> &'a [f64], out: &mut [f64]) {
+    let n = out.len();
+    let (m1, p1, m2, p2) = (&f(-1)[..n], &f(1)[..n], &f(-2)[..n], &f(2)[..n]);
+    match stencil {
+        Stencil::FivePoint => {
+            for j in 0..n {
+                out[j] = scale * ((m2[j] - 8.0 * m1[j] + 8.0 * p1[j] - p2[j]) / 12.0);
+            }
+        }
+        Stencil::Visp7 => {
+            let (m3, p3) = (&f(-3)[..n], &f(3)[..n]);
+            for j in 0..n {
+                out[j] =
+                    scale * ((2047.0 * (p1[j] - m1[j]) + 913.0 * (p2[j] - m2[j]) + 112.0 * (p3[j] - m3[j])) / 8418.0);
+            }
+        }
+    }
+}
+
+/// Whether any of the values is NaN or infinite (a branch-free pass that vectorises).
+#[inline(always)]
+pub(crate) fn any_non_finite(values: &[f64]) -> bool {
+    values.iter().fold(false, |bad, v| bad | !v.is_finite())
+}
+
 /// An image's interior pixels and their gradient, (I, Ix, Iy), row by row.
 pub(crate) type Interior = (Vec<f64>, Vec<f64>, Vec<f64>);
 
@@ -151,23 +180,61 @@ pub(crate) fn gradients<T: Pixel>(
     border: usize,
     stencil: Stencil,
 ) -> Result<Interior, Error> {
-    let (w, h) = (geom.width, geom.height);
-    let n = (w - 2 * border) * (h - 2 * border);
-    let mut values = Vec::with_capacity(n);
-    let (mut gx, mut gy) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    for r in border..h - border {
-        for col in border..w - border {
-            let px = |dc: isize| img.get(r, (col as isize + dc) as usize).to_f64();
-            let py = |dr: isize| img.get((r as isize + dr) as usize, col).to_f64();
-            gx.push(geom.px * stencil.apply(px));
-            gy.push(geom.py * stencil.apply(py));
-            values.push(px(0));
+    crate::simd::arch().dispatch(Gradients { geom, img, border, stencil })
+}
+
+/// The pass of `gradients`, compiled for the SIMD level (the stencil's loops vectorise; the
+/// same bits at every level).
+struct Gradients<'a, 'b, T: Pixel> {
+    geom: &'a Geometry,
+    img: ImageView<'b, T>,
+    border: usize,
+    stencil: Stencil,
+}
+
+impl<T: Pixel> WithSimd for Gradients<'_, '_, T> {
+    type Output = Result<Interior, Error>;
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _simd: S) -> Self::Output {
+        let Gradients { geom, img, border, stencil } = self;
+        let (w, h) = (geom.width, geom.height);
+        let mut full = vec![0.0; w * h];
+        for (r, line) in full.chunks_exact_mut(w).enumerate() {
+            match img.row_slice(r) {
+                Some(src) => line.iter_mut().zip(src).for_each(|(v, p)| *v = p.to_f64()),
+                None => line
+                    .iter_mut()
+                    .enumerate()
+                    .for_each(|(c, v)| *v = img.get(r, c).to_f64()),
+            }
         }
+        let inner = w - 2 * border;
+        let n = inner * (h - 2 * border);
+        let (mut values, mut gx, mut gy) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for (i, r) in (border..h - border).enumerate() {
+            let at = r * w + border;
+            let centre = &full[r * w..][..w];
+            let k = i * inner..(i + 1) * inner;
+            values[k.clone()].copy_from_slice(&centre[border..w - border]);
+            derivative(
+                stencil,
+                geom.px,
+                |d| &centre[border.wrapping_add_signed(d)..],
+                &mut gx[k.clone()],
+            );
+            derivative(
+                stencil,
+                geom.py,
+                |d| &full[at.wrapping_add_signed(d * w as isize)..],
+                &mut gy[k],
+            );
+        }
+        if any_non_finite(&values) | any_non_finite(&gx) | any_non_finite(&gy) {
+            return Err(Error::NonFinite);
+        }
+        Ok((values, gx, gy))
     }
-    if values.iter().chain(&gx).chain(&gy).any(|v| !v.is_finite()) {
-        return Err(Error::NonFinite);
-    }
-    Ok((values, gx, gy))
 }
 
 /// The checks of a luminance-type feature's border: at least the stencil's reach, and

@@ -8,7 +8,8 @@ use crate::error::Error;
 use crate::features::{FeatureSet, NM};
 use crate::image::{ImageView, Pixel};
 use crate::interaction::{self, GradientTerm};
-use crate::luminance::{Luminance, Stencil};
+use crate::luminance::{Luminance, Stencil, H_BLOCK};
+use crate::luminance_matrix;
 use crate::moments::{Geometry, MomentEngine};
 use crate::robust::MEstimator;
 use numpy::ndarray::{Array2, Array3};
@@ -446,16 +447,72 @@ impl PyLuminance {
 
     /// L_I at the desired image, (N, 6).
     fn interaction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let rows = self.inner.interaction_rows();
-        let n = rows.len();
-        Array2::from_shape_vec((n, 6), rows.into_iter().flatten().collect())
-            .expect("n*6 entries")
-            .into_pyarray(py)
+        let out = rows_array(py, self.inner.len());
+        // SAFETY: the array was made here and no other reference to it exists yet.
+        let dst = unsafe { out.as_slice_mut() }.expect("a new array is contiguous");
+        self.inner.for_each_block(H_BLOCK, |k, rows| {
+            dst[6 * k..6 * (k + rows.len())].copy_from_slice(rows.as_flattened())
+        });
+        out
     }
 
     fn __len__(&self) -> usize {
         self.inner.len()
     }
+}
+
+/// A new (n, 6) float64 array, to be filled (every entry is written before it is returned).
+fn rows_array(py: Python<'_>, n: usize) -> Bound<'_, PyArray2<f64>> {
+    // SAFETY: float64 has no invalid bit patterns; the callers write every entry.
+    unsafe { PyArray2::<f64>::new(py, [n, 6], false) }
+}
+
+fn luminance_interaction_of<T: Pixel + Element>(
+    py: Python<'_>,
+    geom: Geometry,
+    a: &Bound<'_, PyArray2<T>>,
+    plane: [f64; 3],
+    border: usize,
+    stencil: Stencil,
+) -> PyResult<Py<PyArray2<f64>>> {
+    let n = luminance_matrix::interaction_len(&geom, border, stencil).map_err(value_error)? / 6;
+    let ro = a.try_readonly()?;
+    let view = view2(&ro);
+    let out = rows_array(py, n);
+    {
+        // SAFETY: the array was made here and no other reference to it exists yet.
+        let dst = unsafe { out.as_slice_mut() }.expect("a new array is contiguous");
+        py.detach(|| luminance_matrix::interaction_of_image(&geom, view, plane, border, stencil, dst))
+            .map_err(value_error)?;
+    }
+    Ok(out.unbind())
+}
+
+/// L_I (eq. 11) of `image`, (N, 6), without the feature (no H): `Luminance(...).interaction()`
+/// of that image, the same bits; rows on the core's pool, the GIL released.
+#[pyfunction]
+#[pyo3(signature = (width, height, px, py, u0, v0, image, plane, border, stencil = "5-point"))]
+#[allow(clippy::too_many_arguments)]
+fn luminance_interaction<'py>(
+    pyo: Python<'py>,
+    width: usize,
+    height: usize,
+    px: f64,
+    py: f64,
+    u0: f64,
+    v0: f64,
+    image: &Bound<'py, PyAny>,
+    plane: (f64, f64, f64),
+    border: usize,
+    stencil: &str,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let geom = Geometry { width, height, px, py, u0, v0 };
+    let stencil = stencil_of(stencil)?;
+    let plane = [plane.0, plane.1, plane.2];
+    let out = with_image!(image, "image", |a| luminance_interaction_of(
+        pyo, geom, a, plane, border, stencil
+    ))?;
+    Ok(out.into_bound(pyo))
 }
 
 /// `-gain · L⁻¹ e` for a square L, or None (singular, condition >= max_condition, not finite).
@@ -581,6 +638,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyMomentKernel>()?;
     m.add_class::<PyLuminance>()?;
     m.add_function(wrap_pyfunction!(py_interaction_matrix, m)?)?;
+    m.add_function(wrap_pyfunction!(luminance_interaction, m)?)?;
     m.add_function(wrap_pyfunction!(moment_indices, m)?)?;
     m.add_function(wrap_pyfunction!(py_features, m)?)?;
     m.add_function(wrap_pyfunction!(required_order, m)?)?;

@@ -67,6 +67,31 @@ def test_interaction_matches_numpy(images, stencil):
         assert np.abs(got - numpy_luminance_rows(desired, CAM, PLANE, BORDER)).max() > 0.1 * np.abs(L).max()
 
 
+@pytest.mark.parametrize("stencil", ["5-point", "visp-7-tap"])
+def test_interaction_without_the_feature_is_the_features(images, stencil):
+    # L_I straight from the image (no H: _core.luminance_interaction) and from the core's
+    # feature once the law has built it: the same bits.
+    feat = pm.LuminanceFeature(CAM, border=BORDER, stencil=stencil)
+    for img in images:
+        direct = feat.interaction(feat.measure(img), PLANE)
+        m = feat.measure(img)
+        feat._native(m, PLANE)
+        np.testing.assert_array_equal(feat.interaction(m, PLANE), direct)
+    bad = images[0].copy()
+    bad[20, 30] = np.nan
+    with pytest.raises(ValueError, match=r"row 20, column 30"):
+        feat.interaction(feat.measure(bad), PLANE)
+    geometry = (CAM.width, CAM.height, CAM.px, CAM.py, CAM.u0, CAM.v0)
+    with pytest.raises(ValueError, match="border must be at least"):
+        pm._core.luminance_interaction(*geometry, images[0], PLANE, 1)
+    with pytest.raises(ValueError, match="shape"):
+        pm._core.luminance_interaction(*geometry, images[0][:, :50], PLANE, BORDER)
+    with pytest.raises(ValueError, match="plane"):
+        pm._core.luminance_interaction(*geometry, images[0], (0.0, np.inf, 1.0), BORDER)
+    with pytest.raises(TypeError, match="image must be"):
+        pm._core.luminance_interaction(*geometry, images[0].astype(np.complex128), PLANE, BORDER)
+
+
 @pytest.mark.parametrize("interaction", ["desired", "current", "mean"])
 def test_normal_equations_match_numpy(images, interaction):
     desired, current = images

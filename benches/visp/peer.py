@@ -9,7 +9,8 @@ on a tilted plane (vpFeatureMomentBasic), L[x_n], L[y_n], L[a_n] (vpFeatureMomen
 L_I (vpFeatureLuminance), a render (vpImageSimulator) and one luminance control step
 (vpServo, current L), each with the largest relative difference. Times: the median of each
 operation, ViSP's in C++ (visp_peer.cpp, std::chrono) and ours in Python (time.perf_counter),
-in interleaved rounds, one thread everywhere.
+in interleaved rounds, one thread everywhere; for L and L_I also ours in Rust alone, as ViSP's
+are (criterion, rust_times.py; rows left out without cargo).
 
 The C++ programs (visp_peer.cpp, photometric_servo.cpp) are built with
 `g++ -O2 SRC $(pkg-config --cflags --libs visp)` into benches/visp/build/ (ignored by git),
@@ -43,6 +44,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from peer_values import CAMERA, STEP_CAMERA, Ours, compare_values, make_setup, run_visp
+from rust_times import rust_times
 from visp_build import INSTALL_MORE, KLIMT, build, compiler, missing_reason, run_json, visp_version
 
 
@@ -100,6 +102,8 @@ def compare(work: Path, *, rounds: int = 5, reps: dict[str, int] | None = None, 
     result["times_by_round_us"] = {"visp": visp_t, "ours": ours_t}
     result["reps"] = reps
     result["rounds"] = rounds
+    # ViSP's L and L_I are C++ arithmetic alone: ours at that level too (criterion, Rust).
+    result["rust_us"] = rust_times(1.0 if rounds == 1 else 3.0)
     return result
 
 
@@ -197,6 +201,12 @@ def table(res: dict) -> str:
             lines.append(
                 f"| {name} | {fmt_us(t[k]['ours'])} | {fmt_us(t[k]['visp'])} | {t[k]['visp'] / t[k]['ours']:.1f}x |"
             )
+            if k in (res.get("rust_us") or {}):
+                r = res["rust_us"][k]
+                lines.append(
+                    f"| the same in Rust (criterion, no Python call) | {fmt_us(r)} | {fmt_us(t[k]['visp'])} "
+                    f"| {t[k]['visp'] / r:.1f}x |"
+                )
     return "\n".join(lines)
 
 

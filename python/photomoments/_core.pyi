@@ -15,6 +15,7 @@ __all__ = [
     "Pgm",
     "MutualInformation",
     "interaction_matrix",
+    "luminance_interaction",
     "moment_indices",
     "features",
     "required_order",
@@ -253,6 +254,21 @@ class MutualInformation:
         """p(r, t), (bins + 2)², r the desired image's bins."""
     def marginal(self) -> npt.NDArray[np.float64]:
         """The desired image's p_r (bins + 2,)."""
+
+def luminance_interaction(
+    width: int,
+    height: int,
+    px: float,
+    py: float,
+    u0: float,
+    v0: float,
+    image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64],
+    plane: tuple[float, float, float],
+    border: int,
+    stencil: str = "5-point",
+) -> npt.NDArray[np.float64]:
+    """L_I (eq. 11) of `image`, (N, 6), without the feature (no H): Luminance(...).interaction()
+    of that image, the same bits; rows on the core's pool, the GIL released."""
 
 def interaction_matrix(
     m: npt.NDArray[np.float64],

@@ -141,7 +141,7 @@ class LuminanceFeature(ImageFeature):
     def interaction(self, measurement: Measurement, plane: Plane | None = None) -> np.ndarray:
         if self.field:
             return self._field_terms(measurement, plane)[0]
-        L = super().interaction(measurement, plane)
+        L = self._image_interaction(measurement, plane)
         if self.photometric == "affine":
             a, b = self._zn_terms(measurement, plane)
             b_ = self.border
@@ -222,6 +222,21 @@ class LuminanceFeature(ImageFeature):
             L = self.basis.project_out(L_tilde) - s[:, None] * b[None, :]
             m._field[pl] = (L, L.T @ L)
         return m._field[pl]
+
+    def _image_interaction(self, m: Measurement, plane: Plane | None) -> np.ndarray:
+        """L_I of the image of `m`: from its core feature if one was built, else straight from
+        the image (no H summed; the same bits, ViSP's buildFrom + interaction)."""
+        m = _measured(m)
+        pl = self.default_plane if plane is None else checks.plane(plane)
+        if pl in m._native:
+            return m._native[pl].interaction()
+        c = self.camera
+        return _guarded(
+            lambda: _core.luminance_interaction(
+                c.width, c.height, c.px, c.py, c.u0, c.v0, m.source, pl, self.border, self.stencil
+            ),
+            m.source,
+        )
 
     def _native(self, m: Measurement, plane: Plane | None) -> _core.Luminance:
         """The core's L_I and H of the image of `m` for `plane` (cached on `m`)."""
