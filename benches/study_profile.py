@@ -65,7 +65,37 @@ def breakdown(n: int) -> dict[str, float]:
         sim.simulate(servo, scene, start, sim.pose((0, 0, cfg.desired_depth)), iterations=1, dt=0.1)
 
     parts["one loop iteration (simulate, 1 iteration)"] = median_ms(loop_iteration, n)
+    parts["the loop's Python alone, per iteration (fused pass stubbed)"] = loop_python_ms(cfg, cam, scene, start)
     return parts
+
+
+class _Stub:
+    """A moment kernel whose fused pass returns a result made once: the loop's Python alone."""
+
+    def __init__(self, real, out) -> None:
+        self.real, self.out = real, out
+
+    def plane_moments(self, *args):
+        return self.out
+
+    def __getattr__(self, name):
+        return getattr(self.real, name)
+
+
+def loop_python_ms(cfg: StudyConfig, cam: pm.Camera, scene, start: np.ndarray, iterations: int = 300) -> float:
+    """ms per iteration of a 300-iteration fused WPM run whose core pass is stubbed (so the
+    law steps from the same moments every time): what the Python of `simulate`, the law and
+    the pose update cost, the minimum of 9 runs."""
+    servo = method_servo(cfg, "wpm", cam)
+    kernel = servo.feature.engine._kernel
+    servo.feature.engine._kernel = _Stub(kernel, kernel.plane_moments(*scene.fused_source(cam, start), None))
+    goal = sim.pose((0, 0, cfg.desired_depth))
+    best = float("inf")
+    for _ in range(9):
+        t0 = time.perf_counter()
+        tr = sim.simulate(servo, scene, start, goal, iterations=iterations, dt=cfg.dt, threshold=0.0, true_depth=False)
+        best = min(best, (time.perf_counter() - t0) / tr.iterations)
+    return 1e3 * best
 
 
 def by_size(n: int) -> list[tuple[str, float, float]]:

@@ -97,6 +97,7 @@ class Servo(metaclass=_ByName):
         # feature (and a cost feature's undamped H*, for the mean).
         self._L_star: np.ndarray | None = None
         self._L_star_inverse: np.ndarray | None = None
+        self._fixed_checks = (False, False)  # with L*⁻¹: L* finite, and conditioned
         self._H_star_damped: np.ndarray | None = None
         self._H_star: np.ndarray | None = None
         if self.interaction != "current":
@@ -156,10 +157,14 @@ class Servo(metaclass=_ByName):
         L.setflags(write=False)
         self._L_star = L
         if self.interaction == "desired" and self.mu == 0 and len(L) == len(cols):
+            Lr = L[:, cols]
             try:
-                self._L_star_inverse = np.linalg.inv(L[:, cols])
+                inv = self._L_star_inverse = np.linalg.inv(Lr)
             except np.linalg.LinAlgError:
                 self._L_star_inverse = None  # every step reports "singular"
+            else:  # a step's checks of L̂ = L*, made once: finite, and its 1-norm condition
+                cond = np.abs(Lr).sum(axis=0).max() * np.abs(inv).sum(axis=0).max()
+                self._fixed_checks = (bool(np.isfinite(Lr).all()), bool(cond < MAX_CONDITION))
 
     @property
     def s_star(self) -> np.ndarray:
@@ -217,6 +222,14 @@ class Servo(metaclass=_ByName):
             return self._finish(self._levenberg_marquardt(H, g, norm, self._H_star_damped), e, norm, e)
         e = f.error(cur, self.desired)
         norm = float(np.linalg.norm(e))
+        inv = self._L_star_inverse
+        if inv is not None and self.interaction == "desired" and not self.mu:  # -λ L*⁻¹ e
+            finite, conditioned = self._fixed_checks
+            if not (math.isfinite(norm) and finite):
+                return Step(np.zeros(6), e, norm, Status.NON_FINITE, cur.s)
+            if not conditioned:
+                return self._finish(Status.SINGULAR, e, norm, cur.s)
+            return self._finish(-self._gain(norm) * (inv @ e), e, norm, cur.s)
         L = self._L_star
         if self.interaction != "desired":
             Lc = f.interaction(cur, plane)
@@ -239,16 +252,10 @@ class Servo(metaclass=_ByName):
                 return Status.SINGULAR
             pinv: np.ndarray = -self._gain(norm) * (np.linalg.pinv(Lr) @ e)
             return pinv
-        inv = self._L_star_inverse if self.interaction == "desired" else None
-        if inv is None:
-            # Inverse, 1-norm condition number and velocity in one Rust call (9 µs in NumPy).
-            v = _solve(Lr, e, self._gain(norm), MAX_CONDITION)
-            return Status.SINGULAR if v is None else v
-        # 1-norm condition number, from the inverse we need anyway (an SVD costs more).
-        if not np.abs(Lr).sum(axis=0).max() * np.abs(inv).sum(axis=0).max() < MAX_CONDITION:
-            return Status.SINGULAR
-        fixed: np.ndarray = -self._gain(norm) * (inv @ e)
-        return fixed
+        # Inverse, 1-norm condition number and velocity in one Rust call (9 µs in NumPy); a
+        # kept L*⁻¹ (interaction "desired") is step_measurement's, with its checks made once.
+        v = _solve(Lr, e, self._gain(norm), MAX_CONDITION)
+        return Status.SINGULAR if v is None else v
 
     def _levenberg_marquardt(
         self, H: np.ndarray, g: np.ndarray, norm: float, fixed: np.ndarray | None, *, sliced: bool = False

@@ -101,7 +101,7 @@ class PlanarScene:
         h, w = self.texture.shape
         s, t = self.pixel_m, self.pixel_height_m
         S = np.array([[s, 0, -s * (w - 1) / 2], [0, t, -t * (h - 1) / 2], [0, 0, 1.0]])
-        G = np.column_stack([cMo[:3, 0], cMo[:3, 1], cMo[:3, 3]])
+        G = np.asarray(cMo, dtype=np.float64)[:3, (0, 1, 3)]  # the columns r1, r2, t
         H: np.ndarray = K @ G @ S
         if not np.isfinite(H).all():
             raise ValueError("cMo is not a finite pose, or puts the plane beyond float64's range")

@@ -8,10 +8,13 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
+_EYE3 = np.eye(3)
+_EYE3.setflags(write=False)
+
 
 def skew(w: ArrayLike) -> np.ndarray:
     """The 3x3 matrix [w]x with [w]x u = w x u."""
-    wx, wy, wz = np.asarray(w, dtype=np.float64)
+    wx, wy, wz = np.asarray(w, dtype=np.float64).tolist()
     return np.array([[0.0, -wz, wy], [wz, 0.0, -wx], [-wy, wx, 0.0]])
 
 
@@ -23,12 +26,13 @@ def exp_se3(v: ArrayLike, dt: float = 1.0) -> np.ndarray:
     th = float(np.linalg.norm(w))
     W = skew(w)
     if th < 1e-8:
-        R = np.eye(3) + W + W @ W / 2
-        V = np.eye(3) + W / 2 + W @ W / 6
-    else:
+        WW = W @ W
+        R = _EYE3 + W + WW / 2
+        V = _EYE3 + W / 2 + WW / 6
+    else:  # (b W) @ W, not b (W @ W): the operations of every earlier release, the same bits
         a, b = math.sin(th) / th, (1 - math.cos(th)) / th**2
-        R = np.eye(3) + a * W + b * W @ W
-        V = np.eye(3) + b * W + (th - math.sin(th)) / th**3 * W @ W
+        R = _EYE3 + a * W + b * W @ W
+        V = _EYE3 + b * W + (th - math.sin(th)) / th**3 * W @ W
     T = np.eye(4)
     T[:3, :3] = R
     T[:3, 3] = V @ u
