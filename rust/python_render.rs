@@ -4,7 +4,7 @@
 use crate::error::Error;
 use crate::render::{self, Edge, MipTexture, Quad, RenderOptions};
 use numpy::ndarray::{Array2, Array3, ArrayView2, Axis};
-use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3};
+use numpy::{IntoPyArray, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -159,20 +159,26 @@ fn render_quads<'py>(
     let texs: Vec<Arc<MipTexture>> = textures.iter().map(|t| t.get().inner.clone()).collect();
     let hs: Vec<[f64; 9]> = (0..n).map(|i| homography(v.index_axis(Axis(0), i))).collect();
     let opt = options(width, height, antialias, bias);
+    // One (2, height, width) NumPy array, written in place, returned as its two planes: two
+    // separate 2.5 MB buffers are, after each render, trimmed from the heap together (glibc's
+    // trim threshold is twice its largest freed chunk) and fault back in, page by page, on the
+    // next: a third of the time of a one-quad scene on this VM.
+    // SAFETY: float64 has no invalid bit patterns, and render_quads writes every pixel of
+    // both planes (or fails, and the array is dropped unread).
     let npix = width.saturating_mul(height);
-    let (mut out, mut depth) = (vec![0.0; npix], vec![0.0; npix]);
-    py.detach(|| {
-        let quads: Vec<Quad<'_>> = texs.iter().zip(&hs).map(|(t, g)| Quad { texture: t, g: *g }).collect();
-        render::render_quads(&quads, background, edge_samples, &opt, &mut out, &mut depth)
-    })
-    .map_err(value_error)?;
-    let img = Array2::from_shape_vec((height, width), out)
-        .expect("h*w pixels")
-        .into_pyarray(py);
-    let dz = Array2::from_shape_vec((height, width), depth)
-        .expect("h*w pixels")
-        .into_pyarray(py);
-    Ok((img, dz))
+    let both = unsafe { PyArray3::<f64>::new(py, [2, height, width], false) };
+    {
+        // SAFETY: the array was made here and nothing else refers to it yet.
+        let all = unsafe { both.as_slice_mut() }.expect("a new array is contiguous");
+        let (out, depth) = all.split_at_mut(npix);
+        py.detach(|| {
+            let quads: Vec<Quad<'_>> = texs.iter().zip(&hs).map(|(t, g)| Quad { texture: t, g: *g }).collect();
+            render::render_quads(&quads, background, edge_samples, &opt, out, depth)
+        })
+        .map_err(value_error)?;
+    }
+    let plane = |k: usize| -> PyResult<Bound<'py, PyArray2<f64>>> { Ok(both.get_item(k)?.cast_into()?) };
+    Ok((plane(0)?, plane(1)?))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -807,15 +807,18 @@ pub fn render_quads(
                 } else {
                     Vec::new()
                 };
-                let mut lods: Vec<Lod> = vec![Lod::Single(0); here.len()];
+                // Each candidate's level of detail in the run, computed when first needed (a
+                // candidate whose box meets the run is often not seen in it).
+                let mut lods: Vec<Option<Lod>> = vec![None; here.len()];
                 for (r, (run, drun)) in row.chunks_mut(LOD_RUN).zip(drow.chunks_mut(LOD_RUN)).enumerate() {
                     let u_run = r * LOD_RUN;
-                    let u_end = u_run + run.len() - 1;
-                    for (c, &(k, u0, u1, terms)) in here.iter().enumerate() {
-                        if u_end >= u0 && u_run <= u1 {
-                            lods[c] = run_lod(quads[k].texture, &quads[k].g, opt, terms, u_run);
-                        }
-                    }
+                    lods.fill(None);
+                    let mut lod = |c: usize| -> Lod {
+                        *lods[c].get_or_insert_with(|| {
+                            let (k, _, _, terms) = here[c];
+                            run_lod(quads[k].texture, &quads[k].g, opt, terms, u_run)
+                        })
+                    };
                     // Visibility first, then the texels: runs that see one quad and no edge are
                     // sampled four pixels at a time (the same arithmetic as one by one).
                     let (mut who, mut ss, mut ts) = ([usize::MAX; LOD_RUN], [0.0; LOD_RUN], [0.0; LOD_RUN]);
@@ -836,15 +839,15 @@ pub fn render_quads(
                             }
                         };
                     }
+                    // Spans of pixels that see one quad and no edge are sampled four at a time
+                    // (`sample`: the same arithmetic as `sample_at` one by one), whatever the
+                    // rest of the run sees; an edge pixel averages its sub-samples.
                     let n = run.len();
-                    if n == LOD_RUN && !edge.contains(&true) && who.iter().all(|&c| c == who[0] && c != usize::MAX) {
-                        let c = who[0];
-                        sample(quads[here[c].0].texture, lods[c], &ss, &ts, run);
-                        continue;
-                    }
-                    for du in 0..n {
-                        let u = u_run + du;
-                        run[du] = if edge[du] {
+                    let mut du = 0;
+                    while du < n {
+                        let c = who[du];
+                        if edge[du] {
+                            let u = u_run + du;
                             let mut sum = 0.0;
                             for terms in &sub_terms {
                                 for i in 0..ns {
@@ -853,18 +856,27 @@ pub fn render_quads(
                                         None => background,
                                         Some((c, sn, tn, q)) => {
                                             let inv = 1.0 / q;
-                                            quads[here[c].0].texture.sample_at(sn * inv, tn * inv, lods[c])
+                                            quads[here[c].0].texture.sample_at(sn * inv, tn * inv, lod(c))
                                         }
                                     };
                                 }
                             }
-                            sum / (ns * ns) as f64
+                            run[du] = sum / (ns * ns) as f64;
+                            du += 1;
+                        } else if c == usize::MAX {
+                            run[du] = background;
+                            du += 1;
                         } else {
-                            match who[du] {
-                                usize::MAX => background,
-                                c => quads[here[c].0].texture.sample_at(ss[du], ts[du], lods[c]),
-                            }
-                        };
+                            let end = (du + 1..n).find(|&j| edge[j] || who[j] != c).unwrap_or(n);
+                            sample(
+                                quads[here[c].0].texture,
+                                lod(c),
+                                &ss[du..end],
+                                &ts[du..end],
+                                &mut run[du..end],
+                            );
+                            du = end;
+                        }
                     }
                 }
             });
