@@ -684,6 +684,9 @@ fn invert3(g: &[f64; 9]) -> Option<[f64; 9]> {
     ])
 }
 
+/// Rows per task of `render_quads` (their corner rows shared).
+const CORNER_ROWS: usize = 8;
+
 /// A quad whose box meets a row: its index, its columns u0..=u1 there, its row terms.
 type Candidate = (usize, usize, usize, (f64, f64, f64));
 
@@ -693,22 +696,21 @@ fn row_terms_at(g: &[f64; 9], vf: f64) -> (f64, f64, f64) {
     (g[1] * vf + g[2], g[4] * vf + g[5], g[7] * vf + g[8])
 }
 
-/// The nearest quad that contains image point (uf, row of `terms`) in pixel column `u`: its
-/// candidate, S, T and Q (largest Q = 1/Z), with the containment tested without a division,
-/// -1/2 Q <= S <= (W - 1/2) Q.
+/// The nearest quad that contains image point (uf, row of `terms`) among the candidates
+/// `active` (those whose box holds the point's pixel column, in the candidates' order): its
+/// candidate, S, T and Q (largest Q = 1/Z; the first of equal ones), with the containment
+/// tested without a division, -1/2 Q <= S <= (W - 1/2) Q.
 #[inline(always)]
 fn nearest(
     quads: &[Quad<'_>],
     here: &[Candidate],
+    active: &[usize],
     terms: &[(f64, f64, f64)],
-    u: usize,
     uf: f64,
 ) -> Option<(usize, f64, f64, f64)> {
     let mut best: Option<(usize, f64, f64, f64)> = None;
-    for (c, &(k, u0, u1, _)) in here.iter().enumerate() {
-        if u < u0 || u > u1 {
-            continue;
-        }
+    for &c in active {
+        let k = here[c].0;
         let (s0, t0, q0) = terms[c];
         let g = &quads[k].g;
         let q = g[6] * uf + q0;
@@ -769,115 +771,173 @@ pub fn render_quads(
     let sample = simd::sample_fn();
     let ns = edge_samples;
     let step = 1.0 / ns as f64;
-    let id = |b: Option<(usize, f64, f64, f64)>| b.map_or(usize::MAX, |b| b.0);
     crate::pool::install(|| {
-        out.par_chunks_mut(opt.width)
-            .zip(depth.par_chunks_mut(opt.width))
+        // Blocks of rows, so that a row's bottom corners are the next row's top ones (the same
+        // points, v + 1/2, the same bits).
+        out.par_chunks_mut(opt.width * CORNER_ROWS)
+            .zip(depth.par_chunks_mut(opt.width * CORNER_ROWS))
             .enumerate()
-            .for_each(|(v, (row, drow))| {
-                // The quads whose box meets this row (boxes reach one pixel beyond a quad, so
-                // they also hold its pixel corners and sub-samples), their row terms.
-                let here: Vec<Candidate> = boxes
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(k, b)| {
-                        b.filter(|b| b.2 <= v && v <= b.3)
-                            .map(|b| (k, b.0, b.1, row_terms(&quads[k].g, v)))
-                    })
-                    .collect();
-                let centre: Vec<_> = here.iter().map(|h| h.3).collect();
-                let vf = v as f64;
-                let at = |dv: f64| -> Vec<(f64, f64, f64)> {
-                    here.iter().map(|h| row_terms_at(&quads[h.0].g, vf + dv)).collect()
-                };
-                // Which quad each pixel corner sees, along the row's top and bottom edges.
-                let (top, bottom) = if ns > 1 {
-                    let (tt, tb) = (at(-0.5), at(0.5));
-                    let corners = |terms: &[(f64, f64, f64)]| -> Vec<usize> {
-                        (0..=opt.width)
-                            .map(|c| id(nearest(quads, &here, terms, c.min(opt.width - 1), c as f64 - 0.5)))
-                            .collect()
-                    };
-                    (corners(&tt), corners(&tb))
-                } else {
-                    (Vec::new(), Vec::new())
-                };
-                let sub_terms: Vec<Vec<(f64, f64, f64)>> = if ns > 1 {
-                    (0..ns).map(|j| at(-0.5 + (j as f64 + 0.5) * step)).collect()
-                } else {
-                    Vec::new()
-                };
-                // Each candidate's level of detail in the run, computed when first needed (a
-                // candidate whose box meets the run is often not seen in it).
-                let mut lods: Vec<Option<Lod>> = vec![None; here.len()];
-                for (r, (run, drun)) in row.chunks_mut(LOD_RUN).zip(drow.chunks_mut(LOD_RUN)).enumerate() {
-                    let u_run = r * LOD_RUN;
-                    lods.fill(None);
-                    let mut lod = |c: usize| -> Lod {
-                        *lods[c].get_or_insert_with(|| {
-                            let (k, _, _, terms) = here[c];
-                            run_lod(quads[k].texture, &quads[k].g, opt, terms, u_run)
+            .for_each(|(blk, (rows, drows))| {
+                let mut carried: Vec<usize> = Vec::new();
+                for (i, (row, drow)) in rows.chunks_mut(opt.width).zip(drows.chunks_mut(opt.width)).enumerate() {
+                    let v = blk * CORNER_ROWS + i;
+                    // The quads whose box meets this row (boxes reach one pixel beyond a quad, so
+                    // they also hold its pixel corners and sub-samples), their row terms.
+                    let here: Vec<Candidate> = boxes
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(k, b)| {
+                            b.filter(|b| b.2 <= v && v <= b.3)
+                                .map(|b| (k, b.0, b.1, row_terms(&quads[k].g, v)))
                         })
+                        .collect();
+                    let centre: Vec<_> = here.iter().map(|h| h.3).collect();
+                    // The row cut where a candidate's box begins or ends: in each span the same
+                    // candidates hold the columns, and a point tests those alone.
+                    let mut cuts: Vec<usize> = here.iter().flat_map(|h| [h.1, h.2 + 1]).chain([0, opt.width]).collect();
+                    cuts.sort_unstable();
+                    cuts.dedup();
+                    let spans: Vec<Vec<usize>> = cuts
+                        .windows(2)
+                        .map(|w| {
+                            (0..here.len())
+                                .filter(|&c| here[c].1 <= w[0] && w[1] <= here[c].2 + 1)
+                                .collect()
+                        })
+                        .collect();
+                    let mut span_of = vec![0usize; opt.width];
+                    for (j, w) in cuts.windows(2).enumerate() {
+                        span_of[w[0]..w[1].min(opt.width)].fill(j);
+                    }
+                    let act = |u: usize| -> &[usize] { &spans[span_of[u]] };
+                    let vf = v as f64;
+                    let at = |dv: f64| -> Vec<(f64, f64, f64)> {
+                        here.iter().map(|h| row_terms_at(&quads[h.0].g, vf + dv)).collect()
                     };
-                    // Visibility first, then the texels: runs that see one quad and no edge are
-                    // sampled four pixels at a time (the same arithmetic as one by one).
-                    let (mut who, mut ss, mut ts) = ([usize::MAX; LOD_RUN], [0.0; LOD_RUN], [0.0; LOD_RUN]);
-                    let mut edge = [false; LOD_RUN];
-                    for (du, dz) in drun.iter_mut().enumerate() {
-                        let u = u_run + du;
-                        let best = nearest(quads, &here, &centre, u, u as f64);
-                        if ns > 1 {
-                            let c = id(best);
-                            edge[du] = top[u] != c || top[u + 1] != c || bottom[u] != c || bottom[u + 1] != c;
-                        }
-                        *dz = match best {
-                            None => f64::INFINITY,
-                            Some((c, sn, tn, q)) => {
-                                let inv = 1.0 / q; // as texel_of, so that a lone quad renders as a plane
-                                (who[du], ss[du], ts[du]) = (c, sn * inv, tn * inv);
-                                inv
-                            }
+                    // The quad (its index in `quads`, or MAX) a point sees: comparable across rows,
+                    // whose candidate lists differ.
+                    let id = |b: Option<(usize, f64, f64, f64)>| b.map_or(usize::MAX, |b| here[b.0].0);
+                    // Which quad each pixel corner sees, along the row's top and bottom edges. A
+                    // quad seen at a corner v ± 1/2 has its box on both rows there, and the
+                    // candidates keep the quads' order, so the nearest is the same from either row.
+                    let (top, bottom) = if ns > 1 {
+                        let corners = |terms: &[(f64, f64, f64)]| -> Vec<usize> {
+                            (0..=opt.width)
+                                .map(|c| id(nearest(quads, &here, act(c.min(opt.width - 1)), terms, c as f64 - 0.5)))
+                                .collect()
                         };
-                    }
-                    // Spans of pixels that see one quad and no edge are sampled four at a time
-                    // (`sample`: the same arithmetic as `sample_at` one by one), whatever the
-                    // rest of the run sees; an edge pixel averages its sub-samples.
-                    let n = run.len();
-                    let mut du = 0;
-                    while du < n {
-                        let c = who[du];
-                        if edge[du] {
-                            let u = u_run + du;
-                            let mut sum = 0.0;
-                            for terms in &sub_terms {
-                                for i in 0..ns {
-                                    let uf = u as f64 - 0.5 + (i as f64 + 0.5) * step;
-                                    sum += match nearest(quads, &here, terms, u, uf) {
-                                        None => background,
-                                        Some((c, sn, tn, q)) => {
-                                            let inv = 1.0 / q;
-                                            quads[here[c].0].texture.sample_at(sn * inv, tn * inv, lod(c))
-                                        }
-                                    };
-                                }
-                            }
-                            run[du] = sum / (ns * ns) as f64;
-                            du += 1;
-                        } else if c == usize::MAX {
-                            run[du] = background;
-                            du += 1;
+                        let top = if i > 0 {
+                            std::mem::take(&mut carried)
                         } else {
-                            let end = (du + 1..n).find(|&j| edge[j] || who[j] != c).unwrap_or(n);
-                            sample(
-                                quads[here[c].0].texture,
-                                lod(c),
-                                &ss[du..end],
-                                &ts[du..end],
-                                &mut run[du..end],
-                            );
-                            du = end;
+                            corners(&at(-0.5))
+                        };
+                        (top, corners(&at(0.5)))
+                    } else {
+                        (Vec::new(), Vec::new())
+                    };
+                    let sub_terms: Vec<Vec<(f64, f64, f64)>> = if ns > 1 {
+                        (0..ns).map(|j| at(-0.5 + (j as f64 + 0.5) * step)).collect()
+                    } else {
+                        Vec::new()
+                    };
+                    // Each candidate's level of detail in the run, computed when first needed (a
+                    // candidate whose box meets the run is often not seen in it).
+                    let mut lods: Vec<Option<Lod>> = vec![None; here.len()];
+                    for (r, (run, drun)) in row.chunks_mut(LOD_RUN).zip(drow.chunks_mut(LOD_RUN)).enumerate() {
+                        let u_run = r * LOD_RUN;
+                        lods.fill(None);
+                        let mut lod = |c: usize| -> Lod {
+                            *lods[c].get_or_insert_with(|| {
+                                let (k, _, _, terms) = here[c];
+                                run_lod(quads[k].texture, &quads[k].g, opt, terms, u_run)
+                            })
+                        };
+                        // Visibility first, then the texels: runs that see one quad and no edge are
+                        // sampled four pixels at a time (the same arithmetic as one by one).
+                        let (mut who, mut ss, mut ts) = ([usize::MAX; LOD_RUN], [0.0; LOD_RUN], [0.0; LOD_RUN]);
+                        let mut edge = [false; LOD_RUN];
+                        for (du, dz) in drun.iter_mut().enumerate() {
+                            let u = u_run + du;
+                            let best = nearest(quads, &here, act(u), &centre, u as f64);
+                            if ns > 1 {
+                                let c = id(best);
+                                edge[du] = top[u] != c || top[u + 1] != c || bottom[u] != c || bottom[u + 1] != c;
+                            }
+                            *dz = match best {
+                                None => f64::INFINITY,
+                                Some((c, sn, tn, q)) => {
+                                    let inv = 1.0 / q; // as texel_of, so that a lone quad renders as a plane
+                                    (who[du], ss[du], ts[du]) = (c, sn * inv, tn * inv);
+                                    inv
+                                }
+                            };
+                        }
+                        // Spans of pixels that see one quad and no edge are sampled four at a time
+                        // (`sample`: the same arithmetic as `sample_at` one by one), whatever the
+                        // rest of the run sees; an edge pixel averages its sub-samples.
+                        let n = run.len();
+                        let mut du = 0;
+                        while du < n {
+                            let c = who[du];
+                            if edge[du] {
+                                // Each row of sub-samples: who sees each, then, when one quad sees
+                                // them all, one SIMD call for the row (`sample`, the same bits as
+                                // `sample_at`); summed in the same order as one by one.
+                                let u = u_run + du;
+                                let mut sum = 0.0;
+                                let (mut sc, mut sv, mut tv, mut vals) =
+                                    ([0usize; 16], [0.0; 16], [0.0; 16], [0.0; 16]);
+                                for terms in &sub_terms {
+                                    for i in 0..ns {
+                                        let uf = u as f64 - 0.5 + (i as f64 + 0.5) * step;
+                                        (sc[i], sv[i], tv[i]) = match nearest(quads, &here, act(u), terms, uf) {
+                                            None => (usize::MAX, 0.0, 0.0),
+                                            Some((c, sn, tn, q)) => {
+                                                let inv = 1.0 / q;
+                                                (c, sn * inv, tn * inv)
+                                            }
+                                        };
+                                    }
+                                    let c0 = sc[0];
+                                    if c0 != usize::MAX && sc[..ns].iter().all(|&c| c == c0) {
+                                        sample(
+                                            quads[here[c0].0].texture,
+                                            lod(c0),
+                                            &sv[..ns],
+                                            &tv[..ns],
+                                            &mut vals[..ns],
+                                        );
+                                    } else {
+                                        for i in 0..ns {
+                                            vals[i] = match sc[i] {
+                                                usize::MAX => background,
+                                                c => quads[here[c].0].texture.sample_at(sv[i], tv[i], lod(c)),
+                                            };
+                                        }
+                                    }
+                                    for &x in &vals[..ns] {
+                                        sum += x;
+                                    }
+                                }
+                                run[du] = sum / (ns * ns) as f64;
+                                du += 1;
+                            } else if c == usize::MAX {
+                                run[du] = background;
+                                du += 1;
+                            } else {
+                                let end = (du + 1..n).find(|&j| edge[j] || who[j] != c).unwrap_or(n);
+                                sample(
+                                    quads[here[c].0].texture,
+                                    lod(c),
+                                    &ss[du..end],
+                                    &ts[du..end],
+                                    &mut run[du..end],
+                                );
+                                du = end;
+                            }
                         }
                     }
+                    carried = bottom;
                 }
             });
     });
