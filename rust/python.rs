@@ -290,6 +290,37 @@ impl PyMomentKernel {
         ))
     }
 
+    /// `(plane_moments(...), luminance.plane_project(...))` of one render, the same bits as the
+    /// two calls: the hybrid law's luminance phase. One thread.
+    #[pyo3(signature = (luminance, texture, g, antialias=true, bias=0.0, ops=None))]
+    #[allow(clippy::too_many_arguments)] // mirrors plane_moments, with the luminance feature
+    #[allow(clippy::type_complexity)]
+    fn plane_moments_and_luminance<'py>(
+        &self,
+        py: Python<'py>,
+        luminance: &PyLuminance,
+        texture: &crate::python_render::PyMipTexture,
+        g: PyReadonlyArray2<'py, f64>,
+        antialias: bool,
+        bias: f64,
+        ops: Option<OpsTuple>,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>, f64)> {
+        let engine = &*self.engine;
+        let size = (engine.geometry().width, engine.geometry().height);
+        let (g, opt, ops) = fused_inputs(g, size, antialias, bias, ops)?;
+        let tex = texture.inner.clone();
+        let lum = &luminance.inner;
+        let (m, (gl, ssd)) = py
+            .detach(|| crate::render::plane_moments_and_luminance(&tex, &g, &opt, engine, lum, ops.as_ref()))
+            .map_err(value_error)?;
+        let a = engine.order() + 1;
+        Ok((
+            Array2::from_shape_vec((a, a), m).expect("a*a moments").into_pyarray(py),
+            gl.to_vec().into_pyarray(py),
+            ssd,
+        ))
+    }
+
     /// Whether images go through the AVX-512 pass folded in both axes (and `plane_moments`
     /// renders two rows at a time): AVX-512, a weight the same at (±x, ±y) about a principal
     /// point on the half-pixel grid, order <= 10.

@@ -621,6 +621,35 @@ pub fn plane_luminance(
     lum.project_rendered(&captured_row(tex, g, opt, ops))
 }
 
+/// `plane_moments` by `engine` and `plane_luminance` by `lum` of one render (then `ops`), the
+/// same bits as the two fused passes (each the same as its measure of the rendered image): the
+/// image is rendered once, whole, on the calling thread, then measured twice. What the hybrid
+/// law needs of each image while luminance drives it (it reads the moments' error too).
+pub fn plane_moments_and_luminance(
+    tex: &MipTexture,
+    g: &[f64; 9],
+    opt: &RenderOptions,
+    engine: &crate::moments::MomentEngine,
+    lum: &crate::luminance::Luminance,
+    ops: Option<&PixelOps>,
+) -> Result<(Vec<f64>, ([f64; 6], f64)), Error> {
+    let geom = engine.geometry();
+    check_fused(g, opt, ops, (geom.width, geom.height), "the moment engine's")?;
+    check_fused(
+        g,
+        opt,
+        ops,
+        (lum.geom.width, lum.geom.height),
+        "the luminance feature's",
+    )?;
+    let (w, h) = (opt.width, opt.height);
+    let row = captured_row(tex, g, opt, ops);
+    let mut img = vec![0.0f64; w * h];
+    img.chunks_exact_mut(w).enumerate().for_each(|(r, out)| row(r, out));
+    let view = crate::image::ImageView::from_slice(&img, h, w).expect("h * w pixels");
+    Ok((engine.moments(view)?, lum.project(view)?))
+}
+
 /// A quad of a 3-D scene: its texture (edge mode Clamp) and its homography G.
 pub struct Quad<'a> {
     pub texture: &'a MipTexture,

@@ -65,6 +65,18 @@ class MomentKernel:
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """(plane_moments(...), squares' moments of the image's square), the same bits as the
         two passes over the image; one thread, releases the GIL."""
+    def plane_moments_and_luminance(
+        self,
+        luminance: Luminance,
+        texture: MipTexture,
+        g: npt.NDArray[np.float64],
+        antialias: bool = True,
+        bias: float = 0.0,
+        ops: tuple[float, float, list[tuple[int, int, int, int, float]], tuple[float, float, float] | None]
+        | None = None,
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float]:
+        """(plane_moments(...), *luminance.plane_project(...)) of one render, the same bits as
+        the two calls; one thread, releases the GIL."""
     def moments(
         self, image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64]
     ) -> npt.NDArray[np.float64]:

@@ -22,11 +22,13 @@ rule the law would hand back there; with the residual's it does not (docs/featur
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
 
 from . import checks
+from .features import Measurement
 from .servo import Servo
 from .step import Status, Step
 
@@ -77,14 +79,31 @@ class HybridServo:
 
     def step(self, image: np.ndarray, plane: tuple[float, float, float] | None = None) -> Step:
         """One step of the law in charge, after the switch rule has read ‖e_m‖."""
-        m = self.first.step(image, plane)
+        return self._step(lambda: self.first.step(image, plane), lambda: self.second.step(image, plane))
+
+    def step_measurement(
+        self,
+        moments: Measurement | None,
+        luminance: Callable[[], Measurement],
+        plane: tuple[float, float, float] | None = None,
+    ) -> Step:
+        """`step` from the measurements of the current image: the first law's (None: nothing
+        measured, status "lost"), and a callable that gives the second law's, called only when
+        that law steps (sim.simulate's fused pass measures it then)."""
+        return self._step(
+            lambda: self.first.step_measurement(moments, plane),
+            lambda: self.second.step_measurement(luminance(), plane),
+        )
+
+    def _step(self, first: Callable[[], Step], second: Callable[[], Step]) -> Step:
+        m = first()
         norm = m.error_norm if m.status == Status.OK else math.inf
         if self.phase == 0 and norm < self.switch_below:
             self.phase, self._best_residual = 1, math.inf
         elif self.phase == 1 and self.hand_back == "moments" and not norm <= self.switch_back_above:
             self.phase = 0
         if self.phase == 1:
-            lum = self.second.step(image, plane)
+            lum = second()
             grown = self.hand_back == "residual" and not lum.error_norm <= self.residual_factor * self._best_residual
             if lum.status == Status.OK and not grown:
                 self._best_residual = min(self._best_residual, lum.error_norm)
