@@ -30,7 +30,33 @@ pub struct Pgm {
 
 /// One separable pass: out[r][c] = Σ_d k[d + h] src[r][c + d] along rows (`along_rows`) or
 /// Σ_d k[d + h] src[r + d][c] along columns, zeros outside; src and out are h x w row-major.
+/// Compiled for the SIMD level (`pulp` dispatch: the axpys vectorise at its width; each output
+/// sums its taps in the same order at every level, no fused multiply-add: the same bits).
 fn correlate(src: &[f64], h: usize, w: usize, k: &[f64], along_rows: bool, out: &mut [f64]) {
+    crate::simd::arch().dispatch(Correlate { src, h, w, k, along_rows, out })
+}
+
+struct Correlate<'a> {
+    src: &'a [f64],
+    h: usize,
+    w: usize,
+    k: &'a [f64],
+    along_rows: bool,
+    out: &'a mut [f64],
+}
+
+impl pulp::WithSimd for Correlate<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Correlate { src, h, w, k, along_rows, out } = self;
+        correlate_pass(src, h, w, k, along_rows, out)
+    }
+}
+
+#[inline(always)]
+fn correlate_pass(src: &[f64], h: usize, w: usize, k: &[f64], along_rows: bool, out: &mut [f64]) {
     let half = k.len() / 2;
     if along_rows {
         // Tap by tap over the row (an axpy the compiler vectorizes), not output by output.
