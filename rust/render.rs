@@ -621,6 +621,9 @@ pub fn plane_luminance(
     lum.project_rendered(&captured_row(tex, g, opt, ops))
 }
 
+/// The moments, and luminance's (L_I*ᵀ (I − I*), Σ (I − I*)²), of one image.
+pub type MomentsAndLuminance = (Vec<f64>, ([f64; 6], f64));
+
 /// `plane_moments` by `engine` and `plane_luminance` by `lum` of one render (then `ops`), the
 /// same bits as the two fused passes (each the same as its measure of the rendered image): the
 /// image is rendered once, whole, on the calling thread, then measured twice. What the hybrid
@@ -632,7 +635,7 @@ pub fn plane_moments_and_luminance(
     engine: &crate::moments::MomentEngine,
     lum: &crate::luminance::Luminance,
     ops: Option<&PixelOps>,
-) -> Result<(Vec<f64>, ([f64; 6], f64)), Error> {
+) -> Result<MomentsAndLuminance, Error> {
     let geom = engine.geometry();
     check_fused(g, opt, ops, (geom.width, geom.height), "the moment engine's")?;
     check_fused(
