@@ -92,12 +92,10 @@ class Servo(metaclass=_ByName):
         self._cols = list(feature.dof)
         self._scalar = isinstance(feature, (DenseFeature, CostFeature))  # a one-element error
         self.desired: Measurement = feature.measure(desired_image)
-        # What stays fixed from step to step, one cache per solver: L* for every L̂ that
-        # reads it, L*⁻¹ for Gauss-Newton on a square L*, the damped H* for a dense or cost
-        # feature (and a cost feature's undamped H*, for the mean).
+        # What stays fixed from step to step: L* for every L̂ that reads it, L*⁻¹ for Gauss-Newton
+        # on a square L*, the damped H* of a dense or cost feature (a cost's raw H*, for the mean).
         self._L_star: np.ndarray | None = None
         self._L_star_inverse: np.ndarray | None = None
-        self._fixed_checks = (False, False)  # with L*⁻¹: L* finite, and conditioned
         self._H_star_damped: np.ndarray | None = None
         self._H_star: np.ndarray | None = None
         if self.interaction != "current":
@@ -164,7 +162,7 @@ class Servo(metaclass=_ByName):
                 self._L_star_inverse = None  # every step reports "singular"
             else:  # a step's checks of L̂ = L*, made once: finite, and its 1-norm condition
                 cond = np.abs(Lr).sum(axis=0).max() * np.abs(inv).sum(axis=0).max()
-                self._fixed_checks = (bool(np.isfinite(Lr).all()), bool(cond < MAX_CONDITION))
+                self._fixed_checks: tuple[bool, bool] = (bool(np.isfinite(Lr).all()), bool(cond < MAX_CONDITION))
 
     @property
     def s_star(self) -> np.ndarray:
@@ -222,14 +220,12 @@ class Servo(metaclass=_ByName):
             return self._finish(self._levenberg_marquardt(H, g, norm, self._H_star_damped), e, norm, e)
         e = f.error(cur, self.desired)
         norm = float(np.linalg.norm(e))
-        inv = self._L_star_inverse
-        if inv is not None and self.interaction == "desired" and not self.mu:  # -λ L*⁻¹ e
+        inv = self._L_star_inverse if self.interaction == "desired" and not self.mu else None
+        if inv is not None:  # -λ L*⁻¹ e, L*'s checks made once (_prepare_desired)
             finite, conditioned = self._fixed_checks
             if not (math.isfinite(norm) and finite):
-                return Step(np.zeros(6), e, norm, Status.NON_FINITE, cur.s)
-            if not conditioned:
-                return self._finish(Status.SINGULAR, e, norm, cur.s)
-            return self._finish(-self._gain(norm) * (inv @ e), e, norm, cur.s)
+                return self._finish(Status.NON_FINITE, e, norm, cur.s)
+            return self._finish(-self._gain(norm) * (inv @ e) if conditioned else Status.SINGULAR, e, norm, cur.s)
         L = self._L_star
         if self.interaction != "desired":
             Lc = f.interaction(cur, plane)
@@ -252,8 +248,7 @@ class Servo(metaclass=_ByName):
                 return Status.SINGULAR
             pinv: np.ndarray = -self._gain(norm) * (np.linalg.pinv(Lr) @ e)
             return pinv
-        # Inverse, 1-norm condition number and velocity in one Rust call (9 µs in NumPy); a
-        # kept L*⁻¹ (interaction "desired") is step_measurement's, with its checks made once.
+        # Inverse, 1-norm condition and velocity in one Rust call (a kept L*⁻¹: step_measurement).
         v = _solve(Lr, e, self._gain(norm), MAX_CONDITION)
         return Status.SINGULAR if v is None else v
 
@@ -261,14 +256,13 @@ class Servo(metaclass=_ByName):
         self, H: np.ndarray, g: np.ndarray, norm: float, fixed: np.ndarray | None, *, sliced: bool = False
     ) -> np.ndarray | Status:
         """-λ(‖e‖) (H + μ diag H)⁻¹ g over the feature's dof; `fixed` the damped H* (checked
-        when it was cached) to use instead of H."""
+        when it was cached) to use instead of H. One Rust call: the solve, the condition check."""
         cols = self._cols
         if not sliced:
             H, g = H[np.ix_(cols, cols)], g[cols]
         A = self._damped(H) if fixed is None else fixed
         if not (np.isfinite(A).all() and np.isfinite(g).all()):
             return Status.NON_FINITE
-        # One Rust call: the solve and the 1-norm condition check.
         v = _solve(A, g, self._gain(norm), MAX_CONDITION if fixed is None else math.inf)
         return Status.SINGULAR if v is None else v
 
@@ -301,7 +295,6 @@ class Servo(metaclass=_ByName):
 
 
 def _solve(A: np.ndarray, b: np.ndarray, gain: float, max_condition: float) -> np.ndarray | None:
-    """-gain A⁻¹ b, or None when A is singular or its 1-norm condition number is not below
-    max_condition (Rust; float64 whatever a user's feature returns). A non-finite result
-    comes back as it is, for the law to report "non-finite"."""
+    """-gain A⁻¹ b, or None when A is singular or its 1-norm condition is not below max_condition
+    (Rust; float64 whatever a user's feature returns); a non-finite result comes back as is."""
     return _core.solve_square(np.asarray(A, np.float64), np.asarray(b, np.float64), gain, max_condition)
