@@ -140,6 +140,19 @@ impl<'a, T: Pixel> ImageView<'a, T> {
         }
     }
 
+    /// Row r as float64 into `out` (the image's width), a slice at a time when contiguous
+    /// (inlined, so that the conversion vectorises at the caller's SIMD level).
+    #[inline(always)]
+    pub fn row_to_f64(&self, r: usize, out: &mut [f64]) {
+        match self.row_slice(r) {
+            Some(src) => out.iter_mut().zip(src).for_each(|(v, p)| *v = p.to_f64()),
+            None => out
+                .iter_mut()
+                .enumerate()
+                .for_each(|(c, v)| *v = self.get(r, c).to_f64()),
+        }
+    }
+
     /// Pixel (r, c); bounds are the caller's (checked in debug builds).
     #[inline(always)]
     pub fn get(&self, r: usize, c: usize) -> T {

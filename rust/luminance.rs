@@ -201,13 +201,7 @@ impl<T: Pixel> WithSimd for Gradients<'_, '_, T> {
         let (w, h) = (geom.width, geom.height);
         let mut full = vec![0.0; w * h];
         for (r, line) in full.chunks_exact_mut(w).enumerate() {
-            match img.row_slice(r) {
-                Some(src) => line.iter_mut().zip(src).for_each(|(v, p)| *v = p.to_f64()),
-                None => line
-                    .iter_mut()
-                    .enumerate()
-                    .for_each(|(c, v)| *v = img.get(r, c).to_f64()),
-            }
+            img.row_to_f64(r, line);
         }
         let inner = w - 2 * border;
         let n = inner * (h - 2 * border);

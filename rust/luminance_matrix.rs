@@ -102,14 +102,7 @@ impl<T: Pixel> WithSimd for Block<'_, '_, T> {
         let rows = dst.len() / (6 * inner);
         let mut buf = vec![0.0; w * (rows + 2 * reach)];
         for (i, line) in buf.chunks_exact_mut(w).enumerate() {
-            let r = r0 - reach + i;
-            match img.row_slice(r) {
-                Some(src) => line.iter_mut().zip(src).for_each(|(v, p)| *v = p.to_f64()),
-                None => line
-                    .iter_mut()
-                    .enumerate()
-                    .for_each(|(c, v)| *v = img.get(r, c).to_f64()),
-            }
+            img.row_to_f64(r0 - reach + i, line);
         }
         let mut bad = false;
         let (mut gx, mut gy) = (vec![0.0; inner], vec![0.0; inner]);
