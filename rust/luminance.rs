@@ -320,18 +320,23 @@ impl Luminance {
     }
 
     /// Calls `f(k, rows)` for consecutive blocks of rows of L_I, k the first one's index.
+    #[inline(always)]
     pub(crate) fn for_each_block(&self, block: usize, mut f: impl FnMut(usize, &[[f64; 6]])) {
-        let inner = self.xs.len();
-        let mut rows = Vec::with_capacity(block.min(self.len()));
-        let mut first = 0;
-        for k in 0..self.len() {
-            let r = self.border + k / inner;
+        // Row by row: y once a row (a division per pixel, and two integer ones for the row and
+        // column, were most of a robust step's time).
+        let (inner, n) = (self.xs.len(), self.len());
+        let mut rows = Vec::with_capacity(block.min(n));
+        let (mut first, mut k) = (0, 0);
+        for r in self.border..self.border + n / inner {
             let y = (r as f64 - self.geom.v0) / self.geom.py;
-            rows.push(l_row(self.plane, self.xs[k % inner], y, self.ix[k], self.iy[k]));
-            if rows.len() == block || k + 1 == self.len() {
-                f(first, &rows);
-                first = k + 1;
-                rows.clear();
+            for &x in &self.xs {
+                rows.push(l_row(self.plane, x, y, self.ix[k], self.iy[k]));
+                k += 1;
+                if rows.len() == block || k == n {
+                    f(first, &rows);
+                    first = k;
+                    rows.clear();
+                }
             }
         }
     }

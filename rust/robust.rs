@@ -28,6 +28,7 @@ pub enum MEstimator {
 
 impl MEstimator {
     /// The weight w(u) of a residual u scales from the median (u >= 0; infinite: 0).
+    #[inline(always)]
     pub fn weight(self, u: f64) -> f64 {
         match self {
             MEstimator::Tukey if u < TUKEY_C => {
@@ -82,11 +83,15 @@ impl Luminance {
                 "min_scale must be finite and >= 0, got {min_scale}"
             )));
         }
-        let mut e = Vec::with_capacity(self.len());
-        for r in b..h - b {
-            for c in b..w - b {
-                e.push(img.get(r, c).to_f64());
-            }
+        // e and the selections' scratch in one allocation (two of this size are given back to
+        // the system together after each step and fault in again on the next).
+        let n = self.len();
+        let mut both = vec![0.0f64; 2 * n];
+        let (e, tmp) = both.split_at_mut(n);
+        let (inner, mut row) = (w - 2 * b, vec![0.0f64; w]);
+        for (r, line) in (b..h - b).zip(e.chunks_exact_mut(inner)) {
+            img.row_to_f64(r, &mut row);
+            line.copy_from_slice(&row[b..w - b]);
         }
         for (v, s) in e.iter_mut().zip(&self.i_star) {
             *v -= s;
@@ -94,12 +99,12 @@ impl Luminance {
         if e.iter().any(|v| !v.is_finite()) {
             return Err(Error::NonFinite);
         }
-        let mut tmp = e.clone();
-        let med = median(&mut tmp);
-        for (t, v) in tmp.iter_mut().zip(&e) {
+        tmp.copy_from_slice(e);
+        let med = median(tmp);
+        for (t, v) in tmp.iter_mut().zip(&*e) {
             *t = (v - med).abs();
         }
-        let scale = (MAD_TO_SIGMA * median(&mut tmp)).max(min_scale);
+        let scale = (MAD_TO_SIGMA * median(tmp)).max(min_scale);
         let weight = |v: f64| {
             let d = (v - med).abs();
             // σ = 0: more than half the residuals equal the median; those count, the rest not.
@@ -111,10 +116,34 @@ impl Luminance {
                 f64::INFINITY
             })
         };
+        let (hm, g, wssd, kept) = crate::simd::arch().dispatch(WeightedSums { lum: self, e, weight });
+        let h: [f64; 36] = core::array::from_fn(|i| hm[(i / 6, i % 6)]);
+        if !(h.iter().chain(&g).all(|v| v.is_finite()) && wssd.is_finite()) {
+            return Err(Error::NonFinite);
+        }
+        Ok(Robust { h, g, wssd, scale, kept: kept / self.len() as f64 })
+    }
+}
+
+/// H_w = Σ w L Lᵀ (faer's product over blocks of √w L), g_w = Σ w e L, Σ w e² and Σ w, with
+/// L's rows built block by block; compiled for the SIMD level (pulp's dispatch; no fused
+/// multiply-add: the same bits at every level).
+struct WeightedSums<'a, F: Fn(f64) -> f64> {
+    lum: &'a Luminance,
+    e: &'a [f64],
+    weight: F,
+}
+
+impl<F: Fn(f64) -> f64> pulp::WithSimd for WeightedSums<'_, F> {
+    type Output = (Mat<f64>, [f64; 6], f64, f64);
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+        let WeightedSums { lum, e, weight } = self;
         let mut hm = Mat::<f64>::zeros(6, 6);
         let (mut g, mut wssd, mut kept) = ([0.0f64; 6], 0.0, 0.0);
-        let mut scaled = Vec::with_capacity(H_BLOCK.min(self.len()));
-        self.for_each_block(H_BLOCK, |first, rows| {
+        let mut scaled = Vec::with_capacity(H_BLOCK.min(lum.len()));
+        lum.for_each_block(H_BLOCK, |first, rows| {
             scaled.clear();
             for (k, row) in rows.iter().enumerate() {
                 let ek = e[first + k];
@@ -130,11 +159,7 @@ impl Luminance {
             let l = faer::MatRef::from_row_major_slice(scaled.as_flattened(), scaled.len(), 6);
             matmul(hm.as_mut(), Accum::Add, l.transpose(), l, 1.0, Par::Seq);
         });
-        let h: [f64; 36] = core::array::from_fn(|i| hm[(i / 6, i % 6)]);
-        if !(h.iter().chain(&g).all(|v| v.is_finite()) && wssd.is_finite()) {
-            return Err(Error::NonFinite);
-        }
-        Ok(Robust { h, g, wssd, scale, kept: kept / self.len() as f64 })
+        (hm, g, wssd, kept)
     }
 }
 
