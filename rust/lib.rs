@@ -12,7 +12,8 @@
 //! * [`features`] builds the visual features of eqs. (33) and (44) with exact Jacobians
 //!   (forward-mode dual numbers).
 //! * [`render`] is the camera simulator's renderer: textured planes and quads in float64,
-//!   with a trilinear mip-map that follows each pixel's footprint.
+//!   with a trilinear mip-map that follows each pixel's footprint (`render/quads.rs` the 3-D
+//!   scenes' quads); [`luminance`] and [`luminance_matrix`] the luminance feature's passes.
 //! * `python` (feature `python`) is the pyo3 binding, built by maturin into `photomoments._core`.
 //!
 //! Nothing here panics on user input: every entry point validates and returns [`Error`].

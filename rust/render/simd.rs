@@ -32,7 +32,7 @@ pub(super) fn plane_row_fn_at(level: Level) -> RowFn {
     plane_row
 }
 
-type SampleFn = fn(&MipTexture, Lod, &[f64], &[f64], &mut [f64]);
+pub(super) type SampleFn = fn(&MipTexture, Lod, &[f64], &[f64], &mut [f64]);
 
 /// Samples at the texel coordinates (s[i], t[i]) from the levels `lod`, at the process's
 /// SIMD level.
