@@ -160,6 +160,16 @@ impl FoldedWeight {
     }
 }
 
+/// The w x h float64 image whose row r `render_row(r, buf)` writes (the fused passes that
+/// render the image whole, then measure it).
+pub(crate) fn rendered(w: usize, h: usize, render_row: &dyn Fn(usize, &mut [f64])) -> Vec<f64> {
+    let mut img = vec![0.0f64; w * h];
+    img.chunks_exact_mut(w)
+        .enumerate()
+        .for_each(|(r, row)| render_row(r, row));
+    img
+}
+
 impl MomentEngine {
     /// `weight`: row-major `height * width` map of w(x, y), or None for w = 1.
     pub fn new(geom: Geometry, order: usize, weight: Option<Vec<f64>>) -> Result<Self, Error> {
@@ -331,10 +341,7 @@ impl MomentEngine {
             return self.finish(m, y_shift);
         }
         let (w, h) = (self.geom.width, self.geom.height);
-        let mut img = vec![0.0f64; w * h];
-        img.chunks_exact_mut(w)
-            .enumerate()
-            .for_each(|(r, row)| render_row(r, row));
+        let img = rendered(w, h, render_row);
         self.moments(ImageView::from_slice(&img, h, w).expect("h * w pixels"))
     }
 
@@ -351,10 +358,7 @@ impl MomentEngine {
         if squares.geom != self.geom {
             return Err(Error::BadParameter("the squares' engine has another camera".into()));
         }
-        let mut img = vec![0.0f64; w * h];
-        img.chunks_exact_mut(w)
-            .enumerate()
-            .for_each(|(r, row)| render_row(r, row));
+        let mut img = rendered(w, h, render_row);
         let m = self.moments(ImageView::from_slice(&img, h, w).expect("h * w pixels"))?;
         img.iter_mut().for_each(|v| *v *= *v);
         let n = squares.moments(ImageView::from_slice(&img, h, w).expect("h * w pixels"))?;

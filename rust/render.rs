@@ -649,9 +649,7 @@ pub fn plane_moments_and_luminance(
         "the luminance feature's",
     )?;
     let (w, h) = (opt.width, opt.height);
-    let row = captured_row(tex, g, opt, ops);
-    let mut img = vec![0.0f64; w * h];
-    img.chunks_exact_mut(w).enumerate().for_each(|(r, out)| row(r, out));
+    let img = crate::moments::rendered(w, h, &captured_row(tex, g, opt, ops));
     let view = crate::image::ImageView::from_slice(&img, h, w).expect("h * w pixels");
     Ok((engine.moments(view)?, lum.project(view)?))
 }
