@@ -8,27 +8,28 @@
 //! ```
 //!
 //! L_I (d x 6) the luminance interaction matrix of the same pixels. The basis is learnt in
-//! Python (an SVD, `features/pca.py`); this file holds the per-pixel products, by faer. Both
-//! read the whole k x d basis once a call (73 MB for k = 32 at 640x480): the step's cost is
-//! that read, so L_s is accumulated block by block of pixels, never as a d x 6 matrix.
+//! Python (an SVD, `features/pca.py`); this file holds the per-pixel products. Each call reads
+//! the whole k x d basis once (73 MB for k = 32 at 640x480), and that read is the step's cost:
+//! so s and L_s come from one pass, chunk by chunk of pixels (their e = x − x̄ and L_I's rows
+//! built once, in L1, while every component's segment of the basis streams past), and L_I is
+//! never held as a d x 6 matrix.
 
-use faer::linalg::matmul::matmul;
-use faer::{Accum, ColRef, Mat, MatRef, Par};
+use pulp::{Simd, WithSimd};
 
 use crate::error::Error;
 use crate::image::{ImageView, Pixel};
-use crate::luminance::{check_border, gradients, l_row, Stencil};
+use crate::luminance::{any_non_finite, check_border, derivative, l_row, Stencil};
 use crate::moments::Geometry;
-
-/// Pixels per block of L_I's rows (6 x 4096 doubles: 192 KiB, within L2).
-const BLOCK: usize = 4096;
 
 /// The PCA-VS feature of a camera: a learnt basis and mean over the image's interior.
 pub struct Pca {
     geom: Geometry,
     border: usize,
-    /// U_k, k x d row-major.
+    /// U_k by row and group of components: for interior row r, group g and the row's pixel
+    /// j, component g · GROUP + m at ((r · groups + g) · inner + j) · GROUP + m (the components
+    /// past k zero), so that each group's pass over a row reads one contiguous block.
     basis: Vec<f64>,
+    groups: usize,
     /// x̄, d.
     mean: Vec<f64>,
     k: usize,
@@ -66,7 +67,22 @@ impl Pca {
             return Err(Error::BadParameter("basis and mean must be finite".into()));
         }
         let k = basis.len() / d;
-        Ok(Pca { geom, border, basis, mean, k, stencil })
+        let groups = k.div_ceil(GROUP);
+        let inner = geom.width - 2 * border;
+        let mut by_row = huge_zeros(d * groups * GROUP);
+        for (n, component) in basis.chunks_exact(d).enumerate() {
+            let (g, m) = (n / GROUP, n % GROUP);
+            for (r, row) in component.chunks_exact(inner).enumerate() {
+                let block = &mut by_row[(r * groups + g) * inner * GROUP..][..inner * GROUP];
+                block
+                    .iter_mut()
+                    .skip(m)
+                    .step_by(GROUP)
+                    .zip(row)
+                    .for_each(|(b, &u)| *b = u);
+            }
+        }
+        Ok(Pca { geom, border, basis: by_row, groups, mean, k, stencil })
     }
 
     /// Number of components k.
@@ -76,14 +92,6 @@ impl Pca {
 
     pub fn is_empty(&self) -> bool {
         self.k == 0
-    }
-
-    fn pixels(&self) -> usize {
-        self.mean.len()
-    }
-
-    fn basis(&self) -> MatRef<'_, f64> {
-        MatRef::from_row_major_slice(&self.basis, self.k, self.pixels())
     }
 
     fn check<T: Pixel>(&self, img: &ImageView<'_, T>) -> Result<(), Error> {
@@ -96,76 +104,223 @@ impl Pca {
 
     /// s = U_k (x − x̄) (k).
     pub fn coefficients<T: Pixel>(&self, img: ImageView<'_, T>) -> Result<Vec<f64>, Error> {
-        self.check(&img)?;
-        let (b, w, h) = (self.border, self.geom.width, self.geom.height);
-        let mut x = Vec::with_capacity(self.pixels());
-        for r in b..h - b {
-            match img.row_slice(r) {
-                Some(row) => x.extend(row[b..w - b].iter().map(|p| p.to_f64())),
-                None => x.extend((b..w - b).map(|c| img.get(r, c).to_f64())),
-            }
-        }
-        x.iter_mut().zip(&self.mean).for_each(|(v, m)| *v -= m);
-        let mut s = Mat::<f64>::zeros(self.k, 1);
-        matmul(
-            s.as_mut(),
-            Accum::Replace,
-            self.basis(),
-            ColRef::from_slice(&x).as_mat(),
-            1.0,
-            Par::Seq,
-        );
-        let s: Vec<f64> = (0..self.k).map(|i| s[(i, 0)]).collect();
-        if s.iter().any(|v| !v.is_finite()) {
-            return Err(Error::NonFinite);
-        }
-        Ok(s)
+        Ok(self.project(img, None)?.0)
     }
 
     /// L_s = U_k L_I (k x 6, row-major) at the image, for the plane 1/Z = A x + B y + C.
     pub fn interaction<T: Pixel>(&self, img: ImageView<'_, T>, plane: [f64; 3]) -> Result<Vec<f64>, Error> {
+        Ok(self.coefficients_and_interaction(img, plane)?.1)
+    }
+
+    /// Both s and L_s, in one read of the basis (the cost of either alone).
+    pub fn coefficients_and_interaction<T: Pixel>(
+        &self,
+        img: ImageView<'_, T>,
+        plane: [f64; 3],
+    ) -> Result<(Vec<f64>, Vec<f64>), Error> {
+        let (s, l) = self.project(img, Some(plane))?;
+        Ok((s, l.expect("a plane gives L_s")))
+    }
+}
+
+/// Interior rows per task of the pass (its partial sums are added in task order: the same
+/// bits on any number of threads).
+const ROWS: usize = 16;
+/// Components summed together: the accumulators of a group, 8 per column of the pass, stay in
+/// registers (two AVX2 vectors or one AVX-512 vector a column) while a row's pixels go by.
+const GROUP: usize = 8;
+
+/// What one pass sums: s (k) and, with a plane, L_s (k x 6, row-major).
+type Sums = (Vec<f64>, Option<Vec<f64>>);
+
+impl Pca {
+    /// s = U_k (x − x̄) and, with a plane, L_s = U_k L_I in the same read of the basis.
+    fn project<T: Pixel>(&self, img: ImageView<'_, T>, plane: Option<[f64; 3]>) -> Result<Sums, Error> {
         self.check(&img)?;
-        if let Some(v) = plane.iter().find(|v| !v.is_finite()) {
+        if let Some(v) = plane.iter().flatten().find(|v| !v.is_finite()) {
             return Err(Error::BadParameter(format!(
                 "plane (A, B, C) must be finite, found {v}"
             )));
         }
         let g = &self.geom;
         let b = self.border;
-        let (_, gx, gy) = gradients(g, img, b, self.stencil)?;
-        let inner = g.width - 2 * b;
         let xs: Vec<f64> = (b..g.width - b).map(|c| (c as f64 - g.u0) / g.px).collect();
-        let basis = self.basis();
-        let mut l = Mat::<f64>::zeros(self.k, 6);
-        let mut rows: Vec<[f64; 6]> = Vec::with_capacity(BLOCK);
-        for start in (0..self.pixels()).step_by(BLOCK) {
-            let end = (start + BLOCK).min(self.pixels());
-            rows.clear();
-            rows.extend((start..end).map(|i| {
-                let y = ((b + i / inner) as f64 - g.v0) / g.py;
-                l_row(plane, xs[i % inner], y, gx[i], gy[i])
-            }));
-            let li = MatRef::from_row_major_slice(rows.as_flattened(), end - start, 6);
-            matmul(
-                l.as_mut(),
-                Accum::Add,
-                basis.subcols(start, end - start),
-                li,
-                1.0,
-                Par::Seq,
-            );
+        let tasks = (g.height - 2 * b).div_ceil(ROWS);
+        let arch = crate::simd::arch();
+        let parts: Vec<Option<Vec<f64>>> = crate::pool::install(|| {
+            use rayon::prelude::*;
+            (0..tasks)
+                .into_par_iter()
+                .map(|task| arch.dispatch(Project { pca: self, img, plane, xs: &xs, task }))
+                .collect()
+        });
+        let mut sums = vec![0.0; self.groups * GROUP * columns(plane)];
+        for part in parts {
+            let part = part.ok_or(Error::NonFinite)?;
+            sums.iter_mut().zip(&part).for_each(|(a, p)| *a += p);
         }
-        let out: Vec<f64> = (0..self.k * 6).map(|i| l[(i / 6, i % 6)]).collect();
-        if out.iter().any(|v| !v.is_finite()) {
+        sums.truncate(self.k * columns(plane));
+        if any_non_finite(&sums) {
             return Err(Error::NonFinite);
         }
-        Ok(out)
+        if plane.is_none() {
+            return Ok((sums, None));
+        }
+        let s = sums.iter().step_by(7).copied().collect();
+        let l = sums.chunks_exact(7).flat_map(|c| c[1..].iter().copied()).collect();
+        Ok((s, Some(l)))
+    }
+}
+
+/// n zeros, on transparent huge pages where Linux gives them (asked before the first write
+/// touches the pages): the basis is read once a step as one stream, and with 4 KiB pages the
+/// prefetchers stop at every page's end (a step took 1.5x as long, or more, by the layout).
+fn huge_zeros(n: usize) -> Vec<f64> {
+    let v = vec![0.0; n]; // calloc: for a large n, fresh pages, not yet touched
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let (start, end) = (v.as_ptr() as usize, v.as_ptr() as usize + n * 8);
+        let (lo, hi) = (start.next_multiple_of(HUGE), end / HUGE * HUGE);
+        if hi > lo {
+            // SAFETY: [lo, hi) lies inside v's allocation; the advice changes no contents.
+            unsafe { libc::madvise(lo as *mut libc::c_void, hi - lo, libc::MADV_HUGEPAGE) };
+        }
+    }
+    v
+}
+
+/// The pass's columns: e = x − x̄, and L_I's six with a plane.
+fn columns(plane: Option<[f64; 3]>) -> usize {
+    if plane.is_some() {
+        7
+    } else {
+        1
+    }
+}
+
+/// One task of `Pca::project`: interior rows ROWS t .. ROWS (t + 1). For each row, its
+/// columns (e, and L_I's from the gradient), then each group of components' sums over the
+/// row's pixels, the basis read pixel by pixel. No fused multiply-add: the same bits at every
+/// SIMD level. None if a pixel or a gradient is not finite (what `gradients` checks).
+struct Project<'a, 'b, T: Pixel> {
+    pca: &'a Pca,
+    img: ImageView<'b, T>,
+    plane: Option<[f64; 3]>,
+    xs: &'a [f64],
+    task: usize,
+}
+
+impl<T: Pixel> WithSimd for Project<'_, '_, T> {
+    type Output = Option<Vec<f64>>;
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
+        let Project { pca, img, plane, xs, task } = self;
+        let (g, b) = (&pca.geom, pca.border);
+        let (w, inner) = (g.width, g.width - 2 * b);
+        let first = task * ROWS;
+        let rows = ROWS.min(g.height - 2 * b - first);
+        let width = columns(plane);
+        let mut out = vec![0.0; pca.groups * GROUP * width];
+        // The task's rows and, for the gradient, the stencil's reach above and below.
+        let halo = if plane.is_some() { pca.stencil.reach() } else { 0 };
+        let mut buf = vec![0.0; w * (rows + 2 * halo)];
+        for (i, line) in buf.chunks_exact_mut(w).enumerate() {
+            img.row_to_f64(b + first + i - halo, line);
+        }
+        let (mut gx, mut gy) = (vec![0.0; inner], vec![0.0; inner]);
+        let mut cols = vec![0.0; width * inner];
+        let mut bad = false;
+        for i in 0..rows {
+            let centre = &buf[(i + halo) * w..][..w];
+            let pixels = &centre[b..w - b];
+            let at = (first + i) * inner;
+            let (e, l) = cols.split_at_mut(inner);
+            e.iter_mut()
+                .zip(pixels)
+                .zip(&pca.mean[at..at + inner])
+                .for_each(|((e, p), m)| *e = p - m);
+            bad |= any_non_finite(pixels);
+            if let Some(plane) = plane {
+                derivative(pca.stencil, g.px, |o| &centre[b.wrapping_add_signed(o)..], &mut gx);
+                let c = (i + halo) * w + b;
+                derivative(
+                    pca.stencil,
+                    g.py,
+                    |o| &buf[c.wrapping_add_signed(o * w as isize)..],
+                    &mut gy,
+                );
+                bad |= any_non_finite(&gx) | any_non_finite(&gy);
+                let y = ((b + first + i) as f64 - g.v0) / g.py;
+                for j in 0..inner {
+                    for (c, v) in l_row(plane, xs[j], y, gx[j], gy[j]).into_iter().enumerate() {
+                        l[c * inner + j] = v;
+                    }
+                }
+            }
+            for group in 0..pca.groups {
+                let u = &pca.basis[(at * pca.groups + group * inner) * GROUP..][..inner * GROUP];
+                let dst = &mut out[group * GROUP * width..][..GROUP * width];
+                if plane.is_some() {
+                    accumulate::<S, 7>(simd, u, &cols, dst);
+                } else {
+                    accumulate::<S, 1>(simd, u, &cols, dst);
+                }
+            }
+        }
+        (!bad).then_some(out)
+    }
+}
+
+/// dst[m W + c] += Σ_j u_j(m) · col_c(j) over a row's pixels j, for the row's W columns
+/// (`cols`, W x pixels) and a group's GROUP components (`u`: GROUP values a pixel), component
+/// m in lane m: a multiply then an add, so every SIMD width sums each component in the same
+/// order, to the same bits.
+#[inline(always)]
+fn accumulate<S: Simd, const W: usize>(simd: S, u: &[f64], cols: &[f64], dst: &mut [f64]) {
+    let pixels = u.len() / GROUP;
+    let col: [&[f64]; W] = core::array::from_fn(|c| &cols[c * pixels..][..pixels]);
+    let vectors = GROUP / (core::mem::size_of::<S::f64s>() / 8); // a constant per level
+    let mut lanes = [[0.0; GROUP]; W];
+    if W == 1 {
+        // s alone: the group's vectors in one pass (independent chains of adds).
+        let mut acc = [simd.splat_f64s(0.0); GROUP];
+        for (j, seg) in u.chunks_exact(GROUP).enumerate() {
+            let (v, r) = (S::as_simd_f64s(seg).0, simd.splat_f64s(col[0][j]));
+            for q in 0..vectors {
+                acc[q] = simd.add_f64s(acc[q], simd.mul_f64s(v[q], r));
+            }
+        }
+        S::as_mut_simd_f64s(&mut lanes[0]).0.copy_from_slice(&acc[..vectors]);
+    } else {
+        // One vector of components at a time (one pass with AVX-512, two with AVX2): its W
+        // accumulators and the broadcast column values fit in the 16 AVX2 registers; the
+        // group's block (GROUP values a pixel) stays in L2 between passes.
+        for q in 0..vectors {
+            let mut acc = [simd.splat_f64s(0.0); W];
+            for (j, seg) in u.chunks_exact(GROUP).enumerate() {
+                let v = S::as_simd_f64s(seg).0[q];
+                for c in 0..W {
+                    acc[c] = simd.add_f64s(acc[c], simd.mul_f64s(v, simd.splat_f64s(col[c][j])));
+                }
+            }
+            for c in 0..W {
+                S::as_mut_simd_f64s(&mut lanes[c]).0[q] = acc[c];
+            }
+        }
+    }
+    for m in 0..GROUP {
+        for c in 0..W {
+            dst[m * W + c] += lanes[c][m];
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::luminance::gradients;
 
     fn geom() -> Geometry {
         Geometry { width: 11, height: 8, px: 10.0, py: 12.0, u0: 5.0, v0: 4.0 }
@@ -204,6 +359,79 @@ mod tests {
                     ln[j]
                 );
             }
+        }
+    }
+
+    #[test]
+    fn the_pass_in_tasks_and_groups_gives_the_same_bits_at_every_level() {
+        // 41 rows (interior 37: three tasks, the last short), k = 11 (two groups, the second
+        // padded); against the sums in pixel order, and the same bits at every SIMD level.
+        let g = Geometry {
+            width: 13,
+            height: 41,
+            px: 90.0,
+            py: 110.0,
+            u0: 6.2,
+            v0: 19.7,
+        };
+        let (b, inner) = (2, 9);
+        let (d, k) = (inner * 37, 11);
+        let mut state = 7u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let basis: Vec<f64> = (0..k * d).map(|_| next()).collect();
+        let mean: Vec<f64> = (0..d).map(|_| next()).collect();
+        let img: Vec<f64> = (0..13 * 41).map(|_| 2.0 + next()).collect();
+        let view = ImageView::from_slice(&img, 41, 13).unwrap();
+        let narrow = Pca::new(g, b, basis.clone(), mean.clone(), Stencil::Visp7);
+        assert!(
+            matches!(narrow, Err(Error::BadParameter(_))),
+            "a border below the 7-tap stencil's reach"
+        );
+        let pca = Pca::new(g, b, basis.clone(), mean.clone(), Stencil::FivePoint).unwrap();
+        let plane = [0.1, -0.2, 1.5];
+        let (_, gx, gy) = gradients(&g, view, b, Stencil::FivePoint).unwrap();
+        let mut first: Option<(Vec<f64>, Vec<f64>)> = None;
+        crate::simd::testing::each_level(|level| {
+            let (s, l) = pca.coefficients_and_interaction(view, plane).unwrap();
+            assert_eq!(pca.coefficients(view).unwrap(), s, "{level:?}");
+            assert_eq!(pca.interaction(view, plane).unwrap(), l, "{level:?}");
+            match &first {
+                None => first = Some((s, l)),
+                Some(f) => assert_eq!(f, &(s, l), "{level:?}: other bits than the best level's"),
+            }
+        });
+        let (s, l) = first.unwrap();
+        for n in 0..k {
+            let (mut sn, mut ln) = (0.0, [0.0; 6]);
+            for i in 0..d {
+                let (r, c) = (i / inner + b, i % inner + b);
+                sn += basis[n * d + i] * (img[r * 13 + c] - mean[i]);
+                let row = l_row(plane, (c as f64 - 6.2) / 90.0, (r as f64 - 19.7) / 110.0, gx[i], gy[i]);
+                ln.iter_mut().zip(row).for_each(|(a, v)| *a += basis[n * d + i] * v);
+            }
+            assert!((s[n] - sn).abs() < 1e-13, "s[{n}] {} vs {sn}", s[n]);
+            for j in 0..6 {
+                let err = (l[n * 6 + j] - ln[j]).abs();
+                // measured 5.5e-15
+                assert!(
+                    err < 5e-14 * ln[j].abs().max(1.0),
+                    "L[{n}][{j}] {} vs {}",
+                    l[n * 6 + j],
+                    ln[j]
+                );
+            }
+        }
+        // A NaN in the third task's rows, or in the stencil's reach of its first row.
+        for at in [36 * 13 + 5, 34 * 13 + 1] {
+            let mut bad = img.clone();
+            bad[at] = f64::NAN;
+            let view = ImageView::from_slice(&bad, 41, 13).unwrap();
+            assert!(matches!(pca.interaction(view, plane), Err(Error::NonFinite)), "{at}");
         }
     }
 

@@ -109,6 +109,18 @@ fn pca_interaction<T: Pixel + Element>(
     py.detach(|| pca.interaction(view, plane)).map_err(value_error)
 }
 
+fn pca_both<T: Pixel + Element>(
+    py: Python<'_>,
+    pca: &Pca,
+    a: &Bound<'_, PyArray2<T>>,
+    plane: [f64; 3],
+) -> PyResult<(Vec<f64>, Vec<f64>)> {
+    let ro = a.try_readonly()?;
+    let view = view2(&ro);
+    py.detach(|| pca.coefficients_and_interaction(view, plane))
+        .map_err(value_error)
+}
+
 #[pymethods]
 impl PyPca {
     #[new]
@@ -158,6 +170,21 @@ impl PyPca {
         let l = with_image!(image, "image", |a| pca_interaction(py, &self.inner, a, plane))?;
         let k = self.inner.len();
         Ok(Array2::from_shape_vec((k, 6), l).expect("k*6 entries").into_pyarray(py))
+    }
+
+    /// (s, L_s) at the image for the plane, in one read of the basis; releases the GIL.
+    #[allow(clippy::type_complexity)]
+    fn coefficients_and_interaction<'py>(
+        &self,
+        py: Python<'py>,
+        image: &Bound<'py, PyAny>,
+        plane: (f64, f64, f64),
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let plane = [plane.0, plane.1, plane.2];
+        let (s, l) = with_image!(image, "image", |a| pca_both(py, &self.inner, a, plane))?;
+        let k = self.inner.len();
+        let l = Array2::from_shape_vec((k, 6), l).expect("k*6 entries").into_pyarray(py);
+        Ok((s.into_pyarray(py), l))
     }
 
     fn __len__(&self) -> usize {

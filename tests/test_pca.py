@@ -59,6 +59,28 @@ def test_s_and_L_are_the_projections_of_the_image_and_of_L_I(learnt):
     )  # measured 1.6e-11
 
 
+def test_one_pass_gives_s_and_L_as_the_two_calls_do(learnt):
+    # measure_at (what Servo.step calls with L̂ at the current image) sums s and L_s in one
+    # read of the basis: the same bits as measure then interaction, at its plane; at another
+    # plane interaction computes L_s again; the law's velocity is that of the two calls.
+    scene, goal, views, f = learnt
+    cMo = sim.pose((0.01, -0.01, 1.02), (2.0, -1.0, 3.0))
+    img, plane = scene.render(CAM, cMo), scene.plane(cMo)
+    m, two = f.measure_at(img, plane, reference=f.measure(views[0])), f.measure(img, reference=f.measure(views[0]))
+    assert np.array_equal(m.s, two.s) and m.at is not None and two.at is None
+    assert np.array_equal(f.interaction(m, plane), f.interaction(two, plane))
+    other = (0.0, 0.0, 1.0)
+    assert np.array_equal(f.interaction(m, other), f.interaction(two, other))
+    assert not np.array_equal(f.interaction(m, other), f.interaction(m, plane))
+    assert np.array_equal(f.measure_at(img, None, reference=two).at[1], f.interaction(two))
+    servo = pm.Servo(f, scene.render(CAM, goal), interaction="current")
+    for pl in (None, plane):
+        v = servo.step(img, pl).velocity
+        assert np.array_equal(v, servo.step_measurement(f.measure(img, reference=servo.desired), pl).velocity)
+    with pytest.raises(ValueError, match="finite"):
+        f.measure_at(img, (0.0, np.nan, 1.0), reference=two)
+
+
 def test_L_is_the_derivative_of_s_through_the_renderer(learnt):
     # Central differences of s through camera motions of 1e-4 (m, rad) against L_s: measured,
     # per column, at most 1.2e-6 of the column's largest entry (as the DCT's: the 5-point

@@ -205,6 +205,12 @@ class Pca:
         plane: tuple[float, float, float],
     ) -> npt.NDArray[np.float64]:
         """L_s (k, 6) at the image for the plane; releases the GIL."""
+    def coefficients_and_interaction(
+        self,
+        image: npt.NDArray[np.uint8 | np.uint16 | np.int16 | np.int32 | np.float32 | np.float64],
+        plane: tuple[float, float, float],
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """(s, L_s) at the image for the plane, in one read of the basis; releases the GIL."""
     def __len__(self) -> int:
         """k, the number of components."""
 

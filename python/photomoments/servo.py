@@ -192,11 +192,11 @@ class Servo(metaclass=_ByName):
         return [(0.5, current, plane), (0.5, self.desired, self.desired_plane)]
 
     def step(self, image: np.ndarray, plane: Plane | None = None) -> Step:
-        """The velocity for the current image; `plane` = (A, B, C) of the scene now, for
-        interaction "current" or "mean" (None: the feature's default plane). A bad image
-        (shape, dtype, NaN pixels) raises ValueError or TypeError."""
-        try:
-            cur = self.feature.measure(image, reference=self.desired)
+        """The velocity for the current image; `plane` = (A, B, C) of the scene now, for L̂
+        "current" or "mean" (None: the feature's default). A bad image raises ValueError or TypeError."""
+        f, d, at = self.feature, self.desired, self.interaction != "desired"
+        try:  # with L̂ at this image, a feature may sum s and L̂ in one pass (measure_at)
+            cur = f.measure_at(image, plane, reference=d) if at else f.measure(image, reference=d)
         except TargetLost:
             return self.step_measurement(None, plane)
         return self.step_measurement(cur, plane)

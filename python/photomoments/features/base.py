@@ -91,6 +91,12 @@ class VisualFeature(ABC):
         normalized by it (a_n of eq. 33 needs m00*); None measures a desired image. Raises
         ValueError or TypeError for a bad image, TargetLost when nothing can be measured."""
 
+    def measure_at(self, image: np.ndarray, plane: Plane | None, *, reference: Measurement) -> Measurement:
+        """`measure` a current image of which the law will also ask L_s for `plane`
+        (`Servo.step` with L̂ at the current image). A feature that sums both in one pass
+        (PCA-VS: one read of its basis) keeps L_s in the measurement; the others measure."""
+        return self.measure(image, reference=reference)
+
     @abstractmethod
     def error(self, current: Measurement, desired: Measurement) -> np.ndarray:
         """e = s - s* (k,), wrapped where the feature is periodic."""

@@ -30,11 +30,13 @@ from .dense import STENCIL, Stencil, _guarded, check_border
 
 class MappingMeasurement(Measurement):
     """An image measured by a luminance mapping: `s` the k values, and the image (L_s is
-    computed from its gradient)."""
+    computed from its gradient). `at`: the plane and L_s there, when the pass that measured s
+    summed L_s too (`measure_at`)."""
 
-    def __init__(self, s: np.ndarray, image: np.ndarray) -> None:
+    def __init__(self, s: np.ndarray, image: np.ndarray, at: tuple[Plane, np.ndarray] | None = None) -> None:
         self.s = s
         self.image = image
+        self.at = at
 
 
 class _MappingCore(Protocol):
@@ -84,5 +86,8 @@ class LuminanceMapping(VisualFeature):
         if not isinstance(measurement, MappingMeasurement):
             raise TypeError(f"measurement must be a MappingMeasurement, got {type(measurement).__name__}")
         pl = self.default_plane if plane is None else checks.plane(plane)
+        if measurement.at is not None and measurement.at[0] == pl:
+            L: np.ndarray = measurement.at[1].copy()
+            return L
         img = measurement.image
         return _guarded(lambda: self._core.interaction(img, pl), img)

@@ -28,10 +28,11 @@ import numpy as np
 
 from .. import _core, checks
 from ..camera import Camera
+from ..checks import Plane
 from ..image import as_image, describe_non_finite
-from .base import Dof
-from .dense import Stencil, check_border
-from .mapping import LuminanceMapping
+from .base import Dof, Measurement
+from .dense import Stencil, _guarded, check_border
+from .mapping import LuminanceMapping, MappingMeasurement
 
 
 class PCAFeature(LuminanceMapping):
@@ -85,11 +86,20 @@ class PCAFeature(LuminanceMapping):
         self.components = u.shape[0]
         self.explained = None if explained is None else np.asarray(explained, dtype=np.float64)
         c = camera
-        self._core = _core.Pca(c.width, c.height, c.px, c.py, c.u0, c.v0, self.border, self.basis, m, self.stencil)
+        self._pca = _core.Pca(c.width, c.height, c.px, c.py, c.u0, c.v0, self.border, self.basis, m, self.stencil)
+        self._core = self._pca
         self.names = tuple(f"pc{i}" for i in range(self.components))
 
     def __repr__(self) -> str:
         return f"PCAFeature({self._options_repr()})"
+
+    def measure_at(self, image: np.ndarray, plane: Plane | None, *, reference: Measurement) -> MappingMeasurement:
+        """s and L_s at `plane` (None: default_plane) in one read of the basis (rust/pca.rs);
+        `interaction` of the result at that plane returns the L_s summed here."""
+        img = as_image(image, self.camera)
+        pl = self.default_plane if plane is None else checks.plane(plane)
+        s, L = _guarded(lambda: self._pca.coefficients_and_interaction(img, pl), img)
+        return MappingMeasurement(s, img, (pl, L))
 
     @classmethod
     def learn(
