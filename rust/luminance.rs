@@ -128,20 +128,11 @@ impl Stencil {
             Stencil::Visp7 => 3,
         }
     }
-
-    /// The derivative at unit spacing from f(k), k = -3..=3 (f(0) unused).
-    #[inline(always)]
-    pub(crate) fn apply(self, f: impl Fn(isize) -> f64) -> f64 {
-        match self {
-            Stencil::FivePoint => (f(-2) - 8.0 * f(-1) + 8.0 * f(1) - f(2)) / 12.0,
-            Stencil::Visp7 => (2047.0 * (f(1) - f(-1)) + 913.0 * (f(2) - f(-2)) + 112.0 * (f(3) - f(-3))) / 8418.0,
-        }
-    }
 }
 
 /// `out[j] = scale · stencil(f)` at each j, with `f(d)[j]` the value at offset d from the
-/// j-th point: `Stencil::apply`'s operations in its order (the same bits), along slices so
-/// that the loop vectorises.
+/// j-th point, the stencil's sum in the order its documentation writes it, then the division
+/// (the same bits on every path), along slices so that the loop vectorises.
 #[inline(always)]
 pub(crate) fn derivative<'a>(stencil: Stencil, scale: f64, f: impl Fn(isize) -> &'a [f64], out: &mut [f64]) {
     let n = out.len();

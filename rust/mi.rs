@@ -22,7 +22,7 @@
 
 use crate::error::Error;
 use crate::image::{ImageView, Pixel};
-use crate::luminance::{check_border, l_row, Stencil};
+use crate::luminance::{check_border, derivative, l_row, Stencil};
 use crate::moments::Geometry;
 
 /// The mutual information of a camera's images with one desired image.
@@ -156,30 +156,47 @@ impl MutualInformation {
         &self.p_r
     }
 
-    fn joint_of(&self, eps: &[f64]) -> Vec<f64> {
-        // Two histograms, alternate pixels: neighbours often hit the same cells, and one
-        // histogram would make each add wait for the previous one's store.
-        let nb = self.size();
-        let mut p = vec![0.0; 2 * nb * nb];
-        for (k, ((&cr, wr), &e)) in self.ref_bin.iter().zip(&self.ref_w).zip(eps).enumerate() {
-            let (ct, wt, _) = spline(e);
-            let base = (k & 1) * nb * nb + cr as usize * nb + ct;
-            for (i, a) in wr.iter().enumerate() {
-                let row = &mut p[base + i * nb..base + i * nb + 3];
-                for (o, b) in row.iter_mut().zip(&wt) {
-                    *o += a * b;
-                }
-            }
-        }
-        let n = eps.len() as f64;
-        let (first, second) = p.split_at(nb * nb);
-        first.iter().zip(second).map(|(a, b)| (a + b) / n).collect()
-    }
-
     /// The joint histogram p(r, t) with the current image, (bins + 2)² row-major (r: rows).
     pub fn joint<T: Pixel>(&self, img: ImageView<'_, T>) -> Result<Vec<f64>, Error> {
-        let values = self.interior_values(img)?;
-        Ok(self.joint_of(&self.epsilons(&values).0))
+        self.check_shape(&img)?;
+        self.joint_of_image(img)
+    }
+
+    /// ε of a value, clipped to [0, bins − 1], and whether it was inside (has a derivative).
+    #[inline(always)]
+    fn epsilon(&self, v: f64) -> (f64, bool) {
+        let (e, top) = (self.scale * (v - self.lo), (self.bins - 1) as f64);
+        (e.clamp(0.0, top), (0.0..=top).contains(&e))
+    }
+
+    /// `joint_of` the image's ε, row by row (no image-sized buffer): the same adds in the same
+    /// order. An error if an interior value is not finite.
+    fn joint_of_image<T: Pixel>(&self, img: ImageView<'_, T>) -> Result<Vec<f64>, Error> {
+        let nb = self.size();
+        let mut p = vec![0.0; 2 * nb * nb];
+        let mut bad = false;
+        let (b, inner) = (self.border, self.geom.width - 2 * self.border);
+        for_rows(&self.geom, img, b, 0, |i, rows| {
+            let values = &rows.row(0)[b..b + inner];
+            bad |= values.iter().any(|v| !v.is_finite());
+            for (j, &v) in values.iter().enumerate() {
+                let k = i * inner + j;
+                let (ct, wt, _) = spline(self.epsilon(v).0);
+                let base = (k & 1) * nb * nb + self.ref_bin[k] as usize * nb + ct;
+                for (i, a) in self.ref_w[k].iter().enumerate() {
+                    let row = &mut p[base + i * nb..base + i * nb + 3];
+                    for (o, b) in row.iter_mut().zip(&wt) {
+                        *o += a * b;
+                    }
+                }
+            }
+        });
+        if bad {
+            return Err(Error::NonFinite);
+        }
+        let n = self.ref_bin.len() as f64;
+        let (first, second) = p.split_at(nb * nb);
+        Ok(first.iter().zip(second).map(|(a, b)| (a + b) / n).collect())
     }
 
     /// MI with the current image; with `derivatives`, its gradient in v for the plane
@@ -197,10 +214,7 @@ impl MutualInformation {
                 "plane (A, B, C) must be finite, found {v}"
             )));
         }
-        let (w, h) = (self.geom.width, self.geom.height);
-        let values = self.interior_values(img)?;
-        let (eps, inside) = self.epsilons(&values);
-        let p = self.joint_of(&eps);
+        let p = self.joint_of_image(img)?;
         let nb = self.size();
         let p_t: Vec<f64> = (0..nb).map(|t| (0..nb).map(|r| p[r * nb + t]).sum()).collect();
         let mut mi = 0.0;
@@ -219,60 +233,63 @@ impl MutualInformation {
         if !(derivatives || hessian) {
             return Ok(out);
         }
-        // The whole image as f64, for the gradient stencil.
-        let mut buf = Vec::with_capacity(w * h);
-        for r in 0..h {
-            match img.row_slice(r) {
-                Some(row) => buf.extend(row.iter().map(|p| p.to_f64())),
-                None => buf.extend((0..w).map(|c| img.get(r, c).to_f64())),
-            }
-        }
         let (mut g, mut h2, mut dp) = ([0.0; 6], [0.0; 36], vec![[0.0; 6]; if hessian { nb * nb } else { 0 }]);
-        let inner = self.geom.width - 2 * self.border;
-        for k in 0..eps.len() {
-            if !inside[k] {
-                continue;
-            }
-            let (cr, wr, (ct, _, dt)) = (self.ref_bin[k] as usize, &self.ref_w[k], spline(eps[k]));
-            let (mut w1, mut w2) = (0.0, 0.0);
-            for (i, a) in wr.iter().enumerate() {
-                let l = &ell[(cr + i) * nb + ct..(cr + i) * nb + ct + 3];
-                for j in 0..3 {
-                    w1 += a * dt[j] * l[j];
-                    w2 += a * D2[j] * l[j];
+        let (b, geom) = (self.border, &self.geom);
+        let inner = geom.width - 2 * b;
+        let xs: Vec<f64> = (b..geom.width - b).map(|c| (c as f64 - geom.u0) / geom.px).collect();
+        let (mut gx, mut gy) = (vec![0.0; inner], vec![0.0; inner]);
+        let mut bad = false;
+        // Row by row, the gradient along the row's slices (`derivative`: the stencil's
+        // operations in its order), then each pixel in turn, in the order of the pixels.
+        for_rows(geom, img, b, self.stencil.reach(), |i, rows| {
+            let centre = rows.row(0);
+            derivative(self.stencil, geom.px, |d| &centre[b.wrapping_add_signed(d)..], &mut gx);
+            derivative(self.stencil, geom.py, |d| &rows.row(d)[b..], &mut gy);
+            let y = ((b + i) as f64 - geom.v0) / geom.py;
+            for j in 0..inner {
+                let k = i * inner + j;
+                let (eps, inside) = self.epsilon(centre[b + j]);
+                if !inside {
+                    continue;
                 }
-            }
-            let (x, y) = (
-                ((self.border + k % inner) as f64 - self.geom.u0) / self.geom.px,
-                ((self.border + k / inner) as f64 - self.geom.v0) / self.geom.py,
-            );
-            let at = (self.border + k / inner) * w + self.border + k % inner;
-            let gx = self.geom.px * self.stencil.apply(|d| buf[(at as isize + d) as usize]);
-            let gy = self.geom.py * self.stencil.apply(|d| buf[(at as isize + d * w as isize) as usize]);
-            if !(gx.is_finite() && gy.is_finite()) {
-                return Err(Error::NonFinite);
-            }
-            let row = l_row(plane, x, y, gx, gy).map(|v| v * self.scale);
-            for (gi, ri) in g.iter_mut().zip(&row) {
-                *gi += w1 * ri;
-            }
-            if hessian {
-                for i in 0..6 {
-                    for j in i..6 {
-                        h2[i * 6 + j] += w2 * row[i] * row[j];
+                let (cr, wr, (ct, _, dt)) = (self.ref_bin[k] as usize, &self.ref_w[k], spline(eps));
+                let (mut w1, mut w2) = (0.0, 0.0);
+                for (i, a) in wr.iter().enumerate() {
+                    let l = &ell[(cr + i) * nb + ct..(cr + i) * nb + ct + 3];
+                    for j in 0..3 {
+                        w1 += a * dt[j] * l[j];
+                        w2 += a * D2[j] * l[j];
                     }
                 }
-                for (i, a) in wr.iter().enumerate() {
-                    for j in 0..3 {
-                        let cell = &mut dp[(cr + i) * nb + ct + j];
-                        for (o, ri) in cell.iter_mut().zip(&row) {
-                            *o += a * dt[j] * ri;
+                if !(gx[j].is_finite() && gy[j].is_finite()) {
+                    bad = true;
+                    return;
+                }
+                let row = l_row(plane, xs[j], y, gx[j], gy[j]).map(|v| v * self.scale);
+                for (gi, ri) in g.iter_mut().zip(&row) {
+                    *gi += w1 * ri;
+                }
+                if hessian {
+                    for i in 0..6 {
+                        for j in i..6 {
+                            h2[i * 6 + j] += w2 * row[i] * row[j];
+                        }
+                    }
+                    for (i, a) in wr.iter().enumerate() {
+                        for j in 0..3 {
+                            let cell = &mut dp[(cr + i) * nb + ct + j];
+                            for (o, ri) in cell.iter_mut().zip(&row) {
+                                *o += a * dt[j] * ri;
+                            }
                         }
                     }
                 }
             }
+        });
+        if bad {
+            return Err(Error::NonFinite);
         }
-        let n = eps.len() as f64;
+        let n = self.ref_bin.len() as f64;
         out.gradient = g.map(|v| v / n);
         if hessian {
             let mut h1 = [0.0; 36];
@@ -307,6 +324,48 @@ impl MutualInformation {
             return Err(Error::NonFinite);
         }
         Ok(out)
+    }
+}
+
+/// Interior rows converted to f64 at a time (with `halo` rows above and below).
+const BLOCK: usize = 16;
+
+/// `f(i, rows)` for each interior row i (image row border + i) in order, `rows(d)` the image
+/// row at offset d (|d| <= halo) as f64, whole; rows converted a block at a time, never the
+/// whole image.
+fn for_rows<T: Pixel>(
+    geom: &Geometry,
+    img: ImageView<'_, T>,
+    border: usize,
+    halo: usize,
+    mut f: impl FnMut(usize, Window<'_>),
+) {
+    let (w, rows) = (geom.width, geom.height - 2 * border);
+    let mut buf = vec![0.0; w * (BLOCK + 2 * halo)];
+    for first in (0..rows).step_by(BLOCK) {
+        let n = BLOCK.min(rows - first);
+        for (r, line) in buf.chunks_exact_mut(w).take(n + 2 * halo).enumerate() {
+            img.row_to_f64(border + first + r - halo, line);
+        }
+        for i in 0..n {
+            f(first + i, Window { buf: &buf, w, centre: i + halo });
+        }
+    }
+}
+
+/// The converted rows around one interior row.
+#[derive(Clone, Copy)]
+struct Window<'a> {
+    buf: &'a [f64],
+    w: usize,
+    centre: usize,
+}
+
+impl<'a> Window<'a> {
+    /// The row at offset d from the centre row.
+    #[inline(always)]
+    fn row(self, d: isize) -> &'a [f64] {
+        &self.buf[self.centre.wrapping_add_signed(d) * self.w..][..self.w]
     }
 }
 
