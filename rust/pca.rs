@@ -10,9 +10,10 @@
 //! L_I (d x 6) the luminance interaction matrix of the same pixels. The basis is learnt in
 //! Python (an SVD, `features/pca.py`); this file holds the per-pixel products. Each call reads
 //! the whole k x d basis once (73 MB for k = 32 at 640x480), and that read is the step's cost:
-//! so s and L_s come from one pass, chunk by chunk of pixels (their e = x − x̄ and L_I's rows
-//! built once, in L1, while every component's segment of the basis streams past), and L_I is
-//! never held as a d x 6 matrix.
+//! so s and L_s come from one pass, image row by image row (the row's e = x − x̄ and L_I's six
+//! columns built once, then each group of 8 components' sums while that row's part of the
+//! basis streams past: the basis is stored in that order), and L_I is never held as a d x 6
+//! matrix.
 
 use pulp::{Simd, WithSimd};
 
@@ -201,7 +202,7 @@ fn columns(plane: Option<[f64; 3]>) -> usize {
 
 /// One task of `Pca::project`: interior rows ROWS t .. ROWS (t + 1). For each row, its
 /// columns (e, and L_I's from the gradient), then each group of components' sums over the
-/// row's pixels, the basis read pixel by pixel. No fused multiply-add: the same bits at every
+/// row's pixels, the group's block of the basis read in order. No fused multiply-add: the same bits at every
 /// SIMD level. None if a pixel or a gradient is not finite (what `gradients` checks).
 struct Project<'a, 'b, T: Pixel> {
     pca: &'a Pca,
