@@ -28,68 +28,6 @@ pub struct Pgm {
     dgauss: Vec<f64>,
 }
 
-/// One separable pass: out[r][c] = Σ_d k[d + h] src[r][c + d] along rows (`along_rows`) or
-/// Σ_d k[d + h] src[r + d][c] along columns, zeros outside; src and out are h x w row-major.
-/// Compiled for the SIMD level (`pulp` dispatch: the axpys vectorise at its width; each output
-/// sums its taps in the same order at every level, no fused multiply-add: the same bits).
-fn correlate(src: &[f64], h: usize, w: usize, k: &[f64], along_rows: bool, out: &mut [f64]) {
-    crate::simd::arch().dispatch(Correlate { src, h, w, k, along_rows, out })
-}
-
-struct Correlate<'a> {
-    src: &'a [f64],
-    h: usize,
-    w: usize,
-    k: &'a [f64],
-    along_rows: bool,
-    out: &'a mut [f64],
-}
-
-impl pulp::WithSimd for Correlate<'_> {
-    type Output = ();
-
-    #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
-        let Correlate { src, h, w, k, along_rows, out } = self;
-        correlate_pass(src, h, w, k, along_rows, out)
-    }
-}
-
-#[inline(always)]
-fn correlate_pass(src: &[f64], h: usize, w: usize, k: &[f64], along_rows: bool, out: &mut [f64]) {
-    let half = k.len() / 2;
-    if along_rows {
-        // Tap by tap over the row (an axpy the compiler vectorizes), not output by output.
-        out.iter_mut().for_each(|v| *v = 0.0);
-        for (srow, orow) in src.chunks_exact(w).zip(out.chunks_exact_mut(w)) {
-            for (t, &kv) in k.iter().enumerate() {
-                let d = t as isize - half as isize;
-                let (lo, hi) = ((-d).max(0) as usize, (w as isize - d.max(0)).max(0) as usize);
-                if lo >= hi {
-                    continue;
-                }
-                let s0 = (lo as isize + d) as usize;
-                for (o, v) in orow[lo..hi].iter_mut().zip(&srow[s0..s0 + hi - lo]) {
-                    *o += kv * v;
-                }
-            }
-        }
-    } else {
-        out.iter_mut().for_each(|v| *v = 0.0);
-        for r in 0..h {
-            let orow = &mut out[r * w..(r + 1) * w];
-            let lo = r.saturating_sub(half);
-            let hi = (r + half).min(h - 1);
-            for s in lo..=hi {
-                let kv = k[s + half - r];
-                for (o, v) in orow.iter_mut().zip(&src[s * w..(s + 1) * w]) {
-                    *o += kv * v;
-                }
-            }
-        }
-    }
-}
-
 impl Pgm {
     /// The mixture of spread `lambda` (pixels, > 0) for the images of `geom`.
     pub fn new(geom: Geometry, lambda: f64) -> Result<Self, Error> {
@@ -118,33 +56,18 @@ impl Pgm {
         self.half
     }
 
-    fn pixels<T: Pixel>(&self, img: &ImageView<'_, T>) -> Result<Vec<f64>, Error> {
+    fn check<T: Pixel>(&self, img: &ImageView<'_, T>) -> Result<(), Error> {
         let (h, w) = (self.geom.height, self.geom.width);
         if img.rows() != h || img.cols() != w {
             return Err(Error::ShapeMismatch { expected: (h, w), got: (img.rows(), img.cols()) });
         }
-        let mut x = Vec::with_capacity(h * w);
-        for r in 0..h {
-            match img.row_slice(r) {
-                Some(row) => x.extend(row.iter().map(|p| p.to_f64())),
-                None => x.extend((0..w).map(|c| img.get(r, c).to_f64())),
-            }
-        }
-        if x.iter().any(|v| !v.is_finite()) {
-            return Err(Error::NonFinite);
-        }
-        Ok(x)
+        Ok(())
     }
 
     /// G at every pixel (H x W, row-major).
     pub fn mixture<T: Pixel>(&self, img: ImageView<'_, T>) -> Result<Vec<f64>, Error> {
-        let (h, w) = (self.geom.height, self.geom.width);
-        let x = self.pixels(&img)?;
-        let mut t = vec![0.0; h * w];
-        let mut g = vec![0.0; h * w];
-        correlate(&x, h, w, &self.gauss, true, &mut t);
-        correlate(&t, h, w, &self.gauss, false, &mut g);
-        Ok(g)
+        self.check(&img)?;
+        crate::simd::arch().dispatch(Mixture { pgm: self, img })
     }
 
     /// (G, px ∂G/∂u_g, py ∂G/∂v_g) at the pixels `border` or more from the edge, row by row:
@@ -157,21 +80,166 @@ impl Pgm {
                 "a border of {border} pixels leaves nothing of a {w}x{h} image"
             )));
         }
-        let x = self.pixels(&img)?;
-        let mut rows_g = vec![0.0; h * w];
-        let mut rows_d = vec![0.0; h * w];
-        correlate(&x, h, w, &self.gauss, true, &mut rows_g);
-        correlate(&x, h, w, &self.dgauss, true, &mut rows_d);
-        let (mut g, mut gu, mut gv) = (vec![0.0; h * w], vec![0.0; h * w], vec![0.0; h * w]);
-        correlate(&rows_g, h, w, &self.gauss, false, &mut g);
-        correlate(&rows_d, h, w, &self.gauss, false, &mut gu);
-        correlate(&rows_g, h, w, &self.dgauss, false, &mut gv);
-        let pick = |a: &[f64], scale: f64| -> Vec<f64> {
-            (border..h - border)
-                .flat_map(|r| a[r * w + border..r * w + w - border].iter().map(move |v| scale * v))
-                .collect()
-        };
-        Ok((pick(&g, 1.0), pick(&gu, self.geom.px), pick(&gv, self.geom.py)))
+        self.check(&img)?;
+        crate::simd::arch().dispatch(Interiors { pgm: self, img, border })
+    }
+}
+
+/// `Pgm::interior`'s passes, compiled for the SIMD level: each image row converted and run
+/// along by both kernels, over the interior's columns only (all a column pass reads); then
+/// the column passes, each output's taps summed in registers in the order of the taps and
+/// written once, straight into the interior's arrays. Every output starts at 0 and adds its
+/// taps' products in the order of the taps, a multiply then an add, as the tap-by-tap axpy
+/// passes before them did (the same bits, at every SIMD level's own).
+struct Interiors<'a, 'b, T: Pixel> {
+    pgm: &'a Pgm,
+    img: ImageView<'b, T>,
+    border: usize,
+}
+
+impl<T: Pixel> pulp::WithSimd for Interiors<'_, '_, T> {
+    type Output = Result<Interior, Error>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Self::Output {
+        let Interiors { pgm, img, border } = self;
+        let (h, w, b) = (pgm.geom.height, pgm.geom.width, border);
+        let inner = w - 2 * b;
+        let (mut rows_g, mut rows_d) = (vec![0.0; h * inner], vec![0.0; h * inner]);
+        row_passes(
+            simd,
+            img,
+            b,
+            &mut [(&pgm.gauss, &mut rows_g), (&pgm.dgauss, &mut rows_d)],
+        )?;
+        let n = inner * (h - 2 * b);
+        let (mut g, mut gu, mut gv) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        column_taps(simd, &rows_g, h, b, &pgm.gauss, 1.0, &mut g);
+        column_taps(simd, &rows_d, h, b, &pgm.gauss, pgm.geom.px, &mut gu);
+        column_taps(simd, &rows_g, h, b, &pgm.dgauss, pgm.geom.py, &mut gv);
+        Ok((g, gu, gv))
+    }
+}
+
+/// `Pgm::mixture`'s two passes (as `Interiors`, over the whole image).
+struct Mixture<'a, 'b, T: Pixel> {
+    pgm: &'a Pgm,
+    img: ImageView<'b, T>,
+}
+
+impl<T: Pixel> pulp::WithSimd for Mixture<'_, '_, T> {
+    type Output = Result<Vec<f64>, Error>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Self::Output {
+        let Mixture { pgm, img } = self;
+        let (h, w) = (pgm.geom.height, pgm.geom.width);
+        let mut rows = vec![0.0; h * w];
+        row_passes(simd, img, 0, &mut [(&pgm.gauss, &mut rows)])?;
+        let mut g = vec![0.0; h * w];
+        column_taps(simd, &rows, h, 0, &pgm.gauss, 1.0, &mut g);
+        Ok(g)
+    }
+}
+
+/// Each image row converted to f64 and run along by each (kernel, output) pair over the
+/// columns b .. W − b, row r into out[r]; an error if a pixel is not finite.
+#[inline(always)]
+fn row_passes<S: pulp::Simd, T: Pixel>(
+    simd: S,
+    img: ImageView<'_, T>,
+    b: usize,
+    passes: &mut [(&Vec<f64>, &mut Vec<f64>)],
+) -> Result<(), Error> {
+    let (h, w) = (img.rows(), img.cols());
+    let inner = w - 2 * b;
+    let mut line = vec![0.0; w];
+    let mut bad = false;
+    for r in 0..h {
+        img.row_to_f64(r, &mut line);
+        bad |= line.iter().any(|v| !v.is_finite());
+        for (k, out) in passes.iter_mut() {
+            row_taps(simd, &line, b, k, &mut out[r * inner..][..inner]);
+        }
+    }
+    if bad {
+        return Err(Error::NonFinite);
+    }
+    Ok(())
+}
+
+/// out[j] = Σ_t k[t] src[b + j + t − half] over the taps t whose pixel is in the row, in the
+/// order of t, for the interior's columns j (one output at a time):
+/// four vectors of outputs at a time where every tap is in the row, one by one elsewhere.
+#[inline(always)]
+fn row_taps<S: pulp::Simd>(simd: S, src: &[f64], b: usize, k: &[f64], out: &mut [f64]) {
+    let (w, half) = (src.len(), k.len() / 2);
+    let one = |j: usize| {
+        let c = b + j;
+        let (t0, t1) = (half.saturating_sub(c), k.len().min(w + half - c));
+        let mut acc = 0.0;
+        for t in t0..t1 {
+            acc += k[t] * src[c + t - half];
+        }
+        acc
+    };
+    // Outputs j in [full0, full1) read all their taps inside the row.
+    let full0 = half.saturating_sub(b).min(out.len());
+    let full1 = (w.saturating_sub(half + b)).clamp(full0, out.len());
+    let lanes = core::mem::size_of::<S::f64s>() / 8;
+    let block = 4 * lanes;
+    let mut j = full0;
+    while j + block <= full1 {
+        let mut acc = [simd.splat_f64s(0.0); 4];
+        for (t, &kt) in k.iter().enumerate() {
+            let kv = simd.splat_f64s(kt);
+            let v = S::as_simd_f64s(&src[b + j + t - half..][..block]).0;
+            for q in 0..4 {
+                acc[q] = simd.add_f64s(acc[q], simd.mul_f64s(kv, v[q]));
+            }
+        }
+        S::as_mut_simd_f64s(&mut out[j..j + block]).0.copy_from_slice(&acc);
+        j += block;
+    }
+    for jj in (0..full0).chain(j..out.len()) {
+        out[jj] = one(jj);
+    }
+}
+
+/// out[i][j] = scale · Σ_s k[s + half − r] src[s][j] over the rows s of the window of image
+/// row r = b + i, in the order of s (then `scale`), for the
+/// interior's rows; src is h x inner. Blocks of four vectors of columns in registers.
+#[inline(always)]
+fn column_taps<S: pulp::Simd>(simd: S, src: &[f64], h: usize, b: usize, k: &[f64], scale: f64, out: &mut [f64]) {
+    let half = k.len() / 2;
+    let inner = src.len() / h;
+    for (i, orow) in out.chunks_exact_mut(inner).enumerate() {
+        let r = b + i;
+        let (lo, hi) = (r.saturating_sub(half), (r + half).min(h - 1));
+        let taps = || (lo..=hi).map(|s| (simd.splat_f64s(k[s + half - r]), &src[s * inner..][..inner]));
+        let (ov, ot) = S::as_mut_simd_f64s(orow);
+        let vectors = ov.len();
+        for q0 in (0..vectors).step_by(4) {
+            let m = 4.min(vectors - q0);
+            let mut acc = [simd.splat_f64s(0.0); 4];
+            for (kv, row) in taps() {
+                let rv = &S::as_simd_f64s(row).0[q0..q0 + m];
+                for q in 0..m {
+                    acc[q] = simd.add_f64s(acc[q], simd.mul_f64s(kv, rv[q]));
+                }
+            }
+            for q in 0..m {
+                ov[q0 + q] = simd.mul_f64s(simd.splat_f64s(scale), acc[q]);
+            }
+        }
+        let tail = inner - ot.len();
+        for (j, o) in ot.iter_mut().enumerate() {
+            let mut acc = 0.0;
+            for s in lo..=hi {
+                acc += k[s + half - r] * src[s * inner + tail + j];
+            }
+            *o = scale * acc;
+        }
     }
 }
 
