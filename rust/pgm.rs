@@ -297,6 +297,57 @@ mod tests {
     }
 
     #[test]
+    fn the_blocked_passes_give_the_same_bits_at_every_level() {
+        // 70 x 41: the vector blocks of the row pass (and its one-by-one edges and tail) and the
+        // column pass's blocks and tail; against the sums written out in tap order, the same
+        // bits at every SIMD level.
+        let geom = Geometry {
+            width: 70,
+            height: 41,
+            px: 10.0,
+            py: 12.0,
+            u0: 35.0,
+            v0: 20.0,
+        };
+        let img: Vec<f64> = (0..70 * 41).map(|i| ((i * 37 % 101) as f64).sin() + 2.0).collect();
+        let view = ImageView::from_slice(&img, 41, 70).unwrap();
+        let pgm = Pgm::new(geom, 1.3).unwrap();
+        let (k, half) = (&pgm.gauss, 4usize);
+        let mut first = None;
+        crate::simd::testing::each_level(|level| {
+            let got = (pgm.mixture(view).unwrap(), pgm.interior(view, 2).unwrap());
+            match &first {
+                None => first = Some(got),
+                Some(f) => assert!(f == &got, "{level:?}: other bits than the best level's"),
+            }
+        });
+        let (g, _) = first.unwrap();
+        let mut rows = vec![0.0; 70 * 41];
+        for r in 0..41 {
+            for c in 0..70usize {
+                let mut acc = 0.0;
+                for (t, kt) in k.iter().enumerate() {
+                    if let Some(x) = (c + t).checked_sub(half).filter(|&x| x < 70) {
+                        acc += kt * img[r * 70 + x];
+                    }
+                }
+                rows[r * 70 + c] = acc;
+            }
+        }
+        for r in 0..41usize {
+            for c in 0..70 {
+                let mut acc = 0.0;
+                for (t, kt) in k.iter().enumerate() {
+                    if let Some(s) = (r + t).checked_sub(half).filter(|&s| s < 41) {
+                        acc += kt * rows[s * 70 + c];
+                    }
+                }
+                assert_eq!(g[r * 70 + c].to_bits(), acc.to_bits(), "G({r}, {c})");
+            }
+        }
+    }
+
+    #[test]
     fn refuses_bad_spreads_and_shapes() {
         let geom = Geometry { width: 13, height: 9, px: 10.0, py: 12.0, u0: 6.0, v0: 4.0 };
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e6] {
