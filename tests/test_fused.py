@@ -15,7 +15,8 @@ from photomoments.features.projection import LuminanceProjection
 from photomoments.weights import PolynomialWeight
 
 CAM = pm.Camera.default()
-#: The principal point off the half-pixel grid: the moments fold no rows, no quad path.
+#: The principal point off the half-pixel grid: a radial weight is not the same at (±x, ±y)
+#: on the pixels, so only the uniform weight takes the quad path.
 OFF_GRID = pm.Camera(640, 480, 800.0, 790.0, 321.3, 238.6)
 ODD = pm.Camera(161, 97, 200.0, 200.0, 80.0, 48.0)
 
@@ -56,12 +57,17 @@ def test_scene_moments_are_the_moments_of_the_rendered_image(cam, k, antialias):
 
 def test_which_pass_the_cases_take():
     """The cases above cover both passes: the quad path (the default camera, a weight even in
-    x and y) where the SIMD level is AVX-512, the fallback for the others."""
+    x and y; off the grid, the uniform weight only) where the SIMD level is AVX-512, the
+    fallback for the others."""
     fast = pm.simd_level() == "avx512"
-    for cam, expected in ((CAM, fast), (OFF_GRID, False), (ODD, fast)):
+    for cam, even in (
+        (CAM, {"radial a=650", "uniform", "radial default"}),
+        (OFF_GRID, {"uniform"}),
+        (ODD, {"radial a=650", "uniform", "radial default"}),
+    ):
         for name, w in weights(cam).items():
             kernel = pm.MomentEngine(cam, 8, w, warn_border=False)._kernel
-            assert kernel.fast_path == (expected and name != "asymmetric"), (cam, name)
+            assert kernel.fast_path == (fast and name in even), (cam, name)
 
 
 def test_blur_and_the_opencv_renderer_measure_their_image():
