@@ -41,6 +41,8 @@ pub mod solve;
 #[cfg(feature = "python")]
 mod python;
 #[cfg(feature = "python")]
+mod python_batch;
+#[cfg(feature = "python")]
 mod python_cost;
 #[cfg(feature = "python")]
 mod python_mapping;

@@ -81,14 +81,14 @@ pub(crate) fn stencil_of(name: &str) -> PyResult<Stencil> {
 
 /// A sensor's per-pixel perturbations as Python hands them over: (gain, offset, rectangles
 /// [(r0, r1, c0, c1, value)], quantize (to_codes, codes, from_codes) or None).
-type OpsTuple = (
+pub(crate) type OpsTuple = (
     f64,
     f64,
     Vec<(usize, usize, usize, usize, f64)>,
     Option<(f64, f64, f64)>,
 );
 
-fn pixel_ops(ops: Option<OpsTuple>) -> Option<crate::pixel_ops::PixelOps> {
+pub(crate) fn pixel_ops(ops: Option<OpsTuple>) -> Option<crate::pixel_ops::PixelOps> {
     ops.map(|(gain, offset, rects, quantize)| crate::pixel_ops::PixelOps {
         gain,
         offset,
@@ -129,8 +129,8 @@ fn fused_inputs(
 }
 
 #[pyclass(name = "MomentKernel", module = "photomoments._core", frozen)]
-struct PyMomentKernel {
-    engine: Arc<MomentEngine>,
+pub(crate) struct PyMomentKernel {
+    pub(crate) engine: Arc<MomentEngine>,
 }
 
 impl PyMomentKernel {
@@ -679,5 +679,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     crate::python_render::register(m)?;
     crate::python_mapping::register(m)?;
     crate::python_cost::register(m)?;
+    crate::python_batch::register(m)?;
     Ok(())
 }

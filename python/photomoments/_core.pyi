@@ -2,7 +2,7 @@
 (photomoments.MomentEngine, photomoments.interaction_matrix): it validates arguments first."""
 
 from collections.abc import Sequence
-from typing import final
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
@@ -26,6 +26,7 @@ __all__ = [
     "render_plane",
     "render_plane_batch",
     "render_quads",
+    "measure_planes",
 ]
 
 MAX_ORDER: int
@@ -371,3 +372,10 @@ def render_quads(
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """(image, depth) of bounded quads (clamped textures), the nearest one per pixel; depth
     inf where none is seen; pixels an edge crosses average edge_samples**2 samples."""
+
+def measure_planes(
+    jobs: list[tuple[Any, Any, Any, MipTexture, npt.NDArray[np.float64], bool, float, Any]],
+) -> list[tuple[Any, Any, Any, Any] | str]:
+    """The fused passes of `jobs` (kernel, squares' kernel, luminance feature, texture, g,
+    antialias, bias, ops), each a task of the core's pool; per job (moments, squares' moments,
+    L_I*ᵀ (I − I*), SSD), None where not asked, or the message of its pass's error."""

@@ -21,15 +21,22 @@ The same bits as rendering then measuring (the same rows go through the same pas
 same order: tests/test_fused.py), so a run's trajectory does not depend on the path. A sensor
 that draws noise, an observer, a law that reads the images itself or a feature that needs the
 pixels themselves keeps the image path.
+
+A fused step is two halves, so that many runs can step together (sim/batch.py): `request`
+says what the core must render and measure at a pose (a job of `_core.measure_planes`), and
+`finish` steps the law from what it measured. One run sends one job a step; a batch sends
+one job per run in one call, each job on its own thread: the same bits either way.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from .. import _core
 from ..checks import Plane
 from ..features import LuminanceFeature, MomentFeatures, TargetLost
 from ..features.projection import LuminanceProjection
@@ -39,14 +46,41 @@ from ..step import Step
 from .planar import FusedSource
 from .sensor import PixelOps
 
-#: A fused step: (cMo, the plane for the law or None, the sensor's PixelOps or None) -> Step.
-FusedStep = Callable[[np.ndarray, "Plane | None", "PixelOps | None"], Step]
+#: A job of `_core.measure_planes`: (kernel, squares' kernel, luminance feature, texture, G,
+#: antialias, bias, ops), the first three None where the pass does not need them.
+Job = tuple[Any, Any, Any, Any, np.ndarray, bool, float, Any]
+#: What a job measured: (moments, squares' moments, L_I*ᵀ (I − I*), SSD), None where not asked.
+Measured = tuple[Any, Any, Any, Any]
+
+
+@dataclass(frozen=True)
+class FusedStep:
+    """A step at a pose that never makes the image: `request(cMo, ops)` the job to measure
+    (through the sensor's per-pixel operations, or none), then `finish(measured, plane)` the
+    law's Step from what the job measured (with the scene's plane, or None)."""
+
+    request: Callable[[np.ndarray, PixelOps | None], Job]
+    finish: Callable[[Measured, Plane | None], Step]
+
+    def __call__(self, cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Step:
+        """The step of one run: its job measured on this thread."""
+        return self.finish(measure([self.request(cMo, ops)])[0], plane)
+
+
+def measure(jobs: list[Job]) -> list[Measured]:
+    """The core's fused passes of `jobs`, each on a thread of its pool (`_core.measure_planes`);
+    a job whose pass raised raises its ValueError here."""
+    out: list[Measured] = []
+    for r in _core.measure_planes(jobs):
+        if isinstance(r, str):
+            raise ValueError(r)
+        out.append(r)
+    return out
 
 
 def fused_step(servo: Any, scene: Any) -> FusedStep | None:
-    """A step at a pose cMo (with the scene's plane, or None; through a sensor's per-pixel
-    operations, or none) that never makes the image, or None when the law, its feature or the
-    scene cannot take that path."""
+    """A step that never makes the image, or None when the law, its feature or the scene
+    cannot take that path."""
     source = getattr(scene, "fused_source", None)
     if not (callable(source) and getattr(scene, "fusable", False)):
         return None
@@ -69,32 +103,30 @@ def fused_step(servo: Any, scene: Any) -> FusedStep | None:
 
     if isinstance(feature, MomentFeatures):
         kernel = feature.engine._kernel
-        squares = feature._squares._kernel if feature.photometric == "affine" else None
+        squares = feature._squares._kernel if feature.photometric == "affine" else None  # the moments of I²
 
-        def moments(cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Step:
-            mip, g, antialias, bias = _source(cMo)
-            native = None if ops is None else ops.native()
+        def moments_job(cMo: np.ndarray, ops: PixelOps | None) -> Job:
+            return (kernel, squares, None, *_source(cMo), None if ops is None else ops.native())
+
+        def moments(measured: Measured, plane: Plane | None) -> Step:
+            m, n = measured[0], measured[1]
             try:
-                if squares is None:
-                    m = kernel.plane_moments(mip, g, antialias, bias, native)
-                    current = feature.measure_moments(m, reference=desired)
-                else:  # photometric="affine": the moments of I² too, from the same render
-                    m, n = kernel.plane_moments_and_squares(squares, mip, g, antialias, bias, native)
-                    current = feature.measure_moments(m, reference=desired, squares=n)
+                current = feature.measure_moments(m, reference=desired, **({} if n is None else {"squares": n}))
             except TargetLost:
                 current = None
             return step_measurement(current, plane)
 
-        return moments
+        return FusedStep(moments_job, moments)
     if isinstance(feature, LuminanceFeature) and servo.interaction == "desired":
         native = feature._native(desired, servo.desired_plane)
 
-        def luminance(cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Step:
-            mip, G, antialias, bias = _source(cMo)
-            g, ssd = native.plane_project(mip, G, antialias, bias, None if ops is None else ops.native())
-            return step_measurement(LuminanceProjection(g, ssd, native), plane)
+        def luminance_job(cMo: np.ndarray, ops: PixelOps | None) -> Job:
+            return (None, None, native, *_source(cMo), None if ops is None else ops.native())
 
-        return luminance
+        def luminance(measured: Measured, plane: Plane | None) -> Step:
+            return step_measurement(LuminanceProjection(measured[2], measured[3], native), plane)
+
+        return FusedStep(luminance_job, luminance)
     return None
 
 
@@ -113,17 +145,22 @@ def _hybrid(servo: HybridServo, source: Callable[[np.ndarray], FusedSource]) -> 
         return None
     kernel = fm.engine._kernel
     native = fl._native(second.desired, second.desired_plane)
+    asked: list[Job] = []  # the last job: the moments' phase renders luminance only if it hands over
 
-    def step(cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Step:
-        mip, g, antialias, bias = source(cMo)
-        o = None if ops is None else ops.native()
-        if servo.phase == 1:  # luminance drives: its sums and the moments from one render
-            m, gl, ssd = kernel.plane_moments_and_luminance(native, mip, g, antialias, bias, o)
+    def job(cMo: np.ndarray, ops: PixelOps | None) -> Job:
+        # luminance drives (phase 1): its sums and the moments from one render
+        lum = native if servo.phase == 1 else None
+        asked[:] = [(kernel, None, lum, *source(cMo), None if ops is None else ops.native())]
+        return asked[0]
+
+    def step(measured: Measured, plane: Plane | None) -> Step:
+        m, _, gl, ssd = measured
+        if gl is not None:
             luminance = lambda: LuminanceProjection(gl, ssd, native)  # noqa: E731
-        else:  # the moments drive: luminance is rendered only if the law hands over now
-            m = kernel.plane_moments(mip, g, antialias, bias, o)
+        else:
 
             def luminance() -> LuminanceProjection:
+                _, _, _, mip, g, antialias, bias, o = asked[0]
                 return LuminanceProjection(*native.plane_project(mip, g, antialias, bias, o), native)
 
         try:
@@ -132,4 +169,4 @@ def _hybrid(servo: HybridServo, source: Callable[[np.ndarray], FusedSource]) -> 
             current = None
         return servo.step_measurement(current, luminance, plane)
 
-    return step
+    return FusedStep(job, step)

@@ -5,6 +5,7 @@ moves the camera is a `Platform`: the free camera (`FreeCamera`, the default) or
 from __future__ import annotations
 
 import math
+from collections.abc import Generator
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
@@ -14,7 +15,7 @@ from .. import checks
 from ..camera import Camera
 from ..features import VisualFeature
 from ..step import Status, Step
-from .fused import fused_step
+from .fused import Job, Measured, fused_step, measure
 from .se3 import move, pose_error, saturate
 from .sensor import Capture
 from .status import RunStatus, StopReason
@@ -151,6 +152,42 @@ def simulate(
     exact plane (sim/fused.py), measure without making the image (the same bits), through the
     sensor's per-pixel operations where it draws no noise; not with an observer, which takes
     the images. False renders every image."""
+    loop = run_loop(
+        servo, scene, cMo_start, cMo_desired, iterations, dt, threshold, true_depth,
+        sensor=sensor, velocity_limits=velocity_limits, observer=observer, platform=platform, fused=fused,
+    )  # fmt: skip
+    try:
+        job = next(loop)
+        while True:  # each fused step's job measured on this thread (sim/batch.py: many at once)
+            job = loop.send(measure([job])[0])
+    except StopIteration as done:
+        trajectory: Trajectory = done.value
+        return trajectory
+
+
+#: A run of the loop as a generator: it yields the job of each fused step, takes back what the
+#: core measured of it (fused.measure), and returns the Trajectory.
+RunLoop = Generator[Job, Measured, Trajectory]
+
+
+def run_loop(
+    servo: Law,
+    scene: Scene,
+    cMo_start: np.ndarray,
+    cMo_desired: np.ndarray,
+    iterations: int = 200,
+    dt: float = 1.0,
+    threshold: float = 1e-10,
+    true_depth: bool = True,
+    *,
+    sensor: Capture | None = None,
+    velocity_limits: tuple[float, float] | None = None,
+    observer: Observer | None = None,
+    platform: Platform | None = None,
+    fused: bool = True,
+) -> RunLoop:
+    """`simulate`'s loop (its arguments), as a generator (RunLoop): the arguments are checked
+    at the first `next`."""
     iterations = checks.integer("iterations", iterations, minimum=0)
     dt = checks.real("dt", dt, positive=True)
     threshold = checks.real("threshold", threshold, non_negative=True)
@@ -177,7 +214,8 @@ def simulate(
             break
         ops = None if ops_of is None or fast is None else ops_of(k + 1, servo.camera.shape)
         if fast is not None and (ops_of is None or ops is not None):  # ops None: it draws noise
-            step = fast(cMo, plane if true_depth else None, ops)
+            measured = yield fast.request(cMo, ops)
+            step = fast.finish(measured, plane if true_depth else None)
         else:
             img = scene.render(servo.camera, cMo)
             if sensor is not None:

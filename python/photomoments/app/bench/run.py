@@ -18,7 +18,8 @@ import functools
 import math
 import time
 import zlib
-from typing import TypedDict
+from dataclasses import dataclass
+from typing import Any, TypedDict
 
 import numpy as np
 
@@ -103,6 +104,55 @@ class _Current:
         return self.run.pixel_ops(frame, shape)
 
 
+@dataclass(frozen=True)
+class _Run:
+    """One run set up: its protocol, start, scene, desired image and law, and simulate's
+    arguments."""
+
+    p: Protocol
+    scene: str
+    method: str
+    perturbation: str
+    index: int
+    start: Start
+    world: sim.PlanarScene | sim.Scene3D
+    desired: np.ndarray
+    law: sim.Law
+    sensor: _Current | None
+    setup_seconds: float  # the desired image and the law (not a pca basis: learnt once, apart)
+
+
+def _setup(
+    protocol_name: str, scene: str, method: str, perturbation: str, start: int, count: int | None, seed: int
+) -> _Run:
+    p = protocol(protocol_name)
+    method, perturb, scene = canonical(method), Perturbation.parse(perturbation), scene_of(protocol_name, scene)
+    starts = _starts(p.name, count, seed)
+    if not 0 <= start < len(starts):
+        raise ValueError(f"start must be 0 to {len(starts) - 1} (the protocol's {len(starts)} starts), got {start}")
+    world = _scene(p.name, scene)
+    pca = learn_pca(p.name, world, method) if parse_method(method).name == "pca" else None  # not timed
+    t0 = time.perf_counter()
+    desired = world.render(p.camera, p.cdMo)
+    run = perturb.for_run(run_seed(seed, start, str(perturb)))
+    options = LawOptions(dof=p.dof, depth=run.depth(p.depth), gain=p.gain)
+    law = run.wrap(build_law(method, run.law_camera(p.camera), desired, options, pca=pca), camera=p.camera)
+    sensor = None if run.leaves_pixels else _Current(run)  # None: the fused pass may run
+    seconds = time.perf_counter() - t0
+    return _Run(p, scene, method, str(perturb), start, starts[start], world, desired, law, sensor, seconds)
+
+
+def _loop_options(p: Protocol, fused: bool) -> dict[str, Any]:
+    return {
+        "iterations": p.iterations,
+        "dt": p.dt,
+        "threshold": 0.0,
+        "true_depth": False,
+        "velocity_limits": p.velocity_limits,
+        "fused": fused,
+    }
+
+
 def bench_run(
     protocol_name: str,
     scene: str,
@@ -118,43 +168,64 @@ def bench_run(
     (None: the protocol's default count), on `scene`, by `method` (app/methods.py), under
     `perturbation` (perturb.py's text: "none", "lighting:0.2", ...). `fused` is sim.simulate's
     (False: every image rendered, the path before issue 21; benches/workload.py compares)."""
-    p = protocol(protocol_name)
-    method, perturb, scene = canonical(method), Perturbation.parse(perturbation), scene_of(protocol_name, scene)
-    starts = _starts(p.name, count, seed)
-    if not 0 <= start < len(starts):
-        raise ValueError(f"start must be 0 to {len(starts) - 1} (the protocol's {len(starts)} starts), got {start}")
-    s, world = starts[start], _scene(p.name, scene)
-    pca = learn_pca(p.name, world, method) if parse_method(method).name == "pca" else None  # not timed
+    r = _setup(protocol_name, scene, method, perturbation, start, count, seed)
     t0 = time.perf_counter()
-    desired = world.render(p.camera, p.cdMo)
-    run = perturb.for_run(run_seed(seed, start, str(perturb)))
-    options = LawOptions(dof=p.dof, depth=run.depth(p.depth), gain=p.gain)
-    law = run.wrap(build_law(method, run.law_camera(p.camera), desired, options, pca=pca), camera=p.camera)
-    tr = sim.simulate(
-        law,
-        world,
-        s.cMo,
-        p.cdMo,
-        iterations=p.iterations,
-        dt=p.dt,
-        threshold=0.0,
-        true_depth=False,
-        sensor=None if run.leaves_pixels else _Current(run),  # None: the fused pass may run
-        velocity_limits=p.velocity_limits,
-        fused=fused,
-    )
+    tr = sim.simulate(r.law, r.world, r.start.cMo, r.p.cdMo, sensor=r.sensor, **_loop_options(r.p, fused))
+    return _row(r, tr, r.setup_seconds + time.perf_counter() - t0)
+
+
+def bench_runs(
+    protocol_name: str,
+    scene: str,
+    method: str,
+    perturbation: str,
+    starts: list[int],
+    *,
+    count: int | None = None,
+    seed: int = 0,
+) -> list[BenchRow | Exception]:
+    """`bench_run` of each of `starts` (one cell), the runs stepping together
+    (sim.simulate_many: the same rows but for `seconds`, the batch's time shared out by
+    iterations); a run that raises gives its exception in its place."""
+    runs: list[_Run | Exception] = []
+    for i in starts:
+        try:
+            runs.append(_setup(protocol_name, scene, method, perturbation, i, count, seed))
+        except Exception as e:
+            runs.append(e)
+    ready = [r for r in runs if isinstance(r, _Run)]
+    if not ready:
+        return [r for r in runs if isinstance(r, Exception)]
+    p, t0 = ready[0].p, time.perf_counter()
+    trs = sim.simulate_many(
+        [r.law for r in ready], ready[0].world, [r.start.cMo for r in ready], p.cdMo,
+        sensors=[r.sensor for r in ready], errors="return", **_loop_options(p, True),
+    )  # fmt: skip
+    # The batch's time (its laws built, then its steps) shared out by iterations.
+    seconds = time.perf_counter() - t0 + sum(r.setup_seconds for r in ready)
+    total = max(1, sum(t.iterations for t in trs if isinstance(t, sim.Trajectory)))
+    result = iter(trs)
+    out: list[BenchRow | Exception] = []
+    for r in runs:
+        t = r if isinstance(r, Exception) else next(result)
+        out.append(t if isinstance(t, Exception) else _row(r, t, seconds * t.iterations / total))  # type: ignore[arg-type]
+    return out
+
+
+def _row(r: _Run, tr: sim.Trajectory, seconds: float) -> BenchRow:
+    p, s = r.p, r.start
     left = tr.status in (sim.StopReason.LEFT_SCENE, None)
     status = str(tr.status)
     try:
-        final_ssd = math.inf if left else ssd(world.render(p.camera, tr.poses[-1]), desired)
+        final_ssd = math.inf if left else ssd(r.world.render(p.camera, tr.poses[-1]), r.desired)
     except ValueError:  # the last step took the camera behind the plane (no step after it saw it)
         left, status, final_ssd = True, str(sim.StopReason.LEFT_SCENE), math.inf
     return BenchRow(
         protocol=p.name,
-        scene=scene,
-        method=method,
-        perturbation=str(perturb),
-        start=start,
+        scene=r.scene,
+        method=r.method,
+        perturbation=r.perturbation,
+        start=r.index,
         label=s.label,
         start_translation_m=s.translation_m,
         start_rotation_deg=s.rotation_deg,
@@ -164,5 +235,5 @@ def bench_run(
         translation_error_m=number(tr.final_translation_error),
         rotation_error_deg=number(tr.final_rotation_error_deg),
         final_ssd=number(final_ssd),
-        seconds=round(time.perf_counter() - t0, 3),
+        seconds=round(seconds, 3),
     )

@@ -20,11 +20,11 @@ from typing import Any
 
 from ..methods import canonical
 from ..output import atomic_write_text, output_dir
-from ..study.execute import execute_with
+from ..study.execute import batches, execute_with, flat
 from ..study.report import RowWriter, read_rows
 from .perturb import Perturbation
 from .protocols import protocol
-from .run import BenchRow, bench_run, scene_of
+from .run import BenchRow, bench_run, bench_runs, scene_of
 from .scenes import bench_scene
 from .summary import paired_comparisons, pooled_summary, summarize
 
@@ -80,23 +80,40 @@ def bench_task(task: BenchTask) -> BenchRow:
     try:
         return bench_run(p, s, m, q, i, count=count, seed=seed)
     except Exception as e:
-        return BenchRow(
-            protocol=p,
-            scene=s,
-            method=m,
-            perturbation=q,
-            start=i,
-            label="",
-            start_translation_m=float("nan"),
-            start_rotation_deg=float("nan"),
-            converged=False,
-            status=f"error: {type(e).__name__}: {e}"[:300],
-            iterations=0,
-            translation_error_m=None,
-            rotation_error_deg=None,
-            final_ssd=None,
-            seconds=0.0,
-        )
+        return error_row(task, e)
+
+
+def bench_batch(tasks: list[BenchTask]) -> list[BenchRow]:
+    """The rows of tasks of one cell, the runs stepping together (run.bench_runs: the same
+    rows but for `seconds`); a run that raises gives its error row, as in bench_task."""
+    p, s, m, q, _, count, seed = tasks[0]
+    try:
+        got = bench_runs(p, s, m, q, [t[4] for t in tasks], count=count, seed=seed)
+    except Exception as e:
+        got = [e] * len(tasks)
+    return [error_row(t, r) if isinstance(r, Exception) else r for t, r in zip(tasks, got, strict=True)]
+
+
+def error_row(task: BenchTask, e: BaseException) -> BenchRow:
+    """The row of a task whose run raised: status "error: ..." (summaries leave it out)."""
+    p, s, m, q, i, _, _ = task
+    return BenchRow(
+        protocol=p,
+        scene=s,
+        method=m,
+        perturbation=q,
+        start=i,
+        label="",
+        start_translation_m=float("nan"),
+        start_rotation_deg=float("nan"),
+        converged=False,
+        status=f"error: {type(e).__name__}: {e}"[:300],
+        iterations=0,
+        translation_error_m=None,
+        rotation_error_deg=None,
+        final_ssd=None,
+        seconds=0.0,
+    )
 
 
 def _key(row: BenchRow | BenchTask) -> tuple[Any, ...]:
@@ -106,10 +123,19 @@ def _key(row: BenchRow | BenchTask) -> tuple[Any, ...]:
 
 
 def run_bench(
-    cfg: BenchConfig, out: Path | str, *, workers: int | None = None, scheduler: str | None = None, resume: bool = False
+    cfg: BenchConfig,
+    out: Path | str,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    batch: int = 1,
 ) -> dict[str, Any]:
     """Run `cfg` into `out` (or only its missing runs, `resume`: a ValueError if the saved
-    config differs); returns summary.json's content."""
+    config differs); returns summary.json's content. `batch`: runs of one cell a task,
+    stepping together on every core of the process that runs them (bench_batch)."""
+    if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
+        raise ValueError(f"batch must be a whole number of runs, at least 1, got {batch!r}")
     folder = output_dir(out)
     saved = asdict(cfg)
     tasks, done = cfg.tasks(), list[BenchRow]()
@@ -127,7 +153,12 @@ def run_bench(
     else:
         atomic_write_text(folder / "config.json", json.dumps(saved, indent=2))
     with RowWriter(folder, done, ROW_FIELDS) as writer:
-        for row in execute_with(bench_task, tasks, workers=workers, scheduler=scheduler):
+        if batch == 1:
+            rows_in = execute_with(bench_task, tasks, workers=workers, scheduler=scheduler)
+        else:
+            chunks = batches(tasks, batch, key=lambda t: t[:4])
+            rows_in = flat(execute_with(bench_batch, chunks, workers=workers, scheduler=scheduler))
+        for row in rows_in:
             writer.write(row)
     rows = [dict(r) for r in writer.rows if not str(r["status"]).startswith("error")]
     summary: dict[str, Any] = {

@@ -29,6 +29,13 @@ def add_bench_parser(sub: Any) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the starts and the perturbations (default 0)")
     p.add_argument("--workers", type=int, default=None, help="local processes (default: every core)")
     p.add_argument("--scheduler", default=None, help="a Dask scheduler's address, to run there")
+    p.add_argument(
+        "--batch",
+        type=int,
+        default=1,
+        metavar="N",
+        help="runs of one cell a task, stepping together on every core of its process (the same rows; default 1)",
+    )
     p.add_argument("--out", default=None, help="output folder (default photomoments-bench)")
     p.add_argument("--resume", default=None, metavar="DIR", help="run only the missing runs of the benchmark in DIR")
 
@@ -55,7 +62,9 @@ def bench_command(args: argparse.Namespace) -> int:
         raise ValueError(f"--resume {args.resume} writes there: drop --out {args.out}")
     out = args.resume or args.out or "photomoments-bench"
     try:
-        summary = run_bench(cfg, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume is not None)
+        summary = run_bench(
+            cfg, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume is not None, batch=args.batch
+        )
     except KeyboardInterrupt:
         print(f"\nphotomoments: interrupted; --resume {out} runs the rest", file=sys.stderr)
         return 130

@@ -60,6 +60,14 @@ def add_study_parser(sub: Any) -> None:
         s.add_argument(flag_of(f.name), dest=f.name, **_argument(f.name, hints[f.name], f.default, f.metadata["help"]))
     s.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
     s.add_argument("--scheduler", default=None, help="address of a Dask scheduler (tcp://host:8786)")
+    s.add_argument(
+        "--batch",
+        type=int,
+        default=1,
+        metavar="N",
+        help="runs of one method a task, stepping together on every core of its process (the same rows; "
+        "default 1; with --workers 1, N runs use all cores in one process: docs/benchmarks.md)",
+    )
     s.add_argument("--out", default=None, help="output folder (default ./photomoments-study)")
     s.add_argument(
         "--resume",
@@ -127,6 +135,7 @@ def study_command(args: argparse.Namespace) -> int:
             resume=args.resume is not None,
             recording=args.rerun,
             recording_start=args.rerun_start,
+            batch=args.batch,
         )
     except KeyboardInterrupt:
         print(

@@ -39,6 +39,7 @@ def run_study(
     resume: bool = False,
     recording: Path | str | None = None,
     recording_start: int = 0,
+    batch: int = 1,
 ) -> dict[str, MethodSummary]:
     """Run the V-C protocol for every method in `cfg`, on `workers` local processes or the
     Dask cluster at `scheduler`; write config.json first (learning.json next when a method
@@ -50,7 +51,11 @@ def run_study(
     ValueError if its config.json differs from `cfg`), and ends with the summary an
     uninterrupted run gives; a resume may add methods (`cfg.methods` a superset of the
     saved ones: their runs are the missing ones). `recording`: an .rrd file to record one start into first, every
-    method of it, in this process (record_start: start number `recording_start`)."""
+    method of it, in this process (record_start: start number `recording_start`). `batch`: runs
+    of one method a task, stepping together on every core of the process that runs them
+    (sim.simulate_many; the same rows: execute.py)."""
+    if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
+        raise ValueError(f"batch must be a whole number of runs, at least 1, got {batch!r}")
     folder = output_dir(out)
     if cfg.surround:
         scene_of(cfg)  # still a clear error now for a bad texture
@@ -79,7 +84,7 @@ def run_study(
     t0 = time.perf_counter()
     total = len(done) + len(tasks)
     with RowWriter(folder, done) as writer:
-        for row in execute(tasks, workers=workers, scheduler=scheduler):
+        for row in execute(tasks, workers=workers, scheduler=scheduler, batch=batch):
             writer.write(row)
             if progress is not None:
                 progress(len(writer.rows), total)

@@ -1,5 +1,7 @@
 """Where the study's runs execute: in this process, on a local process pool, or on a Dask
-cluster. Each back-end yields the rows as the runs finish (in no particular order)."""
+cluster. Each back-end yields the rows as the runs finish (in no particular order). With
+`batch` > 1 a task is up to that many runs of one method that step together
+(sim.simulate_many: the same rows), on every core of the process that runs it."""
 
 from __future__ import annotations
 
@@ -9,11 +11,12 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import TypeVar
 
 from .config import Start, StudyConfig
-from .run import StudyRow, error_row, study_run
+from .run import StudyRow, error_row, study_run, study_runs
 
 Task = tuple[StudyConfig, str, Start]
 T = TypeVar("T")
 R = TypeVar("R")
+K = TypeVar("K")
 
 
 def run_task(task: Task) -> StudyRow:
@@ -26,9 +29,43 @@ def run_task(task: Task) -> StudyRow:
         return error_row(method, start, e)
 
 
-def execute(tasks: list[Task], *, workers: int | None = None, scheduler: str | None = None) -> Iterator[StudyRow]:
-    """The study's rows of `tasks` (execute_with of run_task)."""
-    return execute_with(run_task, tasks, workers=workers, scheduler=scheduler)
+def run_batch(tasks: list[Task]) -> list[StudyRow]:
+    """The rows of tasks of one config and method, stepping together (study_runs); if the
+    batch itself raises (its law cannot be built), every run's error row."""
+    cfg, method, _ = tasks[0]
+    starts = [start for _, _, start in tasks]
+    try:
+        return study_runs(cfg, method, starts)
+    except Exception as e:
+        return [error_row(method, s, e) for s in starts]
+
+
+def execute(
+    tasks: list[Task], *, workers: int | None = None, scheduler: str | None = None, batch: int = 1
+) -> Iterator[StudyRow]:
+    """The study's rows of `tasks` (execute_with of run_task; of run_batch in batches of
+    `batch` runs of one method)."""
+    if batch <= 1:
+        return execute_with(run_task, tasks, workers=workers, scheduler=scheduler)
+    chunks = batches(tasks, batch, key=lambda t: t[1])
+    return flat(execute_with(run_batch, chunks, workers=workers, scheduler=scheduler))
+
+
+def batches(tasks: Sequence[T], size: int, key: Callable[[T], K]) -> list[list[T]]:
+    """`tasks` cut into lists of at most `size`, each of consecutive tasks of one `key`."""
+    out: list[list[T]] = []
+    for t in tasks:
+        if out and len(out[-1]) < size and key(out[-1][0]) == key(t):
+            out[-1].append(t)
+        else:
+            out.append([t])
+    return out
+
+
+def flat(results: Iterable[list[R]]) -> Iterator[R]:
+    """The rows of each batch, as the batches finish."""
+    for rows in results:
+        yield from rows
 
 
 def execute_with(

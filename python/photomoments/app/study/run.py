@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, TypedDict
+from typing import TYPE_CHECKING, Any, TypedDict
 
 from ... import sim
 from ...camera import Camera
@@ -76,32 +77,60 @@ def method_servo(cfg: StudyConfig, method: str, camera: Camera) -> Law:
 def study_run(cfg: StudyConfig, method: str, start: Start, *, recording: Recording | None = None) -> StudyRow:
     """One run of the study from `start` (StudyConfig.start_poses). Returns the row
     (ROW_FIELDS). `recording` (a record.Recording) records the run, labelled by the method."""
-    cam = Camera.default()
-    scene = scene_of(cfg)
-    cdMo = sim.pose((0, 0, cfg.desired_depth))
+    cam, scene, cdMo = Camera.default(), scene_of(cfg), sim.pose((0, 0, cfg.desired_depth))
     servo = method_servo(cfg, method, cam)
-    # The dense methods (features in intensity units) have no feature threshold, and a noisy
-    # sensor none that can be met: the SSD and pose criteria decide.
-    has_features = parse_method(method).name in ("wpm", "uwpm", "hybrid") and cfg.criterion == "paper"
+    observer = None if recording is None else recording.run(method, servo, desired_image(cfg), cdMo)
     tr = sim.simulate(
-        servo,
-        scene,
-        cfg.start_pose(start),
-        cdMo,
-        iterations=cfg.iterations,
-        dt=cfg.dt,
-        threshold=cfg.threshold if has_features else 0.0,
-        true_depth=False,
-        sensor=current_sensor(cfg, start),
-        velocity_limits=sim.VISP_VELOCITY_LIMITS if cfg.velocity_limits else None,
-        observer=None if recording is None else recording.run(method, servo, desired_image(cfg), cdMo),
-    )
+        servo, scene, cfg.start_pose(start), cdMo, sensor=current_sensor(cfg, start), observer=observer,
+        **_loop_options(cfg, method),
+    )  # fmt: skip
+    return _row_of(cfg, method, start, tr)
+
+
+def study_runs(cfg: StudyConfig, method: str, starts: Sequence[Start]) -> list[StudyRow]:
+    """`study_run(cfg, method, s)` of each of `starts`, the runs stepping together
+    (sim.simulate_many: the same rows); a run that raises gives its error row."""
+    cam, scene, cdMo = Camera.default(), scene_of(cfg), sim.pose((0, 0, cfg.desired_depth))
+    servos = [method_servo(cfg, method, cam) for _ in starts]  # one each: a hybrid keeps its phase
+    trs = sim.simulate_many(
+        servos, scene, [cfg.start_pose(s) for s in starts], cdMo, sensors=[current_sensor(cfg, s) for s in starts],
+        errors="return", **_loop_options(cfg, method),
+    )  # fmt: skip
+    return [
+        error_row(method, s, t) if isinstance(t, Exception) else _row_of(cfg, method, s, t)
+        for s, t in zip(starts, trs, strict=True)
+    ]
+
+
+def _loop_options(cfg: StudyConfig, method: str) -> dict[str, Any]:
+    """sim.simulate's options for a run of `method`: the dense methods (features in intensity
+    units) have no feature threshold, and a noisy sensor none that can be met: the SSD and
+    pose criteria decide."""
+    return {
+        "iterations": cfg.iterations,
+        "dt": cfg.dt,
+        "threshold": cfg.threshold if _has_features(cfg, method) else 0.0,
+        "true_depth": False,
+        "velocity_limits": sim.VISP_VELOCITY_LIMITS if cfg.velocity_limits else None,
+    }
+
+
+def _has_features(cfg: StudyConfig, method: str) -> bool:
+    return parse_method(method).name in ("wpm", "uwpm", "hybrid") and cfg.criterion == "paper"
+
+
+def _row_of(cfg: StudyConfig, method: str, start: Start, tr: sim.Trajectory) -> StudyRow:
+    """The row of a run's Trajectory: its outcome by the study's criteria (classify)."""
     ok_status = tr.status not in (sim.StopReason.LEFT_SCENE, Status.LOST, None)
     # The SSD criterion compares exact images, whatever the sensor the servo saw.
-    exact_ssd = ssd(scene.render(cam, tr.poses[-1]), desired_image(cfg, sensed=False)) if ok_status else math.inf
+    cam = Camera.default()
+    exact_ssd = (
+        ssd(scene_of(cfg).render(cam, tr.poses[-1]), desired_image(cfg, sensed=False)) if ok_status else math.inf
+    )
     black, white = cfg.scene_levels  # the SSD in the texture's own 0-255 scale, whatever its levels
     final_ssd = exact_ssd / (cfg.intensity_scale * (white - black)) ** 2
     t_err, r_err = tr.final_translation_error, tr.final_rotation_error_deg
+    has_features = _has_features(cfg, method)
     outcome = classify(
         cfg, ok_status, has_features and tr.converged, final_ssd, t_err, r_err, has_features=has_features
     )
