@@ -134,31 +134,75 @@ const GROUP: usize = 8;
 /// What one pass sums: s (k) and, with a plane, L_s (k x 6, row-major).
 type Sums = (Vec<f64>, Option<Vec<f64>>);
 
+/// Images a pass applies each block of the basis to while it is in cache (`project_many`): their
+/// rows' columns and the block fit in a 2 MiB L2 (8 x 35 KB of columns with L_I, 40 KB a block).
+const MANY: usize = 8;
+
 impl Pca {
     /// s = U_k (x − x̄) and, with a plane, L_s = U_k L_I in the same read of the basis.
     fn project<T: Pixel>(&self, img: ImageView<'_, T>, plane: Option<[f64; 3]>) -> Result<Sums, Error> {
-        self.check(&img)?;
-        if let Some(v) = plane.iter().flatten().find(|v| !v.is_finite()) {
-            return Err(Error::BadParameter(format!(
-                "plane (A, B, C) must be finite, found {v}"
-            )));
-        }
+        self.project_many(&[img], &[plane])
+            .pop()
+            .expect("one image, one result")
+    }
+
+    /// `project` of each image (with its plane, or None for s alone), up to MANY images a
+    /// read of the basis: each block of it (an interior row, a group of components) applied
+    /// to every image while in cache. Each image's sums are made as `project` makes them of it
+    /// alone (the same tasks, each task's rows and groups in the same order, the tasks' parts
+    /// added in task order): the same bits. An image or plane `project` refuses gets its error.
+    pub fn project_many<T: Pixel>(
+        &self,
+        imgs: &[ImageView<'_, T>],
+        planes: &[Option<[f64; 3]>],
+    ) -> Vec<Result<Sums, Error>> {
+        assert_eq!(imgs.len(), planes.len(), "one plane (or None) an image");
+        let mut out: Vec<Result<Sums, Error>> = imgs
+            .iter()
+            .zip(planes)
+            .map(|(img, plane)| {
+                self.check(img)?;
+                match plane.iter().flatten().find(|v| !v.is_finite()) {
+                    Some(v) => Err(Error::BadParameter(format!(
+                        "plane (A, B, C) must be finite, found {v}"
+                    ))),
+                    None => Ok((Vec::new(), None)),
+                }
+            })
+            .collect();
+        let ready: Vec<usize> = (0..imgs.len()).filter(|&i| out[i].is_ok()).collect();
         let g = &self.geom;
         let b = self.border;
         let xs: Vec<f64> = (b..g.width - b).map(|c| (c as f64 - g.u0) / g.px).collect();
         let tasks = (g.height - 2 * b).div_ceil(ROWS);
         let arch = crate::simd::arch();
-        let parts: Vec<Option<Vec<f64>>> = crate::pool::install(|| {
-            use rayon::prelude::*;
-            (0..tasks)
-                .into_par_iter()
-                .map(|task| arch.dispatch(Project { pca: self, img, plane, xs: &xs, task }))
-                .collect()
-        });
+        for chunk in ready.chunks(MANY) {
+            let (imgs, planes): (Vec<_>, Vec<_>) = chunk.iter().map(|&i| (imgs[i], planes[i])).unzip();
+            let parts: Vec<Vec<Option<Vec<f64>>>> = crate::pool::install(|| {
+                use rayon::prelude::*;
+                (0..tasks)
+                    .into_par_iter()
+                    .map(|task| arch.dispatch(Project { pca: self, imgs: &imgs, planes: &planes, xs: &xs, task }))
+                    .collect()
+            });
+            for (j, &i) in chunk.iter().enumerate() {
+                out[i] = self.finish(parts.iter().map(|p| p[j].as_deref()), planes[j]);
+            }
+        }
+        out
+    }
+
+    /// One image's sums from its tasks' parts (None: a task met a non-finite pixel), added in
+    /// task order; then s and L_s apart.
+    fn finish<'p>(
+        &self,
+        parts: impl Iterator<Item = Option<&'p [f64]>>,
+        plane: Option<[f64; 3]>,
+    ) -> Result<Sums, Error> {
         let mut sums = vec![0.0; self.groups * GROUP * columns(plane)];
         for part in parts {
             let part = part.ok_or(Error::NonFinite)?;
-            sums.iter_mut().zip(&part).for_each(|(a, p)| *a += p);
+            sums.iter_mut().zip(part).for_each(|(a, p)| *a += p);
         }
         sums.truncate(self.k * columns(plane));
         if any_non_finite(&sums) {
@@ -170,6 +214,11 @@ impl Pca {
         let s = sums.iter().step_by(7).copied().collect();
         let l = sums.chunks_exact(7).flat_map(|c| c[1..].iter().copied()).collect();
         Ok((s, Some(l)))
+    }
+
+    /// The camera the basis was learnt for.
+    pub fn geometry(&self) -> Geometry {
+        self.geom
     }
 }
 
@@ -200,77 +249,95 @@ fn columns(plane: Option<[f64; 3]>) -> usize {
     }
 }
 
-/// One task of `Pca::project`: interior rows ROWS t .. ROWS (t + 1). For each row, its
-/// columns (e, and L_I's from the gradient), then each group of components' sums over the
-/// row's pixels, the group's block of the basis read in order. No fused multiply-add: the same bits at every
-/// SIMD level. None if a pixel or a gradient is not finite (what `gradients` checks).
+/// One task of `Pca::project_many`: interior rows ROWS t .. ROWS (t + 1), for each image. For
+/// each row, each image's columns (e, and L_I's from the gradient), then each group of
+/// components' sums over the row's pixels, for every image in turn while the group's block
+/// of the basis is in cache. No fused multiply-add: the same bits at every SIMD level. An
+/// image's part is None if a pixel or a gradient is not finite (what `gradients` checks).
 struct Project<'a, 'b, T: Pixel> {
     pca: &'a Pca,
-    img: ImageView<'b, T>,
-    plane: Option<[f64; 3]>,
+    imgs: &'a [ImageView<'b, T>],
+    planes: &'a [Option<[f64; 3]>],
     xs: &'a [f64],
     task: usize,
 }
 
 impl<T: Pixel> WithSimd for Project<'_, '_, T> {
-    type Output = Option<Vec<f64>>;
+    type Output = Vec<Option<Vec<f64>>>;
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
-        let Project { pca, img, plane, xs, task } = self;
+        let Project { pca, imgs, planes, xs, task } = self;
         let (g, b) = (&pca.geom, pca.border);
         let (w, inner) = (g.width, g.width - 2 * b);
         let first = task * ROWS;
         let rows = ROWS.min(g.height - 2 * b - first);
-        let width = columns(plane);
-        let mut out = vec![0.0; pca.groups * GROUP * width];
-        // The task's rows and, for the gradient, the stencil's reach above and below.
-        let halo = if plane.is_some() { pca.stencil.reach() } else { 0 };
-        let mut buf = vec![0.0; w * (rows + 2 * halo)];
-        for (i, line) in buf.chunks_exact_mut(w).enumerate() {
-            img.row_to_f64(b + first + i - halo, line);
-        }
+        // For each image: the task's rows and, for the gradient, the stencil's reach above
+        // and below; its columns; its sums.
+        let halo = |plane: &Option<[f64; 3]>| if plane.is_some() { pca.stencil.reach() } else { 0 };
+        let bufs: Vec<Vec<f64>> = imgs
+            .iter()
+            .zip(planes)
+            .map(|(img, plane)| {
+                let h = halo(plane);
+                let mut buf = vec![0.0; w * (rows + 2 * h)];
+                for (i, line) in buf.chunks_exact_mut(w).enumerate() {
+                    img.row_to_f64(b + first + i - h, line);
+                }
+                buf
+            })
+            .collect();
+        let mut cols: Vec<Vec<f64>> = planes.iter().map(|p| vec![0.0; columns(*p) * inner]).collect();
+        let mut out: Vec<Vec<f64>> = planes
+            .iter()
+            .map(|p| vec![0.0; pca.groups * GROUP * columns(*p)])
+            .collect();
         let (mut gx, mut gy) = (vec![0.0; inner], vec![0.0; inner]);
-        let mut cols = vec![0.0; width * inner];
-        let mut bad = false;
+        let mut bad = vec![false; imgs.len()];
         for i in 0..rows {
-            let centre = &buf[(i + halo) * w..][..w];
-            let pixels = &centre[b..w - b];
             let at = (first + i) * inner;
-            let (e, l) = cols.split_at_mut(inner);
-            e.iter_mut()
-                .zip(pixels)
-                .zip(&pca.mean[at..at + inner])
-                .for_each(|((e, p), m)| *e = p - m);
-            bad |= any_non_finite(pixels);
-            if let Some(plane) = plane {
-                derivative(pca.stencil, g.px, |o| &centre[b.wrapping_add_signed(o)..], &mut gx);
-                let c = (i + halo) * w + b;
-                derivative(
-                    pca.stencil,
-                    g.py,
-                    |o| &buf[c.wrapping_add_signed(o * w as isize)..],
-                    &mut gy,
-                );
-                bad |= any_non_finite(&gx) | any_non_finite(&gy);
-                let y = ((b + first + i) as f64 - g.v0) / g.py;
-                for j in 0..inner {
-                    for (c, v) in l_row(plane, xs[j], y, gx[j], gy[j]).into_iter().enumerate() {
-                        l[c * inner + j] = v;
+            for (n, plane) in planes.iter().enumerate() {
+                let (buf, h) = (&bufs[n], halo(plane));
+                let centre = &buf[(i + h) * w..][..w];
+                let pixels = &centre[b..w - b];
+                let (e, l) = cols[n].split_at_mut(inner);
+                e.iter_mut()
+                    .zip(pixels)
+                    .zip(&pca.mean[at..at + inner])
+                    .for_each(|((e, p), m)| *e = p - m);
+                bad[n] |= any_non_finite(pixels);
+                if let Some(plane) = *plane {
+                    derivative(pca.stencil, g.px, |o| &centre[b.wrapping_add_signed(o)..], &mut gx);
+                    let c = (i + h) * w + b;
+                    derivative(
+                        pca.stencil,
+                        g.py,
+                        |o| &buf[c.wrapping_add_signed(o * w as isize)..],
+                        &mut gy,
+                    );
+                    bad[n] |= any_non_finite(&gx) | any_non_finite(&gy);
+                    let y = ((b + first + i) as f64 - g.v0) / g.py;
+                    for j in 0..inner {
+                        for (c, v) in l_row(plane, xs[j], y, gx[j], gy[j]).into_iter().enumerate() {
+                            l[c * inner + j] = v;
+                        }
                     }
                 }
             }
             for group in 0..pca.groups {
                 let u = &pca.basis[(at * pca.groups + group * inner) * GROUP..][..inner * GROUP];
-                let dst = &mut out[group * GROUP * width..][..GROUP * width];
-                if plane.is_some() {
-                    accumulate::<S, 7>(simd, u, &cols, dst);
-                } else {
-                    accumulate::<S, 1>(simd, u, &cols, dst);
+                for (n, plane) in planes.iter().enumerate() {
+                    let width = columns(*plane);
+                    let dst = &mut out[n][group * GROUP * width..][..GROUP * width];
+                    if plane.is_some() {
+                        accumulate::<S, 7>(simd, u, &cols[n], dst);
+                    } else {
+                        accumulate::<S, 1>(simd, u, &cols[n], dst);
+                    }
                 }
             }
         }
-        (!bad).then_some(out)
+        out.into_iter().zip(bad).map(|(o, bad)| (!bad).then_some(o)).collect()
     }
 }
 
@@ -434,6 +501,58 @@ mod tests {
             let view = ImageView::from_slice(&bad, 41, 13).unwrap();
             assert!(matches!(pca.interaction(view, plane), Err(Error::NonFinite)), "{at}");
         }
+    }
+
+    #[test]
+    fn many_images_give_each_image_its_own_bits() {
+        // 41 rows (three tasks), k = 11 (two groups); 11 images (two chunks of MANY), with a
+        // plane, without, a NaN, a wrong shape, a bad plane: each as `project` of it alone.
+        let g = Geometry {
+            width: 13,
+            height: 41,
+            px: 90.0,
+            py: 110.0,
+            u0: 6.2,
+            v0: 19.7,
+        };
+        let (b, d, k) = (2, 9 * 37, 11);
+        let wave = |i: usize, f: f64| ((i as f64) * f).sin();
+        let basis: Vec<f64> = (0..k * d).map(|i| wave(i, 0.37)).collect();
+        let mean: Vec<f64> = (0..d).map(|i| wave(i, 1.3)).collect();
+        let pca = Pca::new(g, b, basis, mean, Stencil::FivePoint).unwrap();
+        let imgs: Vec<Vec<f64>> = (0..11)
+            .map(|n| {
+                let mut img: Vec<f64> = (0..13 * 41).map(|i| 2.0 + wave(i * (n + 1), 0.71)).collect();
+                if n == 4 {
+                    img[30 * 13 + 6] = f64::NAN;
+                }
+                img
+            })
+            .collect();
+        let small = vec![1.0; 40];
+        let mut views: Vec<ImageView<'_, f64>> =
+            imgs.iter().map(|i| ImageView::from_slice(i, 41, 13).unwrap()).collect();
+        views[7] = ImageView::from_slice(&small, 4, 10).unwrap();
+        let planes: Vec<Option<[f64; 3]>> = (0..11)
+            .map(|n| match n % 3 {
+                0 => None,
+                _ if n == 8 => Some([f64::NAN, 0.0, 1.0]),
+                _ => Some([0.1 * n as f64, -0.2, 1.5]),
+            })
+            .collect();
+        crate::simd::testing::each_level(|level| {
+            let many = pca.project_many(&views, &planes);
+            for (n, got) in many.iter().enumerate() {
+                let alone = pca.project(views[n], planes[n]);
+                match (got, &alone) {
+                    (Ok(a), Ok(b)) => assert_eq!(a, b, "{level:?} image {n}"),
+                    (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "{level:?} image {n}"),
+                    _ => panic!("{level:?} image {n}: {got:?} alone {alone:?}"),
+                }
+            }
+            assert!(matches!(many[4], Err(Error::NonFinite)) && many[7].is_err() && many[8].is_err());
+            assert_eq!(many.iter().filter(|r| r.is_ok()).count(), 8);
+        });
     }
 
     #[test]

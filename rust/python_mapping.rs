@@ -88,8 +88,8 @@ impl PyDct {
 }
 
 #[pyclass(name = "Pca", module = "photomoments._core", frozen)]
-struct PyPca {
-    inner: Pca,
+pub(crate) struct PyPca {
+    pub(crate) inner: Pca,
 }
 
 fn pca_coefficients<T: Pixel + Element>(py: Python<'_>, pca: &Pca, a: &Bound<'_, PyArray2<T>>) -> PyResult<Vec<f64>> {

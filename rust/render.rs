@@ -589,6 +589,25 @@ pub fn plane_moments(
     engine.moments_rendered(&captured_row(tex, g, opt, ops))
 }
 
+/// The image `render_plane` renders (then `ops`, if given), rendered on the calling thread at
+/// the camera size `size` of `what` (checked against the render's): what a fused pass of a
+/// feature that reads the whole image measures (PCA-VS, `python_batch.rs`).
+pub fn plane_image(
+    tex: &MipTexture,
+    g: &[f64; 9],
+    opt: &RenderOptions,
+    ops: Option<&PixelOps>,
+    size: (usize, usize),
+    what: &str,
+) -> Result<Vec<f64>, Error> {
+    check_fused(g, opt, ops, size, what)?;
+    Ok(crate::moments::rendered(
+        opt.width,
+        opt.height,
+        &captured_row(tex, g, opt, ops),
+    ))
+}
+
 /// `plane_moments` by `engine` and the moments by `squares` of the image's square, the same
 /// bits as the two passes over the image (MomentEngine::moments_and_squares_rendered).
 pub fn plane_moments_and_squares(

@@ -95,6 +95,38 @@ def test_runs_off_the_fused_path_step_between_the_calls():
     _same(a, sim.simulate_many(law, blurred, STARTS[:1], GOAL, iterations=8)[0])
 
 
+@pytest.fixture(scope="module")
+def pca_laws():
+    """PCA-VS on the photograph, learnt from 40 views about the goal, L̂ current and desired."""
+    views = sim.learning_views(SCENE, CAM, GOAL, 40, seed=3)
+    feature = pm.PCAFeature.learn(CAM, views, components=12, dof=4, depth=1.0)
+    return {i: pm.Servo(feature, DESIRED, gain=0.5, interaction=i) for i in ("current", "desired")}
+
+
+@pytest.mark.parametrize("interaction", ["current", "desired"])
+def test_pca_in_the_fused_pass_and_in_batches_is_the_image_path(pca_laws, interaction):
+    """PCA-VS's image rendered and projected in the core (one basis, the images of a batch
+    together: rust/pca.rs project_many), the same bits as rendering, then measuring."""
+    law = pca_laws[interaction]
+    assert sim.fused.fused_step(law, SCENE) is not None
+    sensors = SENSORS[:3] + [None] * 7
+    starts = [sim.pose((0.004 * (i - 5), 0.003 * (i % 4), 1.0 + 0.01 * (i % 3)), (0, 0, i - 5)) for i in range(10)]
+    image_path = [
+        sim.simulate(law, SCENE, s, GOAL, iterations=12, dt=0.5, sensor=q, fused=False)
+        for s, q in zip(starts, sensors, strict=True)
+    ]
+    assert len({round(float(t.error_norms[-1]), 6) for t in image_path}) > 5  # the runs differ
+    # Ten runs: two projections of the basis a step (8, then 2), and one at a time.
+    for got in (sim.simulate_many(law, SCENE, starts, GOAL, iterations=12, dt=0.5, sensors=sensors),):
+        for a, b in zip(image_path, got, strict=True):
+            _same(a, b)
+    _same(image_path[0], sim.simulate(law, SCENE, starts[0], GOAL, iterations=12, dt=0.5, sensor=sensors[0]))
+    m = sim.fused.measure([sim.fused.fused_step(law, SCENE).request(starts[0], None, None)])[0]
+    measurement = pm.features.mapping.MappingMeasurement(m[4], None, None)
+    with pytest.raises(ValueError, match="made without its image"):
+        law.feature.interaction(measurement, (0.0, 0.0, 1.0))
+
+
 class _BadOps:
     """A sensor whose per-pixel operations the core refuses from frame 3 on."""
 
@@ -129,10 +161,13 @@ def test_bad_input_to_simulate_many():
     hybrid = _laws("hybrid")[0]
     with pytest.raises(ValueError, match="runs 0 and 1 share one HybridServo"):
         sim.simulate_many([hybrid, hybrid], SCENE, STARTS[:2], GOAL)
+    kernel, mip = law.feature.engine._kernel, SCENE._mipmap()
     with pytest.raises(ValueError, match="jobs\\[0\\] must give a kernel"):
-        pm._core.measure_planes([(None, None, None, SCENE._mipmap(), np.eye(3), True, 0.0, None)])
+        pm._core.measure_planes([(None, None, None, None, None, mip, np.eye(3), True, 0.0, None)])
     with pytest.raises(ValueError, match=r"jobs\[0\]: g must be 3x3"):
-        pm._core.measure_planes([(law.feature.engine._kernel, None, None, SCENE._mipmap(), np.eye(2), True, 0.0, None)])
+        pm._core.measure_planes([(kernel, None, None, None, None, mip, np.eye(2), True, 0.0, None)])
+    with pytest.raises(ValueError, match=r"jobs\[0\]: a plane is PCA-VS's only"):
+        pm._core.measure_planes([(kernel, None, None, None, (0.0, 0.0, 1.0), mip, np.eye(3), True, 0.0, None)])
     assert sim.simulate_many(law, SCENE, [], GOAL) == []
 
 

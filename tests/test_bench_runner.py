@@ -12,7 +12,8 @@ from photomoments.app import cli
 from photomoments.app.bench.runner import BenchConfig, bench_task, run_bench
 from pngs import check_figures
 
-BENCH = ["bench", "--method", "wpm", "luminance", "--starts", "4", "--seed", "3", "--workers", "1"]
+# Two runs a task (--batch 2): the kill tests find a batch written and the next one not.
+BENCH = ["bench", "--method", "wpm", "luminance", "--starts", "4", "--seed", "3", "--batch", "2", "--workers", "1"]
 
 
 def _rows(folder):

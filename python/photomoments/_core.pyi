@@ -374,8 +374,9 @@ def render_quads(
     inf where none is seen; pixels an edge crosses average edge_samples**2 samples."""
 
 def measure_planes(
-    jobs: list[tuple[Any, Any, Any, MipTexture, npt.NDArray[np.float64], bool, float, Any]],
-) -> list[tuple[Any, Any, Any, Any] | str]:
-    """The fused passes of `jobs` (kernel, squares' kernel, luminance feature, texture, g,
-    antialias, bias, ops), each a task of the core's pool; per job (moments, squares' moments,
-    L_I*ᵀ (I − I*), SSD), None where not asked, or the message of its pass's error."""
+    jobs: list[tuple[Any, Any, Any, Any, tuple[float, float, float] | None, MipTexture, npt.NDArray[np.float64], bool, float, Any]],
+) -> list[tuple[Any, Any, Any, Any, Any, Any] | str]:
+    """The fused passes of `jobs` (kernel, squares' kernel, luminance feature, PCA-VS feature,
+    PCA's plane, texture, g, antialias, bias, ops), each a task of the core's pool; per job
+    (moments, squares' moments, L_I*ᵀ (I − I*), SSD, PCA's s, PCA's L_s), None where not
+    asked, or the message of its pass's error."""

@@ -30,10 +30,11 @@ from .dense import STENCIL, Stencil, _guarded, check_border
 
 class MappingMeasurement(Measurement):
     """An image measured by a luminance mapping: `s` the k values, and the image (L_s is
-    computed from its gradient). `at`: the plane and L_s there, when the pass that measured s
+    computed from its gradient; None when the simulator's fused pass measured it without
+    making it, sim/fused.py). `at`: the plane and L_s there, when the pass that measured s
     summed L_s too (`measure_at`)."""
 
-    def __init__(self, s: np.ndarray, image: np.ndarray, at: tuple[Plane, np.ndarray] | None = None) -> None:
+    def __init__(self, s: np.ndarray, image: np.ndarray | None, at: tuple[Plane, np.ndarray] | None = None) -> None:
         self.s = s
         self.image = image
         self.at = at
@@ -90,4 +91,7 @@ class LuminanceMapping(VisualFeature):
             L: np.ndarray = measurement.at[1].copy()
             return L
         img = measurement.image
+        if img is None:
+            have = "no plane" if measurement.at is None else f"the plane {measurement.at[0]}"
+            raise ValueError(f"this measurement was made without its image (sim's fused pass): L_s at {have} only")
         return _guarded(lambda: self._core.interaction(img, pl), img)

@@ -36,9 +36,10 @@ from typing import Any
 
 import numpy as np
 
-from .. import _core
+from .. import _core, checks
 from ..checks import Plane
-from ..features import LuminanceFeature, MomentFeatures, TargetLost
+from ..features import LuminanceFeature, MomentFeatures, PCAFeature, TargetLost
+from ..features.mapping import MappingMeasurement
 from ..features.projection import LuminanceProjection
 from ..hybrid import HybridServo
 from ..servo import Servo
@@ -46,25 +47,27 @@ from ..step import Step
 from .planar import FusedSource
 from .sensor import PixelOps
 
-#: A job of `_core.measure_planes`: (kernel, squares' kernel, luminance feature, texture, G,
-#: antialias, bias, ops), the first three None where the pass does not need them.
-Job = tuple[Any, Any, Any, Any, np.ndarray, bool, float, Any]
-#: What a job measured: (moments, squares' moments, L_I*ᵀ (I − I*), SSD), None where not asked.
-Measured = tuple[Any, Any, Any, Any]
+#: A job of `_core.measure_planes`: (kernel, squares' kernel, luminance feature, PCA-VS
+#: feature, PCA's plane, texture, G, antialias, bias, ops), None where the pass does not need it.
+Job = tuple[Any, Any, Any, Any, Any, Any, np.ndarray, bool, float, Any]
+#: What a job measured: (moments, squares' moments, L_I*ᵀ (I − I*), SSD, PCA's s, PCA's L_s),
+#: None where not asked.
+Measured = tuple[Any, Any, Any, Any, Any, Any]
 
 
 @dataclass(frozen=True)
 class FusedStep:
-    """A step at a pose that never makes the image: `request(cMo, ops)` the job to measure
-    (through the sensor's per-pixel operations, or none), then `finish(measured, plane)` the
-    law's Step from what the job measured (with the scene's plane, or None)."""
+    """A step at a pose that never makes the image: `request(cMo, plane, ops)` the job to
+    measure (through the sensor's per-pixel operations, or none), then `finish(measured,
+    plane)` the law's Step from what the job measured (with the same plane for the law, or
+    None)."""
 
-    request: Callable[[np.ndarray, PixelOps | None], Job]
+    request: Callable[[np.ndarray, Plane | None, PixelOps | None], Job]
     finish: Callable[[Measured, Plane | None], Step]
 
     def __call__(self, cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Step:
         """The step of one run: its job measured on this thread."""
-        return self.finish(measure([self.request(cMo, ops)])[0], plane)
+        return self.finish(measure([self.request(cMo, plane, ops)])[0], plane)
 
 
 def measure(jobs: list[Job]) -> list[Measured]:
@@ -97,16 +100,18 @@ def fused_step(servo: Any, scene: Any) -> FusedStep | None:
         return None
     feature: Any = servo.feature
     step_measurement = servo.step_measurement
+    desired = servo.desired
+    if isinstance(feature, PCAFeature):
+        return _pca(servo, _source)
     if not getattr(feature, "fusable", False):
         return None
-    desired = servo.desired
 
     if isinstance(feature, MomentFeatures):
         kernel = feature.engine._kernel
         squares = feature._squares._kernel if feature.photometric == "affine" else None  # the moments of I²
 
-        def moments_job(cMo: np.ndarray, ops: PixelOps | None) -> Job:
-            return (kernel, squares, None, *_source(cMo), None if ops is None else ops.native())
+        def moments_job(cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Job:
+            return (kernel, squares, None, None, None, *_source(cMo), None if ops is None else ops.native())
 
         def moments(measured: Measured, plane: Plane | None) -> Step:
             m, n = measured[0], measured[1]
@@ -120,14 +125,34 @@ def fused_step(servo: Any, scene: Any) -> FusedStep | None:
     if isinstance(feature, LuminanceFeature) and servo.interaction == "desired":
         native = feature._native(desired, servo.desired_plane)
 
-        def luminance_job(cMo: np.ndarray, ops: PixelOps | None) -> Job:
-            return (None, None, native, *_source(cMo), None if ops is None else ops.native())
+        def luminance_job(cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Job:
+            return (None, None, native, None, None, *_source(cMo), None if ops is None else ops.native())
 
         def luminance(measured: Measured, plane: Plane | None) -> Step:
             return step_measurement(LuminanceProjection(measured[2], measured[3], native), plane)
 
         return FusedStep(luminance_job, luminance)
     return None
+
+
+def _pca(servo: Servo, source: Callable[[np.ndarray], FusedSource]) -> FusedStep:
+    """PCA-VS's fused step: the image rendered in the core and projected there, s (and L_s at
+    the law's plane when L̂ is the current image's, as `measure_at` sums them), the images of
+    a batch's runs that share the basis projected together (rust/python_batch.rs)."""
+    feature = servo.feature
+    assert isinstance(feature, PCAFeature)
+    pca, at = feature._pca, servo.interaction != "desired"
+
+    def job(cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Job:
+        pl = (feature.default_plane if plane is None else checks.plane(plane)) if at else None
+        return (None, None, None, pca, pl, *source(cMo), None if ops is None else ops.native())
+
+    def step(measured: Measured, plane: Plane | None) -> Step:
+        s, L = measured[4], measured[5]
+        pl = feature.default_plane if plane is None else checks.plane(plane)
+        return servo.step_measurement(MappingMeasurement(s, None, (pl, L) if at else None), plane)
+
+    return FusedStep(job, step)
 
 
 def _plain(servo: Any) -> bool:
@@ -147,20 +172,20 @@ def _hybrid(servo: HybridServo, source: Callable[[np.ndarray], FusedSource]) -> 
     native = fl._native(second.desired, second.desired_plane)
     asked: list[Job] = []  # the last job: the moments' phase renders luminance only if it hands over
 
-    def job(cMo: np.ndarray, ops: PixelOps | None) -> Job:
+    def job(cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Job:
         # luminance drives (phase 1): its sums and the moments from one render
         lum = native if servo.phase == 1 else None
-        asked[:] = [(kernel, None, lum, *source(cMo), None if ops is None else ops.native())]
+        asked[:] = [(kernel, None, lum, None, None, *source(cMo), None if ops is None else ops.native())]
         return asked[0]
 
     def step(measured: Measured, plane: Plane | None) -> Step:
-        m, _, gl, ssd = measured
+        m, _, gl, ssd, _, _ = measured
         if gl is not None:
             luminance = lambda: LuminanceProjection(gl, ssd, native)  # noqa: E731
         else:
 
             def luminance() -> LuminanceProjection:
-                _, _, _, mip, g, antialias, bias, o = asked[0]
+                mip, g, antialias, bias, o = asked[0][5:]
                 return LuminanceProjection(*native.plane_project(mip, g, antialias, bias, o), native)
 
         try:

@@ -214,8 +214,9 @@ def run_loop(
             break
         ops = None if ops_of is None or fast is None else ops_of(k + 1, servo.camera.shape)
         if fast is not None and (ops_of is None or ops is not None):  # ops None: it draws noise
-            measured = yield fast.request(cMo, ops)
-            step = fast.finish(measured, plane if true_depth else None)
+            law_plane = plane if true_depth else None
+            measured = yield fast.request(cMo, law_plane, ops)
+            step = fast.finish(measured, law_plane)
         else:
             img = scene.render(servo.camera, cMo)
             if sensor is not None:

@@ -31,6 +31,10 @@ from .summary import paired_comparisons, pooled_summary, summarize
 #: One run: protocol, scene, method, perturbation, start index, the starts' count, the seed.
 BenchTask = tuple[str, str, str, str, int, int, int]
 ROW_FIELDS: tuple[str, ...] = tuple(BenchRow.__annotations__)
+#: Runs of one cell a task by default (`photomoments bench --batch`): PCA-VS's runs then share
+#: each read of the basis (8 methods x 8 starts, 2 workers: batches of 1 took 1.22-1.26x as
+#: long, the same rows; docs/benchmarks.md).
+BATCH = 4
 CELL = ("protocol", "scene", "method", "perturbation")
 
 
@@ -129,7 +133,7 @@ def run_bench(
     workers: int | None = None,
     scheduler: str | None = None,
     resume: bool = False,
-    batch: int = 1,
+    batch: int = BATCH,
 ) -> dict[str, Any]:
     """Run `cfg` into `out` (or only its missing runs, `resume`: a ValueError if the saved
     config differs); returns summary.json's content. `batch`: runs of one cell a task,

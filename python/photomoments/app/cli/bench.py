@@ -7,7 +7,7 @@ import sys
 from typing import Any
 
 from ..bench.protocols import PROTOCOLS
-from ..bench.runner import BenchConfig, run_bench
+from ..bench.runner import BATCH, BenchConfig, run_bench
 from ..bench.scenes import file_scene
 
 
@@ -32,9 +32,10 @@ def add_bench_parser(sub: Any) -> None:
     p.add_argument(
         "--batch",
         type=int,
-        default=1,
+        default=BATCH,
         metavar="N",
-        help="runs of one cell a task, stepping together on every core of its process (the same rows; default 1)",
+        help=f"runs of one cell a task, stepping together (the same rows; default {BATCH}: PCA-VS then reads its "
+        "basis once for N images; docs/benchmarks.md)",
     )
     p.add_argument("--out", default=None, help="output folder (default photomoments-bench)")
     p.add_argument("--resume", default=None, metavar="DIR", help="run only the missing runs of the benchmark in DIR")
