@@ -394,6 +394,18 @@ mod tests {
         Geometry { width: 11, height: 8, px: 10.0, py: 12.0, u0: 5.0, v0: 4.0 }
     }
 
+    /// 41 rows: an interior of 37 with a border of 2, three tasks of the pass, the last short.
+    fn tall() -> Geometry {
+        Geometry {
+            width: 13,
+            height: 41,
+            px: 90.0,
+            py: 110.0,
+            u0: 6.2,
+            v0: 19.7,
+        }
+    }
+
     #[test]
     fn coefficients_and_interaction_are_the_products() {
         // Against the sums written out, on a 7 x 4 interior (d = 28) and k = 3.
@@ -434,14 +446,7 @@ mod tests {
     fn the_pass_in_tasks_and_groups_gives_the_same_bits_at_every_level() {
         // 41 rows (interior 37: three tasks, the last short), k = 11 (two groups, the second
         // padded); against the sums in pixel order, and the same bits at every SIMD level.
-        let g = Geometry {
-            width: 13,
-            height: 41,
-            px: 90.0,
-            py: 110.0,
-            u0: 6.2,
-            v0: 19.7,
-        };
+        let g = tall();
         let (b, inner) = (2, 9);
         let (d, k) = (inner * 37, 11);
         let mut state = 7u64;
@@ -507,14 +512,7 @@ mod tests {
     fn many_images_give_each_image_its_own_bits() {
         // 41 rows (three tasks), k = 11 (two groups); 11 images (two chunks of MANY), with a
         // plane, without, a NaN, a wrong shape, a bad plane: each as `project` of it alone.
-        let g = Geometry {
-            width: 13,
-            height: 41,
-            px: 90.0,
-            py: 110.0,
-            u0: 6.2,
-            v0: 19.7,
-        };
+        let g = tall();
         let (b, d, k) = (2, 9 * 37, 11);
         let wave = |i: usize, f: f64| ((i as f64) * f).sin();
         let basis: Vec<f64> = (0..k * d).map(|i| wave(i, 0.37)).collect();
