@@ -1,8 +1,10 @@
 """Many runs stepping together: at each step, the fused passes of every run still going are
 one call of the core (`_core.measure_planes`), one run a task of its thread pool, while the
-laws step in this thread. What pays: the cores of one process kept busy by runs that a pool
-of processes would spread (one process, one copy of the scene and the laws), and the tail of
-a study where fewer runs are left than cores (docs/benchmarks.md measures it).
+laws step in this thread. What pays: data the runs share, read once a step for all of them
+(PCA-VS's basis: 1.5-1.8x a pool of processes on 2 cores), and the cores of one process kept
+busy where no pool runs (one process, one copy of the scene and the laws). For the moments and
+luminance alone a pool of processes is faster on 2 cores: the laws' Python steps one run at a
+time here (docs/benchmarks.md, "The study").
 
 Each run is `simulate`'s own loop (loop.run_loop): a job measures on one thread whatever the
 batch, so every run's Trajectory has the same bits as `simulate`'s, whatever the batch size
