@@ -65,10 +65,6 @@ class FusedStep:
     request: Callable[[np.ndarray, Plane | None, PixelOps | None], Job]
     finish: Callable[[Measured, Plane | None], Step]
 
-    def __call__(self, cMo: np.ndarray, plane: Plane | None, ops: PixelOps | None) -> Step:
-        """The step of one run: its job measured on this thread."""
-        return self.finish(measure([self.request(cMo, plane, ops)])[0], plane)
-
 
 def measure(jobs: list[Job]) -> list[Measured]:
     """The core's fused passes of `jobs`, each on a thread of its pool (`_core.measure_planes`);
